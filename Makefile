@@ -1,0 +1,54 @@
+# hybrid: set-up, demo, tests. Each target installs what is missing, then does its job.
+# Debian 12 as root (or with sudo). The numerical stack is Debian's; the venv sees it.
+SHELL := /bin/bash
+PY_SYS := /usr/bin/python3
+VENV := .venv
+PY := $(VENV)/bin/python
+DEB_PKGS := python3-dolfinx python3-petsc4py python3-mpi4py python3-numba python3-gmsh \
+            python3-meshio python3-pytest python3-matplotlib python3-tqdm python3-h5py \
+            openmpi-bin python3-venv python3-pip python3-setuptools make gcc
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+MPIRUN := mpirun --allow-run-as-root --oversubscribe -n 2 -x NUMBA_NUM_THREADS=1 \
+          -x OMPI_MCA_rmaps_base_oversubscribe=1
+export OMPI_ALLOW_RUN_AS_ROOT := 1
+export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
+export PYTHONDONTWRITEBYTECODE := 1
+
+.PHONY: deps venv demo test test-serial test-mpi validate bench clean
+
+# Debian packages: install only those that dpkg does not report as installed.
+deps:
+	@missing=$$(for p in $(DEB_PKGS); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null \
+	    | grep -q "ok installed" || echo $$p; done); \
+	if [ -n "$$missing" ]; then \
+	    echo "installing Debian packages: $$missing"; \
+	    $(SUDO) apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	else echo "Debian packages: all present"; fi
+
+$(PY): | deps
+	$(PY_SYS) -m venv --system-site-packages $(VENV)
+
+# editable install of the project, no dependencies pulled from elsewhere
+$(VENV)/.installed: pyproject.toml | $(PY)
+	$(PY) -m pip install -q --no-deps --no-build-isolation -e .
+	@touch $@
+
+venv: deps $(VENV)/.installed
+
+demo: venv
+	$(PY) workflows/kelvin_helmholtz.py --out results/demo
+
+test: venv
+	$(PY) -m pytest -q -m "not slow" tests
+	$(MPIRUN) $(PY) -m pytest -q -m "mpi and not slow" -p no:cacheprovider tests
+
+validate: venv
+	$(PY) -m pytest -q -m slow tests
+
+bench: venv
+	$(VENV)/bin/hybrid bench sph
+	$(VENV)/bin/hybrid bench vof
+
+clean:
+	rm -rf $(VENV) results .pytest_cache

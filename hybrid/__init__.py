@@ -1,0 +1,7 @@
+"""hybrid: coupled SPH / Volume-of-Fluid solver for two-phase flows.
+
+The method is Wicker, Bürkle, Koch, Bauer, "Coupling of SPH and Volume-of-Fluid",
+building on Werdelmann et al., J. Comput. Phys. 444 (2021) 110562.
+"""
+
+__version__ = "0.1.0"

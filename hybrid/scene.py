@@ -1,0 +1,438 @@
+"""The declarative scene: what a run simulates, validated once, hashable.
+
+A :class:`Scene` is frozen. It names the domain, the fluids, the initial condition,
+which part is SPH, which is VoF (a gmsh mesh builder) and where they meet, the physics
+switches, the resolution, the time controls and the output. Solvers are *built* from a
+scene and assemble only the terms it needs; nothing reads the scene inside a time step.
+
+``Scene.validate()`` raises :class:`hybrid.errors.ConfigError` with one message that
+names the field, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import numpy as np
+
+from hybrid.errors import ConfigError
+
+Array = np.ndarray
+#: ``f(x) -> values`` with ``x`` of shape (N, 2).
+PointFunction = Callable[[Array], Array]
+
+
+# --------------------------------------------------------------------------- fluids
+@dataclass(frozen=True)
+class Fluid:
+    """One fluid with its barotropic EOS (``hybrid.eos``) and dynamic viscosity.
+
+    Parameters
+    ----------
+    name : unique name, used by the initial condition and in outputs.
+    rho0 : nominal density (> 0).
+    c : artificial speed of sound (> 0).
+    gamma : barotropic exponent (> 0); 7 for water-like, 1 for isothermal.
+    mu : dynamic viscosity (>= 0); 0 builds no viscous term.
+    """
+
+    name: str
+    rho0: float
+    c: float
+    gamma: float = 7.0
+    mu: float = 0.0
+
+
+# --------------------------------------------------------------------------- shapes
+@dataclass(frozen=True)
+class Box:
+    """Axis-aligned rectangle ``lo <= x <= hi``."""
+
+    lo: tuple[float, float]
+    hi: tuple[float, float]
+
+    def signed_distance(self, x: Array) -> Array:
+        """Signed distance to the boundary, negative inside (exact for a box)."""
+        x = np.asarray(x, dtype=float)
+        lo, hi = np.asarray(self.lo), np.asarray(self.hi)
+        q = np.maximum(lo - x, x - hi)  # > 0 outside along that axis
+        outside = np.linalg.norm(np.maximum(q, 0.0), axis=-1)
+        inside = np.minimum(np.max(q, axis=-1), 0.0)
+        return outside + inside
+
+    def area(self) -> float:
+        return float((self.hi[0] - self.lo[0]) * (self.hi[1] - self.lo[1]))
+
+    def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        return tuple(self.lo), tuple(self.hi)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Disc:
+    """Disc of ``radius`` about ``center``."""
+
+    center: tuple[float, float]
+    radius: float
+
+    def signed_distance(self, x: Array) -> Array:
+        x = np.asarray(x, dtype=float)
+        return np.linalg.norm(x - np.asarray(self.center), axis=-1) - self.radius
+
+    def area(self) -> float:
+        return math.pi * self.radius**2
+
+    def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        cx, cy = self.center
+        r = self.radius
+        return (cx - r, cy - r), (cx + r, cy + r)
+
+
+Shape = Box | Disc
+
+
+# --------------------------------------------------------------------------- pieces
+@dataclass(frozen=True)
+class Domain:
+    """The computational box and which directions are periodic.
+
+    Non-periodic sides are solid walls (SPH: Adami dummy particles; VoF: the mesh's
+    wall tags).
+    """
+
+    lo: tuple[float, float]
+    hi: tuple[float, float]
+    periodic: tuple[bool, bool] = (False, False)
+
+    @property
+    def size(self) -> tuple[float, float]:
+        return (self.hi[0] - self.lo[0], self.hi[1] - self.lo[1])
+
+
+@dataclass(frozen=True)
+class Initial:
+    """Initial condition as callables of position ``x`` (shape (N, 2)).
+
+    Parameters
+    ----------
+    fluid : a fluid name (uniform) or ``f(x) -> array of fluid names``.
+    velocity : ``f(x) -> (N, 2)`` velocities.
+    pressure : ``f(x) -> (N,)`` pressures, or None for the background pressure
+        (density then starts at ``rho0`` of each fluid, or from ``pressure`` by the EOS).
+    """
+
+    fluid: str | PointFunction
+    velocity: PointFunction
+    pressure: PointFunction | None = None
+
+    def fluid_names(self, x: Array) -> Array:
+        """Fluid name of each point (array of ``str``)."""
+        if isinstance(self.fluid, str):
+            return np.full(len(x), self.fluid, dtype=object)
+        return np.asarray(self.fluid(x), dtype=object)
+
+
+@dataclass(frozen=True)
+class MeshSpec:
+    """A VoF mesh: a builder of ``meshes`` (by name) with its parameters."""
+
+    builder: str
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Regions:
+    """Which part of the domain each method covers and where they meet.
+
+    Parameters
+    ----------
+    sph : the SPH region, or None for a VoF-only scene.
+    mesh : the VoF mesh, or None for an SPH-only scene.
+    coupled : name of the mesh's physical curve group that is the coupled interface;
+        required when both ``sph`` and ``mesh`` are set.
+    boundaries : physical group name -> boundary kind of the VoF mesh
+        (``"periodic"``, ``"wall"``, ``"slip"``, ``"coupled"``).
+    """
+
+    sph: Shape | None = None
+    mesh: MeshSpec | None = None
+    coupled: str | None = None
+    boundaries: Mapping[str, str] = field(default_factory=dict)
+
+    @property
+    def mode(self) -> str:
+        if self.sph is not None and self.mesh is not None:
+            return "coupled"
+        return "sph" if self.sph is not None else "vof"
+
+
+BOUNDARY_KINDS = ("periodic", "wall", "slip", "coupled")
+
+
+@dataclass(frozen=True)
+class Physics:
+    """Physics switches and constants. A switch that is off builds no term.
+
+    ``density_band`` is the allowed ``rho / rho0`` range; a run leaving it stops with a
+    clear failure.
+    """
+
+    gravity: tuple[float, float] = (0.0, 0.0)
+    viscosity: bool = True
+    shifting: bool = True
+    density_diffusion: bool = True
+    tic: bool = True
+    background_pressure: float = 0.0
+    delta: float = 0.1
+    epsilon: float = 0.5
+    epsilon_rif: float = 0.01
+    density_band: tuple[float, float] = (0.5, 2.0)
+
+
+@dataclass(frozen=True)
+class Resolution:
+    """Particle spacing ``dx``, kernel support ``H = h_over_dx dx``, VoF ``Δx = cell_over_h H``."""
+
+    dx: float
+    h_over_dx: float = 3.0
+    cell_over_h: float = 1.0
+    kernel: str = "quintic"
+
+    @property
+    def H(self) -> float:
+        return self.h_over_dx * self.dx
+
+    @property
+    def cell(self) -> float:
+        return self.cell_over_h * self.H
+
+
+@dataclass(frozen=True)
+class Time:
+    """End time and CFL factors (each in (0, 1]).
+
+    ``cfl`` the acoustic CFL of SPH, ``viscous`` and ``force`` the SPH viscous and body
+    force factors, ``courant`` the convective Courant number of the VoF.
+    ``dt`` fixes the step when set.
+    """
+
+    t_end: float
+    cfl: float = 0.25
+    viscous: float = 0.125
+    force: float = 0.25
+    courant: float = 0.5
+    dt: float | None = None
+
+
+@dataclass(frozen=True)
+class Output:
+    """What to write and how often (in simulated time); ``every <= 0``: end only."""
+
+    every: float = 0.0
+    fields: bool = True
+    series_every: float = 0.0
+    figures: bool = True
+
+
+KERNELS = ("quintic", "wendland_c2")
+
+
+@dataclass(frozen=True)
+class Scene:
+    """A complete, validated description of one run.
+
+    ``analysis`` names the scene's own diagnostics (``hybrid.diagnostics``), e.g.
+    ``("kh_mode",)``; ``params`` are the named scene's keyword arguments (for the hash
+    and for ``summary.json``).
+    """
+
+    name: str
+    domain: Domain
+    fluids: tuple[Fluid, ...]
+    initial: Initial
+    regions: Regions
+    resolution: Resolution
+    time: Time
+    physics: Physics = Physics()
+    output: Output = Output()
+    analysis: tuple[str, ...] = ()
+    params: Mapping[str, Any] = field(default_factory=dict)
+
+    # ------------------------------------------------------------------ helpers
+    @property
+    def mode(self) -> str:
+        return self.regions.mode
+
+    def fluid_index(self, name: str) -> int:
+        for i, f in enumerate(self.fluids):
+            if f.name == name:
+                return i
+        raise ConfigError(
+            f"initial.fluid: unknown fluid name {name!r}; allowed: "
+            f"{[f.name for f in self.fluids]}"
+        )
+
+    def replace(self, **changes: Any) -> "Scene":
+        return dataclasses.replace(self, **changes)
+
+    # --------------------------------------------------------------- validation
+    def validate(self, check_mesh: bool = True) -> "Scene":
+        """Reject bad input with one clear message; return ``self`` when valid."""
+        _validate(self, check_mesh)
+        return self
+
+    def hash(self) -> str:
+        """Stable identifier of the scene (16 hex digits of a SHA-256).
+
+        Callables enter through their code, constants and closure values, so the same
+        scene gives the same hash in every process.
+        """
+        blob = json.dumps(_canonical(self), sort_keys=True, default=repr)
+        return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+    def describe(self) -> dict[str, Any]:
+        """JSON-serialisable description (callables by qualified name)."""
+        return _canonical(self, describe=True)
+
+
+# ------------------------------------------------------------------------ internals
+def _canonical(obj: Any, describe: bool = False) -> Any:
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        out = {"__type__": type(obj).__name__}
+        for f in dataclasses.fields(obj):
+            out[f.name] = _canonical(getattr(obj, f.name), describe)
+        return out
+    if isinstance(obj, Mapping):
+        return {str(k): _canonical(v, describe) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_canonical(v, describe) for v in obj]
+    if isinstance(obj, float):
+        return repr(obj)
+    if isinstance(obj, (str, int, bool)) or obj is None:
+        return obj
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if callable(obj):
+        name = f"{getattr(obj, '__module__', '?')}.{getattr(obj, '__qualname__', '?')}"
+        if describe:
+            return name
+        code = getattr(obj, "__code__", None)
+        closure = getattr(obj, "__closure__", None) or ()
+        cells = [_canonical(c.cell_contents, describe) for c in closure]
+        defaults = _canonical(getattr(obj, "__defaults__", None) or (), describe)
+        if code is None:
+            return [name, repr(obj)]
+        consts = [repr(c) for c in code.co_consts if not hasattr(c, "co_code")]
+        return [name, code.co_code.hex(), consts, cells, defaults]
+    return repr(obj)
+
+
+def _fail(field_name: str, value: Any, allowed: str) -> None:
+    raise ConfigError(f"{field_name} = {value!r} is not allowed: {allowed}")
+
+
+def _positive(field_name: str, value: Any) -> None:
+    if not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+        _fail(field_name, value, "must be a finite number > 0")
+
+
+def _unit_interval(field_name: str, value: Any) -> None:
+    if not isinstance(value, (int, float)) or not (0.0 < value <= 1.0):
+        _fail(field_name, value, "must lie in (0, 1]")
+
+
+def _validate(s: Scene, check_mesh: bool) -> None:
+    # fluids
+    if not s.fluids:
+        _fail("fluids", s.fluids, "at least one Fluid")
+    names = [f.name for f in s.fluids]
+    if len(set(names)) != len(names):
+        _fail("fluids", names, "fluid names must be unique")
+    for i, f in enumerate(s.fluids):
+        _positive(f"fluids[{i}].rho0", f.rho0)
+        _positive(f"fluids[{i}].c", f.c)
+        _positive(f"fluids[{i}].gamma", f.gamma)
+        if not isinstance(f.mu, (int, float)) or not math.isfinite(f.mu) or f.mu < 0:
+            _fail(f"fluids[{i}].mu", f.mu, "must be a finite number >= 0")
+    # domain and resolution
+    d = s.domain
+    lx, ly = d.size
+    _positive("domain.size[0]", lx)
+    _positive("domain.size[1]", ly)
+    r = s.resolution
+    _positive("resolution.dx", r.dx)
+    _positive("resolution.h_over_dx", r.h_over_dx)
+    _positive("resolution.cell_over_h", r.cell_over_h)
+    if r.kernel not in KERNELS:
+        _fail("resolution.kernel", r.kernel, f"one of {KERNELS}")
+    if s.regions.sph is not None:
+        for axis, length in enumerate((lx, ly)):
+            n = length / r.dx
+            if abs(n - round(n)) > 1e-9 * max(1.0, n):
+                _fail(
+                    "resolution.dx",
+                    r.dx,
+                    f"domain length {length!r} along axis {axis} must be an integer "
+                    f"multiple of dx (got {n:.6g} spacings)",
+                )
+    # time
+    t = s.time
+    _positive("time.t_end", t.t_end)
+    for name in ("cfl", "viscous", "force", "courant"):
+        _unit_interval(f"time.{name}", getattr(t, name))
+    if t.dt is not None:
+        _positive("time.dt", t.dt)
+    lo, hi = s.physics.density_band
+    if not (0 < lo < 1 < hi):
+        _fail("physics.density_band", s.physics.density_band, "0 < lo < 1 < hi")
+    # regions
+    reg = s.regions
+    if reg.sph is None and reg.mesh is None:
+        _fail("regions", reg, "an SPH region, a VoF mesh, or both")
+    if reg.sph is not None:
+        if reg.sph.area() <= 0 or (isinstance(reg.sph, Disc) and reg.sph.radius <= 0):
+            _fail("regions.sph", reg.sph, "a region of positive area")
+        (blo, bhi) = reg.sph.bounds()
+        tol = 1e-12 * max(lx, ly)
+        if (
+            blo[0] < d.lo[0] - tol
+            or blo[1] < d.lo[1] - tol
+            or bhi[0] > d.hi[0] + tol
+            or bhi[1] > d.hi[1] + tol
+        ):
+            _fail("regions.sph", reg.sph, f"inside the domain {d.lo}..{d.hi}")
+    if reg.sph is not None and reg.mesh is not None and not reg.coupled:
+        _fail("regions.coupled", reg.coupled, "the name of the mesh's coupled curve group")
+    for group, kind in reg.boundaries.items():
+        if kind not in BOUNDARY_KINDS:
+            _fail(f"regions.boundaries[{group!r}]", kind, f"one of {BOUNDARY_KINDS}")
+    # initial condition: sample the callables on a lattice over the domain
+    x = _sample_points(s)
+    fluid_names = s.initial.fluid_names(x)
+    unknown = sorted(set(map(str, fluid_names)) - set(names))
+    if unknown:
+        _fail("initial.fluid", unknown[0], f"a fluid name of {names}")
+    u = np.asarray(s.initial.velocity(x), dtype=float)
+    if u.shape != x.shape:
+        _fail("initial.velocity", f"shape {u.shape}", f"an array of shape {x.shape}")
+    if not np.all(np.isfinite(u)):
+        bad = x[~np.all(np.isfinite(u), axis=1)][0]
+        _fail("initial.velocity", f"non-finite value at x={tuple(bad)}", "finite values")
+    if s.initial.pressure is not None:
+        p = np.asarray(s.initial.pressure(x), dtype=float)
+        if p.shape != (len(x),) or not np.all(np.isfinite(p)):
+            _fail("initial.pressure", "non-finite or wrongly shaped", "finite (N,) values")
+    if reg.mesh is not None and check_mesh:
+        from meshes import check_mesh_spec
+
+        check_mesh_spec(s)
+
+
+def _sample_points(s: Scene, n: int = 33) -> Array:
+    (x0, y0), (x1, y1) = s.domain.lo, s.domain.hi
+    gx, gy = np.meshgrid(np.linspace(x0, x1, n), np.linspace(y0, y1, n), indexing="ij")
+    return np.column_stack([gx.ravel(), gy.ravel()])
