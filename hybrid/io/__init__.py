@@ -1,1 +1,1 @@
-"""io"""
+"""Output: summary.json, series.csv, VTU particles, XDMF fields, figures, progress."""

@@ -1,0 +1,136 @@
+"""Command line: ``hybrid list | run | bench | report``.
+
+Errors print one line without a traceback (``--debug`` shows it) and exit with code 2
+for bad input, 1 for a numerical failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+from hybrid import __version__
+from hybrid.errors import ConfigError, SolverFailure
+
+
+def _parse_sets(scene_name: str, items: Sequence[str]) -> dict[str, Any]:
+    from hybrid.scenes import parse_value
+
+    values: dict[str, Any] = {}
+    for item in items:
+        if "=" not in item:
+            raise ConfigError(f"--set {item!r}: expected key=value")
+        key, text = item.split("=", 1)
+        values[key.strip()] = parse_value(scene_name, key.strip(), text.strip())
+    return values
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    from hybrid.scenes import SCENES, describe, parameters
+
+    width = max((len(n) for n in SCENES), default=0)
+    for name in sorted(SCENES):
+        keys = ", ".join(f"{k}={p.default!r}" for k, p in parameters(name).items())
+        print(f"{name:<{width}}  {describe(name)}")
+        if args.verbose:
+            print(f"{'':<{width}}    --set keys: {keys}")
+    return 0
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    from hybrid.run import run
+    from hybrid.scenes import make
+
+    overrides = _parse_sets(args.scene, args.set or [])
+    scene = make(args.scene, overrides)
+    out = Path(args.out) if args.out else Path("results") / f"{args.scene}-{scene.hash()}"
+    result = run(scene, out=out, quiet=args.quiet)
+    s = result.summary
+    if _rank() == 0:
+        print(f"{scene.name} [{s['mode']}]: {s['steps']} steps to t={s['t_end']:.4g} in "
+              f"{s['wall_s']:.1f} s; results in {out}")
+    if not s["stable"]:
+        print(f"hybrid: run failed: {s['failure']}", file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from hybrid.bench import run_bench
+
+    result = run_bench(args.what, args.n, args.steps)
+    if _rank() == 0:
+        if args.json:
+            print(json.dumps(result))
+        else:
+            for k, v in result.items():
+                print(f"{k:>28}: {v}")
+    return 0
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    path = Path(args.dir) / "summary.json"
+    if not path.exists():
+        raise ConfigError(f"report: {path} does not exist")
+    data = json.loads(path.read_text())
+    for k, v in data.items():
+        print(f"{k:>20}: {json.dumps(v)}")
+    return 0
+
+
+def _rank() -> int:
+    try:
+        from mpi4py import MPI
+
+        return MPI.COMM_WORLD.rank
+    except ImportError:  # pragma: no cover
+        return 0
+
+
+def parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="hybrid", description="Coupled SPH / VoF solver")
+    p.add_argument("--version", action="version", version=f"hybrid {__version__}")
+    p.add_argument("--debug", action="store_true", help="show tracebacks")
+    sub = p.add_subparsers(dest="command", required=True)
+    q = sub.add_parser("list", help="named scenes")
+    q.add_argument("-v", "--verbose", action="store_true", help="show --set keys")
+    q.set_defaults(func=cmd_list)
+    q = sub.add_parser("run", help="run a named scene")
+    q.add_argument("scene")
+    q.add_argument("--set", action="append", metavar="KEY=VALUE", help="scene parameter")
+    q.add_argument("--out", help="results folder (default results/SCENE-HASH)")
+    q.add_argument("--quiet", action="store_true", help="no progress bar")
+    q.set_defaults(func=cmd_run)
+    q = sub.add_parser("bench", help="performance benchmarks")
+    q.add_argument("what", choices=["sph", "vof", "skip"])
+    q.add_argument("-n", type=int, default=None, help="particles (sph) or cells per side (vof)")
+    q.add_argument("--steps", type=int, default=None)
+    q.add_argument("--json", action="store_true", help="one JSON object on stdout")
+    q.set_defaults(func=cmd_bench)
+    q = sub.add_parser("report", help="print a results folder's summary")
+    q.add_argument("dir")
+    q.set_defaults(func=cmd_report)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except ConfigError as exc:
+        if args.debug:
+            raise
+        print(f"hybrid: error: {exc}", file=sys.stderr)
+        return 2
+    except SolverFailure as exc:
+        if args.debug:
+            raise
+        print(f"hybrid: run failed: {exc}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,183 @@
+"""``run(scene) -> Result``: build the solver the scene asks for and drive its time loop.
+
+The loop is the same for every mode: pick ``dt`` (fixed, or the solver's stable step,
+shortened to land on output times and ``t_end``), advance, record the scene's analyses
+at series times, write fields at output times, and stop cleanly on a
+:class:`~hybrid.errors.SolverFailure` after restoring and writing the last good state.
+Results follow the contract of DESIGN.md: ``summary.json``, ``series.csv``,
+``fields/``, ``figures/``.
+"""
+
+from __future__ import annotations
+
+import math
+import subprocess
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hybrid import __version__
+from hybrid.errors import SolverFailure
+from hybrid.scene import Scene
+
+
+@dataclass
+class Result:
+    """What a run produced: the summary (as written), the series, the output folder."""
+
+    summary: dict[str, Any]
+    series: dict[str, list[float]] = field(default_factory=dict)
+    out: Path | None = None
+    solver: Any = None
+
+
+def build_solver(scene: Scene, comm: Any = None) -> Any:
+    """The solver for ``scene.mode``; only that mode's modules are imported."""
+    mode = scene.mode
+    if mode == "sph":
+        from hybrid.sph import build
+    elif mode == "vof":
+        from hybrid.vof_fem import build
+    else:
+        from hybrid.coupling import build
+    return build(scene, comm)
+
+
+def code_version() -> str:
+    """Package version plus the git commit of the checkout, when there is one."""
+    try:
+        rev = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                             text=True, cwd=Path(__file__).parent, timeout=5)
+        sha = rev.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        sha = ""
+    return f"{__version__}+{sha}" if sha else __version__
+
+
+def _default_comm(comm: Any) -> Any:
+    if comm is not None:
+        return comm
+    try:
+        from mpi4py import MPI
+    except ImportError:  # pragma: no cover - mpi4py is part of the stack
+        return None
+    return MPI.COMM_WORLD
+
+
+def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
+        quiet: bool = False, max_steps: int | None = None) -> Result:
+    """Validate ``scene``, run it to ``t_end`` and write the results to ``out``.
+
+    Parameters
+    ----------
+    scene : the scene; validated first (``ConfigError`` before anything runs).
+    out : results folder; None writes nothing (tests).
+    comm : MPI communicator (default ``COMM_WORLD``).
+    quiet : no progress bar.
+    max_steps : stop after this many steps (smoke tests and benchmarks).
+    """
+    from hybrid import diagnostics
+    from hybrid.diagnostics.mass import mass_report
+    from hybrid.io.progress import Progress
+
+    scene.validate()
+    comm = _default_comm(comm)
+    rank = 0 if comm is None else comm.rank
+    out = Path(out) if out is not None else None
+    wall0 = _time.perf_counter()
+
+    solver = build_solver(scene, comm)
+    analyses = diagnostics.build(scene, comm)
+    series: dict[str, list[float]] = {"t": []}
+
+    def record() -> None:
+        series["t"].append(solver.t)
+        for a in analyses:
+            for k, v in a.record(solver).items():
+                series.setdefault(k, []).append(float(v))
+
+    t_end = scene.time.t_end
+    out_every = scene.output.every
+    ser_every = scene.output.series_every
+    fields_on = out is not None and scene.output.fields
+    field_index = 0
+
+    def write_fields(sub: str | None = None) -> None:
+        nonlocal field_index
+        d = out / "fields" / sub if sub else out / "fields"  # type: ignore[operator]
+        solver.write_fields(d, field_index)
+        field_index += 1
+
+    mass0 = solver.mass()
+    record()
+    if fields_on:
+        write_fields()
+    next_out = out_every if out_every > 0 else math.inf
+    next_ser = ser_every if ser_every > 0 else math.inf
+    failure: str | None = None
+    progress = Progress(t_end, f"{scene.name} [{scene.mode}]", enabled=not quiet and rank == 0)
+    eps = 1e-12 * t_end
+    dt_min, dt_max = math.inf, 0.0
+    try:
+        while solver.t < t_end - eps:
+            if max_steps is not None and solver.step_index >= max_steps:
+                break
+            dt = scene.time.dt if scene.time.dt is not None else solver.stable_dt()
+            target = min(t_end, next_out, next_ser)
+            if solver.t + dt > target - eps:
+                dt = target - solver.t
+            elif solver.t + 2 * dt > target:  # avoid a sliver step before the target
+                dt = 0.5 * (target - solver.t)
+            dt_min, dt_max = min(dt_min, dt), max(dt_max, dt)
+            solver.advance(dt)
+            progress.update(solver.t, dt=dt, step=solver.step_index)
+            if solver.t >= next_ser - eps:
+                record()
+                next_ser += ser_every
+            if solver.t >= next_out - eps:
+                if fields_on:
+                    write_fields()
+                next_out += out_every
+    except SolverFailure as exc:
+        failure = str(exc)
+        solver.restore_last_good()
+        if out is not None:
+            write_fields("last_good")
+    finally:
+        progress.close()
+    if failure is None and (not series["t"] or series["t"][-1] < solver.t - eps):
+        record()
+    if failure is None and fields_on and out_every <= 0:
+        write_fields()
+
+    summary: dict[str, Any] = {
+        "scene": scene.name,
+        "scene_hash": scene.hash(),
+        "code_version": code_version(),
+        "mode": scene.mode,
+        "params": dict(scene.params),
+        **solver.counts(),
+        "ranks": 1 if comm is None else comm.size,
+        "steps": solver.step_index,
+        "t_end": solver.t,
+        "dt_min": dt_min if dt_min < math.inf else None,
+        "dt_max": dt_max if dt_max > 0 else None,
+        "wall_s": None,
+        "mass": mass_report(mass0, solver.mass()),
+        "stable": failure is None,
+        "failure": failure,
+    }
+    for a in analyses:
+        summary.update(a.finish(solver, series))
+    summary["wall_s"] = _time.perf_counter() - wall0
+    if out is not None and rank == 0:
+        from hybrid.io.figures import plot_series
+        from hybrid.io.series import write_series
+        from hybrid.io.summary import write_summary
+
+        write_summary(out, summary)
+        write_series(out / "series.csv", series)
+        if scene.output.figures:
+            plot_series(out / "figures", series, f"{scene.name} [{scene.mode}]")
+    return Result(summary=summary, series=series, out=out, solver=solver)

@@ -1,0 +1,90 @@
+"""The seed's Kelvin–Helmholtz benchmark (section IV), as VoF-only, SPH-only or coupled.
+
+Periodic box ``x in [0, L]``, ``y in [-L, L]``; fluid ``inner`` in ``|y| < L/2``, fluid
+``outer`` elsewhere; shear layer
+
+    u_x = U [tanh((y + L/2)/a) - tanh((y - L/2)/a) - 1],
+    u_y = A sin(2 pi x / L) [exp(-(y + L/2)^2/s^2) + exp(-(y - L/2)^2/s^2)],
+
+with ``a = 0.05 L``, ``A = 0.01 U``, ``s = 0.2 L``, ``Re = rho 2U L / mu = 1e4`` and
+``Ma = U / c = 0.1`` (Lecoanet et al. 2016 as adapted by the seed). The coupled case puts
+the SPH band at ``y in [L/4, 3L/4]`` (the upper interface) and VoF cells of
+``Δx = H = 3 dx`` everywhere else.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hybrid.scene import (Box, Domain, Fluid, Initial, MeshSpec, Output, Physics, Regions,
+                          Resolution, Scene, Time)
+from hybrid.scenes.registry import scene
+
+L = 1.0
+U = 1.0
+A_SHEAR = 0.05
+A_SEED = 0.01
+S_SEED = 0.2
+MODES = ("coupled", "sph", "vof")
+
+
+def kh_velocity(x: np.ndarray) -> np.ndarray:
+    """The seed's shear layer with the seeded ``k = 2 pi / L`` mode."""
+    y = x[:, 1]
+    ux = U * (np.tanh((y + 0.5 * L) / (A_SHEAR * L)) - np.tanh((y - 0.5 * L) / (A_SHEAR * L)) - 1.0)
+    uy = (A_SEED * U * np.sin(2.0 * np.pi * x[:, 0] / L)
+          * (np.exp(-((y + 0.5 * L) ** 2) / (S_SEED * L) ** 2)
+             + np.exp(-((y - 0.5 * L) ** 2) / (S_SEED * L) ** 2)))
+    return np.column_stack([ux, uy])
+
+
+def kh_fluid(x: np.ndarray) -> np.ndarray:
+    """``inner`` in ``|y| < L/2``, ``outer`` elsewhere."""
+    return np.where(np.abs(x[:, 1]) < 0.5 * L, "inner", "outer")
+
+
+@scene("kelvin_helmholtz")
+def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio: float = 1.0,
+                     t_end: float = 4.0, re: float = 1e4, ma: float = 0.1,
+                     gamma: float = 7.0, kernel: str = "quintic",
+                     series_dt: float = 0.05, output_dt: float = 1.0) -> Scene:
+    """Seed's Kelvin–Helmholtz benchmark (Re=1e4, Ma=0.1), mode coupled|sph|vof."""
+    from hybrid.errors import ConfigError
+
+    if mode not in MODES:
+        raise ConfigError(f"mode = {mode!r} is not allowed: one of {MODES}")
+    if resolution <= 0 or resolution % 3:
+        raise ConfigError(
+            f"resolution = {resolution!r} is not allowed: L/dx must be a positive multiple "
+            f"of 3 (VoF cells are H = 3 dx)")
+    dx = L / resolution
+    c = U / ma
+    nu = 2.0 * U * L / re
+    fluids = (Fluid("outer", 1.0, c, gamma, 1.0 * nu),
+              Fluid("inner", density_ratio, c, gamma, density_ratio * nu))
+    domain = Domain((0.0, -L), (L, L), (True, True))
+    periodic = {"left": "periodic", "right": "periodic", "bottom": "periodic", "top": "periodic"}
+    cells = resolution // 3
+    if mode == "sph":
+        regions = Regions(sph=Box((0.0, -L), (L, L)))
+    elif mode == "vof":
+        regions = Regions(mesh=MeshSpec("periodic_box", {"L": L, "y0": -L, "y1": L, "nx": cells,
+                                                         "ny": 2 * cells, "cell": "quad"}),
+                          boundaries=periodic)
+    else:
+        regions = Regions(sph=Box((0.0, 0.25 * L), (L, 0.75 * L)),
+                          mesh=MeshSpec("kh_coupled_strip", {"L": L, "dx": dx,
+                                                             "cell_over_dx": 3, "cell": "quad"}),
+                          coupled="coupled", boundaries={**periodic, "coupled": "coupled"})
+    return Scene(
+        name="kelvin_helmholtz",
+        domain=domain,
+        fluids=fluids,
+        initial=Initial(fluid=kh_fluid, velocity=kh_velocity),
+        regions=regions,
+        resolution=Resolution(dx=dx, kernel=kernel),
+        time=Time(t_end=t_end),
+        physics=Physics(),
+        output=Output(every=output_dt, series_every=series_dt),
+        analysis=("kh_mode",),
+    )

@@ -1,0 +1,32 @@
+import numpy as np
+import pytest
+
+from hybrid.diagnostics.kh_mode import growth_rate, mode_amplitude, mode_sums
+from hybrid.scenes.kelvin_helmholtz import kh_velocity
+from hybrid.solver import Sample
+
+
+def lattice_sample(n):
+    dx = 1.0 / n
+    x, y = np.meshgrid((np.arange(n) + 0.5) * dx, -1 + (np.arange(2 * n) + 0.5) * dx,
+                       indexing="ij")
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    N = len(pts)
+    return Sample(pts, kh_velocity(pts), np.full(N, dx * dx), np.ones((N, 1)), np.ones(N),
+                  np.zeros(N))
+
+
+@pytest.mark.parametrize("n", [100, 200])
+def test_initial_amplitude_matches_continuous_value(n):
+    # continuous value of the seed's initial condition: A * int g e dy / int e dy = 0.006464
+    smp = lattice_sample(n)
+    M = mode_amplitude(mode_sums(smp, 0.5, 0.0, 1.0, 1.0))
+    assert M == pytest.approx(0.0064644, rel=2e-3)
+    M_lo = mode_amplitude(mode_sums(smp, -0.5, -1.0, 0.0, 1.0))
+    assert M_lo == pytest.approx(M, rel=1e-10)
+
+
+def test_growth_rate_recovers_exponential():
+    t = np.linspace(0, 2, 41)
+    assert growth_rate(t, 1e-3 * np.exp(3.5 * t)) == pytest.approx(3.5, rel=1e-10)
+    assert np.isnan(growth_rate(t[:2], t[:2]))
