@@ -41,7 +41,8 @@ demo: venv
 
 test: venv
 	$(PY) -m pytest -q -m "not slow" tests
-	$(MPIRUN) $(PY) -m pytest -q -m "mpi and not slow" -p no:cacheprovider tests
+	$(MPIRUN) $(PY) -m pytest -q -m "mpi and not slow" -p no:cacheprovider tests; \
+	rc=$$?; [ $$rc -eq 0 ] || [ $$rc -eq 5 ] || exit $$rc
 
 validate: venv
 	$(PY) -m pytest -q -m slow tests

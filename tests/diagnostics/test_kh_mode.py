@@ -30,3 +30,30 @@ def test_growth_rate_recovers_exponential():
     t = np.linspace(0, 2, 41)
     assert growth_rate(t, 1e-3 * np.exp(3.5 * t)) == pytest.approx(3.5, rel=1e-10)
     assert np.isnan(growth_rate(t[:2], t[:2]))
+
+
+@pytest.mark.mpi
+def test_kh_mode_reduction_is_rank_agnostic():
+    from mpi4py import MPI
+
+    from hybrid.diagnostics.kh_mode import KHMode
+    from hybrid.scenes import make
+
+    comm = MPI.COMM_WORLD
+    full = lattice_sample(60)
+    mine = np.arange(len(full.x)) % comm.size == comm.rank  # interleaved partition
+
+    class Part:
+        def sample(self):
+            return Sample(*(getattr(full, k)[mine] for k in ("x", "u", "volume", "alpha",
+                                                                 "rho", "p")))
+
+    class Whole:
+        def sample(self):
+            return full
+
+    scene = make("kelvin_helmholtz", {"mode": "sph"})
+    par = KHMode(scene, comm).record(Part())
+    ser = KHMode(scene, None).record(Whole())
+    for k in ser:
+        assert par[k] == pytest.approx(ser[k], rel=1e-12)
