@@ -1,0 +1,161 @@
+"""The seed's Kelvin–Helmholtz study (section IV): VoF-only, SPH-only and coupled runs.
+
+Writes, in ``--out``:
+
+- ``fig2_fluid_distribution.png``: fluid in ``x, y in [0, L]`` at ``t_end`` per run
+  (the seed's Fig. 2);
+- ``fig3_mode_amplitude.png``: ``M(t)`` of the ``k = 2 pi / L`` mode per run (Fig. 3);
+- ``M.csv``: the ``M(t)`` series of every run on the common output times;
+- ``report.md``: growth rate, ``M`` at t = 1..4, RMS differences, mass drift, wall time;
+- one results folder per run (``summary.json``, ``series.csv``, ``fields/``).
+
+Usage::
+
+    python workflows/kelvin_helmholtz.py --out results/kh --resolution 120 --t-end 4
+    python workflows/kelvin_helmholtz.py --modes sph vof --resolution 600   # paper's dx
+"""
+
+from __future__ import annotations
+
+# ---------------------------------------------------------------- parameters
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hybrid.diagnostics.kh_mode import RAYLEIGH_RATE
+from hybrid.errors import ConfigError
+from hybrid.run import run
+from hybrid.scenes import make
+
+ALL_MODES = ("vof", "sph", "coupled")
+COLOURS = {"vof": "tab:orange", "sph": "tab:blue", "coupled": "tab:green"}
+
+
+def parse(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="results/kelvin_helmholtz")
+    p.add_argument("--modes", nargs="+", default=list(ALL_MODES), choices=ALL_MODES)
+    p.add_argument("--resolution", type=int, default=60, help="L/dx (multiple of 3; paper: 600)")
+    p.add_argument("--density-ratio", type=float, default=1.0)
+    p.add_argument("--t-end", type=float, default=4.0)
+    p.add_argument("--quiet", action="store_true")
+    return p.parse_args(argv)
+
+
+# ---------------------------------------------------------------- runs
+def run_modes(args: argparse.Namespace) -> dict[str, object]:
+    out = Path(args.out)
+    results = {}
+    for mode in args.modes:
+        scene = make("kelvin_helmholtz", {"mode": mode, "resolution": args.resolution,
+                                          "density_ratio": args.density_ratio,
+                                          "t_end": args.t_end})
+        print(f"[kh] {mode}: dx = L/{args.resolution}, t_end = {args.t_end}", flush=True)
+        results[mode] = run(scene, out=out / mode, quiet=args.quiet)
+        s = results[mode].summary
+        print(f"[kh] {mode}: {s['steps']} steps, {s['wall_s']:.1f} s, stable={s['stable']}",
+              flush=True)
+    return results
+
+
+# ---------------------------------------------------------------- analysis
+def rms_difference(t_a, m_a, t_b, m_b) -> float:
+    """RMS of ``M_a - M_b`` relative to the RMS of ``M_b`` on ``t_b``'s times."""
+    m_a_on_b = np.interp(t_b, t_a, m_a)
+    return float(np.sqrt(np.mean((m_a_on_b - m_b) ** 2)) / np.sqrt(np.mean(np.asarray(m_b) ** 2)))
+
+
+def fluid_distribution(ax, result, title: str) -> None:
+    """Filled contour of the ``inner`` fluid's volume fraction over ``x, y in [0, L]``."""
+    smp = result.solver.sample()
+    sel = (smp.x[:, 1] >= -0.05) & (smp.x[:, 1] <= 1.05)
+    x, y, a = smp.x[sel, 0], smp.x[sel, 1], smp.alpha[sel, -1]
+    # periodic copies in x so the contour closes at x = 0 and x = L
+    x = np.concatenate([x - 1.0, x, x + 1.0])
+    y, a = np.tile(y, 3), np.tile(a, 3)
+    ax.tricontourf(x, y, a, levels=[-0.01, 0.5, 1.01], colors=["#a6cee3", "#1f4e99"])
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
+    ax.set_aspect("equal")
+    ax.set_title(title)
+    ax.set_xlabel("x / L")
+
+
+def figures_and_report(args: argparse.Namespace, results: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(args.out)
+    modes = list(results)
+    fig, axes = plt.subplots(1, len(modes), figsize=(4 * len(modes), 4.2), dpi=130,
+                             squeeze=False)
+    for ax, mode in zip(axes[0], modes):
+        fluid_distribution(ax, results[mode], f"{mode.upper()}, t = {results[mode].solver.t:.2f}")
+    axes[0][0].set_ylabel("y / L")
+    fig.tight_layout()
+    fig.savefig(out / "fig2_fluid_distribution.png")
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=130)
+    for mode in modes:
+        s = results[mode].series
+        ax.semilogy(s["t"], s["M"], color=COLOURS[mode], lw=1.8, label=mode)
+    t = np.linspace(0.0, 1.6, 50)
+    M0 = results[modes[0]].series["M"][0]
+    ax.semilogy(t, M0 * np.exp(RAYLEIGH_RATE * t), "k:", lw=1, label=f"exp({RAYLEIGH_RATE} t)")
+    ax.set_xlabel("t")
+    ax.set_ylabel("M")
+    ax.set_title(f"KH mode amplitude, k = 2π/L, dx = L/{args.resolution}")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(out / "fig3_mode_amplitude.png")
+    plt.close(fig)
+
+    t_ref = np.asarray(results[modes[0]].series["t"])
+    with open(out / "M.csv", "w") as fh:
+        fh.write("t," + ",".join(f"M_{m}" for m in modes) + "\n")
+        cols = [np.interp(t_ref, results[m].series["t"], results[m].series["M"]) for m in modes]
+        for i, tt in enumerate(t_ref):
+            fh.write(f"{tt!r}," + ",".join(repr(float(c[i])) for c in cols) + "\n")
+
+    lines = [f"# Kelvin–Helmholtz, dx = L/{args.resolution}, density ratio "
+             f"{args.density_ratio}, t_end = {args.t_end}", "",
+             "| run | stable | growth rate (t 0.4–1.2) | M(0) | M(1) | M(2) | M(3) | M(4) | "
+             "max mass drift | steps | wall s |", "|" + "---|" * 11]
+    for mode in modes:
+        s = results[mode].summary
+        drift = max(s["mass"]["relative_error"].values())
+        ms = [s.get(k) for k in ("M0", "M_t1", "M_t2", "M_t3", "M_t4")]
+        fmt = " | ".join("—" if v is None else f"{v:.4g}" for v in ms)
+        lines.append(f"| {mode} | {s['stable']} | {s['growth_rate']:.4g} | {fmt} | "
+                     f"{drift:.2e} | {s['steps']} | {s['wall_s']:.1f} |")
+    lines += ["", f"Inviscid Rayleigh growth rate: {RAYLEIGH_RATE}.", ""]
+    for a, b in (("coupled", "sph"), ("coupled", "vof"), ("sph", "vof")):
+        if a in results and b in results:
+            sa, sb = results[a].series, results[b].series
+            lines.append(f"- RMS difference of M, {a} vs {b}: "
+                         f"{100 * rms_difference(sa['t'], sa['M'], sb['t'], sb['M']):.2f} %")
+    (out / "report.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+# ---------------------------------------------------------------- main
+def main(argv: list[str] | None = None) -> int:
+    args = parse(argv)
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    try:
+        results = run_modes(args)
+    except ConfigError as exc:
+        print(f"kelvin_helmholtz: error: {exc}", file=sys.stderr)
+        return 2
+    figures_and_report(args, results)
+    return 0 if all(r.summary["stable"] for r in results.values()) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
