@@ -1,0 +1,133 @@
+"""Build an :class:`~hybrid.sph.solver.SPHSolver` from a :class:`~hybrid.scene.Scene`.
+
+Set-up, once: particles on the Cartesian lattice ``lo + (i + 1/2) dx`` of the domain that
+lie inside ``scene.regions.sph`` (a Box or a Disc), fluid, velocity and density from
+``scene.initial`` (density from the initial pressure by the EOS of each particle's
+fluid, else ``rho0``), mass ``m = rho dx^2``; Adami wall particles on the non-periodic
+sides the SPH region touches; the term set the scene needs and its specialised kernel.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from hybrid.eos import density
+from hybrid.errors import ConfigError
+from hybrid.scene import Scene
+from hybrid.sph.kernels import make_kernel
+from hybrid.sph.neighbours import NeighbourList
+from hybrid.sph.particles import FLUID, WALL, Particles
+from hybrid.sph.rates import TermSet, make_rates
+from hybrid.sph.solver import SPHSolver
+from hybrid.sph.walls import make_walls
+
+#: spare capacity on top of the initial particle count (coupling ghosts, new particles)
+SPARE = 0.25
+
+
+def lattice(scene: Scene) -> np.ndarray:
+    """Lattice points ``lo + (i + 1/2) dx`` of the domain inside ``regions.sph``."""
+    d = scene.domain
+    dx = scene.resolution.dx
+    lo = np.asarray(d.lo, float)
+    n = np.rint((np.asarray(d.hi, float) - lo) / dx).astype(int)
+    gx, gy = np.meshgrid(np.arange(n[0]), np.arange(n[1]), indexing="ij")
+    pts = np.column_stack([lo[0] + (gx.ravel() + 0.5) * dx, lo[1] + (gy.ravel() + 0.5) * dx])
+    inside = scene.regions.sph.signed_distance(pts) < 0.0
+    return pts[inside]
+
+
+def terms_for(scene: Scene) -> TermSet:
+    """Only the terms the scene needs (see DESIGN.md, "build only what is needed")."""
+    ph = scene.physics
+    return TermSet(
+        multi=len(scene.fluids) > 1,
+        viscous=bool(ph.viscosity) and any(f.mu > 0 for f in scene.fluids),
+        shifting=bool(ph.shifting),
+        diffusion=bool(ph.density_diffusion) and ph.delta > 0,
+        tic=bool(ph.tic),
+        gravity=tuple(ph.gravity) != (0.0, 0.0),
+        kernel=scene.resolution.kernel,
+    )
+
+
+def _wall_sides(scene: Scene) -> tuple[bool, bool]:
+    """Per axis: does the SPH region touch a non-periodic side of the domain?"""
+    d = scene.domain
+    (blo, bhi) = scene.regions.sph.bounds()
+    tol = 0.5 * scene.resolution.dx
+    out = []
+    for a in range(2):
+        touch = blo[a] <= d.lo[a] + tol or bhi[a] >= d.hi[a] - tol
+        out.append((not d.periodic[a]) and touch)
+    return out[0], out[1]
+
+
+def build(scene: Scene, comm: Any = None) -> SPHSolver:
+    """The SPH solver of ``scene`` (SPH-only scenes; the coupling adds ghosts later)."""
+    if scene.regions.sph is None:
+        raise ConfigError("regions.sph = None is not allowed: the SPH solver needs an SPH region")
+    if comm is not None and comm.size > 1:
+        raise ConfigError(f"ranks = {comm.size} is not allowed: the SPH solver runs on one "
+                          "rank (threads via NUMBA_NUM_THREADS); slab decomposition is not "
+                          "implemented")
+    scene.validate(check_mesh=False)
+    res = scene.resolution
+    ph = scene.physics
+    dx = float(res.dx)
+    kernel = make_kernel(res.kernel, res.H)
+    names = tuple(f.name for f in scene.fluids)
+    rho0_f = np.array([f.rho0 for f in scene.fluids], float)
+    c_f = np.array([f.c for f in scene.fluids], float)
+    gamma_f = np.array([f.gamma for f in scene.fluids], float)
+    mu_f = np.array([f.mu if ph.viscosity else 0.0 for f in scene.fluids], float)
+    p_b = float(ph.background_pressure)
+
+    x = lattice(scene)
+    if len(x) == 0:
+        raise ConfigError(f"regions.sph = {scene.regions.sph!r} is not allowed: it holds no "
+                          f"lattice point at dx = {dx}")
+    fl = np.array([scene.fluid_index(str(s)) for s in scene.initial.fluid_names(x)], np.int32)
+    u = np.asarray(scene.initial.velocity(x), float)
+    if scene.initial.pressure is not None:
+        p = np.asarray(scene.initial.pressure(x), float)
+        rho = np.asarray(density(p, rho0_f[fl], c_f[fl], gamma_f[fl], p_b), float)
+        if not np.all(np.isfinite(rho)) or np.any(rho <= 0):
+            raise ConfigError("initial.pressure gives a non-positive or non-finite density "
+                              "through the EOS (pressure below -rho0 c^2/gamma + p_b)")
+    else:
+        rho = rho0_f[fl].copy()
+    m = rho * dx * dx
+
+    walls = _wall_sides(scene)
+    wx = np.zeros((0, 2))
+    if walls[0] or walls[1]:
+        periodic_for_walls = (not walls[0], not walls[1])
+        wx = make_walls(scene.domain.lo, scene.domain.hi, periodic_for_walls, dx, res.H)
+    n_total = len(x) + len(wx)
+    P = Particles(int((1.0 + SPARE) * n_total) + 64)
+    P.append(x, u, rho, m, fl, FLUID)
+    if len(wx):
+        from scipy.spatial import cKDTree
+
+        nearest = cKDTree(x).query(wx)[1]
+        wf = fl[nearest]
+        P.append(wx, np.zeros_like(wx), rho0_f[wf], rho0_f[wf] * dx * dx, wf, WALL)
+
+    d = scene.domain
+    lo = np.asarray(d.lo, float)
+    hi = np.asarray(d.hi, float)
+    pad = np.array([0.0 if d.periodic[a] else (np.ceil(res.H / dx) + 1) * dx for a in range(2)])
+    nl = NeighbourList(lo - pad, hi + pad, d.periodic, kernel.H)
+    period = np.array([hi[a] - lo[a] if d.periodic[a] else 0.0 for a in range(2)])
+    terms = terms_for(scene)
+    rates = make_rates(terms, kernel.f)
+    t = scene.time
+    return SPHSolver(particles=P, fluid_names=names, rho0_f=rho0_f, c_f=c_f, gamma_f=gamma_f,
+                     mu_f=mu_f, p_b=p_b, kernel=kernel, terms=terms, rates=rates,
+                     neighbours=nl, lo=lo, period=period, dx=dx, gravity=ph.gravity,
+                     delta=ph.delta, epsilon=ph.epsilon, epsilon_rif=ph.epsilon_rif,
+                     density_band=ph.density_band, cfl=t.cfl, viscous=t.viscous,
+                     force=t.force, has_walls=bool(len(wx)), comm=comm)

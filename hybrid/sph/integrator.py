@@ -1,0 +1,89 @@
+r"""Explicit two-stage time integration (Heun's method, SSP-RK2) and the step size.
+
+With ``y = (x, u, rho)`` and ``f(y) = (u + du, du/dt, drho/dt)``:
+
+.. math::
+
+    y^* = y^n + \delta t\, f(y^n), \qquad
+    y^{n+1} = y^n + \tfrac{\delta t}{2}\left[f(y^n) + f(y^*)\right].
+
+Positions move with the transport velocity ``u + du``. The step is
+
+.. math::
+
+    \delta t = \min\Big( C_{cfl}\frac{dx}{\max_i(c_i + |\vec u_i + \vec{\delta u}_i|)},\;
+      C_\mu \frac{dx^2}{\max_\chi \mu_\chi/\rho_{0,\chi}},\;
+      C_f\sqrt{\frac{dx}{\max_i |\vec a_i|}} \Big)
+
+(Monaghan 1992; Morris et al. 1997), ``c_i = c (rho_i/rho0)^((gamma-1)/2)``, factors
+``scene.time.cfl``, ``.viscous``, ``.force``. The stage-``n`` state is kept in the
+``*0`` buffers, which is the last good state when a step fails.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+
+from hybrid.sph.particles import Particles
+from hybrid.sph.state import correct, predict
+
+
+class Heun:
+    """Buffers and stages of the two-stage scheme.
+
+    ``evaluate(dt, drho, du, ds)`` must refresh neighbours, EOS and walls for the
+    current particle state and write the rates of the fluid particles.
+    """
+
+    def __init__(self, particles: Particles, evaluate: Callable, lo: np.ndarray,
+                 period: np.ndarray) -> None:
+        self.P = particles
+        self.evaluate = evaluate
+        self.lo = lo
+        self.period = period
+        self.capacity = 0
+        self.resize()
+
+    def resize(self) -> None:
+        """(Re)allocate the stage buffers for the particles' capacity."""
+        cap = self.P.capacity
+        if cap == self.capacity:
+            return
+        self.x0 = np.zeros((cap, 2))
+        self.u0 = np.zeros((cap, 2))
+        self.rho0 = np.zeros(cap)
+        self.drho1 = np.zeros(cap)
+        self.du1 = np.zeros((cap, 2))
+        self.ds1 = np.zeros((cap, 2))
+        self.drho = np.zeros(cap)
+        self.du = np.zeros((cap, 2))
+        self.ds = np.zeros((cap, 2))
+        self.capacity = cap
+
+    def save(self) -> None:
+        """Copy the current state into the ``*0`` buffers (start of a step)."""
+        n = self.P.n
+        self.x0[:n] = self.P.x[:n]
+        self.u0[:n] = self.P.u[:n]
+        self.rho0[:n] = self.P.rho[:n]
+
+    def restore(self) -> None:
+        """Put the state saved by :meth:`save` back."""
+        n = self.P.n
+        self.P.x[:n] = self.x0[:n]
+        self.P.u[:n] = self.u0[:n]
+        self.P.rho[:n] = self.rho0[:n]
+
+    def step(self, dt: float) -> None:
+        """One full step of size ``dt``."""
+        P = self.P
+        n = P.n
+        self.save()
+        self.evaluate(dt, self.drho1, self.du1, self.ds1)
+        predict(n, P.kind, dt, self.x0, self.u0, self.rho0, self.du1, self.drho1, self.ds1,
+                P.x, P.u, P.rho, self.lo, self.period)
+        self.evaluate(dt, self.drho, self.du, self.ds)
+        correct(n, P.kind, dt, self.x0, self.u0, self.rho0, self.du1, self.drho1, self.ds1,
+                self.du, self.drho, self.ds, P.x, P.u, P.rho, self.lo, self.period)

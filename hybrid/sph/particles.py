@@ -1,0 +1,100 @@
+"""Particle storage: structure of arrays with spare capacity.
+
+Kinds (``int32`` constants) decide which particle takes part in which sum:
+
+``FLUID``
+    Evolves by eqs. (1)–(3) of the seed.
+``GHOST``
+    Static; its ``u, rho`` (hence ``p``) are set from outside (the coupling fills them
+    from the VoF). Takes part as a neighbour ``j`` in every sum.
+``WALL``
+    Adami et al. (2012) dummy particle: static, its pressure/density/velocity are
+    extrapolated from the fluid every stage (:mod:`hybrid.sph.walls`); a neighbour in
+    every sum.
+``DEACTIVATED``
+    Trapped boundary particle (seed III.B): excluded from the sums of eqs. (1), (2) and
+    not advanced by this solver; the coupling moves it.
+
+Arrays are allocated with ``capacity >= n``; the live particles are ``[0, n)``.
+:meth:`Particles.reserve` grows the capacity (reallocation, never inside a step), and
+:meth:`Particles.append` adds particles (the coupling's ghosts / new boundary particles).
+Callers that change ``x``, ``kind`` or ``n`` must call the solver's
+``invalidate_neighbours()``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+FLUID = np.int32(0)
+GHOST = np.int32(1)
+WALL = np.int32(2)
+DEACTIVATED = np.int32(3)
+KIND_NAMES = {int(FLUID): "fluid", int(GHOST): "ghost", int(WALL): "wall",
+              int(DEACTIVATED): "deactivated"}
+
+#: per-particle float arrays of shape (capacity,) and (capacity, 2)
+SCALARS = ("rho", "m", "p", "V")
+VECTORS = ("x", "u")
+INTS = ("fluid", "kind")
+
+
+class Particles:
+    """Structure-of-arrays particle set.
+
+    Attributes
+    ----------
+    n : number of live particles.
+    x, u : (capacity, 2) position and velocity.
+    rho, m : (capacity,) density and (constant) mass.
+    p, V : (capacity,) pressure and volume ``m/rho`` (derived, refreshed each stage).
+    fluid, kind : (capacity,) int32 fluid index into ``scene.fluids`` and kind.
+    """
+
+    def __init__(self, capacity: int) -> None:
+        self.n = 0
+        self.capacity = 0
+        for name in SCALARS:
+            setattr(self, name, np.zeros(0))
+        for name in VECTORS:
+            setattr(self, name, np.zeros((0, 2)))
+        for name in INTS:
+            setattr(self, name, np.zeros(0, dtype=np.int32))
+        self.reserve(capacity)
+
+    def reserve(self, capacity: int) -> bool:
+        """Grow every array to at least ``capacity`` rows (copying live rows).
+
+        Returns True when arrays were reallocated (views held elsewhere are stale).
+        """
+        if capacity <= self.capacity:
+            return False
+        for name in SCALARS + VECTORS + INTS:
+            old = getattr(self, name)
+            new = np.zeros((capacity,) + old.shape[1:], dtype=old.dtype)
+            new[: self.n] = old[: self.n]
+            setattr(self, name, new)
+        self.kind[self.n:] = DEACTIVATED
+        self.capacity = capacity
+        return True
+
+    def append(self, x: np.ndarray, u: np.ndarray, rho: np.ndarray, m: np.ndarray,
+               fluid: np.ndarray, kind: np.ndarray | int) -> slice:
+        """Append particles; grows capacity by 1.5x when needed. Returns their slice."""
+        k = len(x)
+        if self.n + k > self.capacity:
+            self.reserve(max(self.n + k, int(1.5 * self.capacity) + 16))
+        s = slice(self.n, self.n + k)
+        self.x[s] = x
+        self.u[s] = u
+        self.rho[s] = rho
+        self.m[s] = m
+        self.fluid[s] = fluid
+        self.kind[s] = kind
+        self.V[s] = np.asarray(m) / np.asarray(rho)
+        self.n += k
+        return s
+
+    def live(self, name: str) -> np.ndarray:
+        """View of array ``name`` over the live particles."""
+        return getattr(self, name)[: self.n]

@@ -1,0 +1,266 @@
+"""``SPHSolver``: the seed's ALE weakly-compressible multiphase SPH behind the Solver
+protocol of :mod:`hybrid.solver`.
+
+The solver owns the particle arrays (:class:`hybrid.sph.particles.Particles`), the
+Verlet/cell list, the specialised rate kernel and the two-stage integrator. Nothing in
+:meth:`SPHSolver.advance` reads the scene: constants were unpacked by
+:func:`hybrid.sph.build`.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from hybrid.errors import SolverFailure
+from hybrid.solver import Sample
+from hybrid.sph.integrator import Heun
+from hybrid.sph.kernels import Kernel
+from hybrid.sph.neighbours import NeighbourList
+from hybrid.sph.particles import DEACTIVATED, FLUID, KIND_NAMES, Particles
+from hybrid.sph.rates import TermSet
+from hybrid.sph.shifting import SHIFT_CAP
+from hybrid.sph.state import check, eos_pass, max_speed_terms
+from hybrid.sph.walls import wall_states
+
+_QUANTITY = {1: "position", 2: "velocity", 3: "density", 4: "density ratio rho/rho0"}
+
+
+class SPHSolver:
+    """Weakly-compressible ALE SPH (seed section II.A).
+
+    Parameters are the unpacked scene; use :func:`hybrid.sph.build` to make one.
+
+    Attributes
+    ----------
+    particles : the structure-of-arrays particle set (spare capacity; see
+        :meth:`Particles.reserve`, :meth:`Particles.append`).
+    terms : the :class:`TermSet` the rate kernel was specialised for.
+    last_step : ``{"step", "t", "dt", "dt_acoustic", "dt_viscous", "dt_force", "limit"}``
+        of the latest step (the per-step time-step report).
+    timers : accumulated wall seconds per part of a stage.
+    """
+
+    mode = "sph"
+
+    def __init__(self, *, particles: Particles, fluid_names: tuple[str, ...],
+                 rho0_f: np.ndarray, c_f: np.ndarray, gamma_f: np.ndarray, mu_f: np.ndarray,
+                 p_b: float, kernel: Kernel, terms: TermSet, rates: Callable,
+                 neighbours: NeighbourList, lo: np.ndarray, period: np.ndarray, dx: float,
+                 gravity: tuple[float, float], delta: float, epsilon: float,
+                 epsilon_rif: float, density_band: tuple[float, float], cfl: float,
+                 viscous: float, force: float, has_walls: bool, comm: Any = None) -> None:
+        self.particles = particles
+        self.fluid_names = fluid_names
+        self.rho0_f, self.c_f, self.gamma_f, self.mu_f = rho0_f, c_f, gamma_f, mu_f
+        self.p_b = float(p_b)
+        self.kernel = kernel
+        self.terms = terms
+        self.rates = rates
+        self.nl = neighbours
+        self.lo = lo
+        self.period = period
+        self.dx = float(dx)
+        self.gx, self.gy = float(gravity[0]), float(gravity[1])
+        self.diff_f = delta * kernel.h_sigma * c_f
+        self.epsilon = float(epsilon)
+        self.eps_rif = float(epsilon_rif)
+        self.band = (float(density_band[0]), float(density_band[1]))
+        self.cfl, self.c_visc, self.c_force = cfl, viscous, force
+        self.has_walls = has_walls
+        self.comm = comm
+        self.t = 0.0
+        self.step_index = 0
+        self.H2 = kernel.H**2
+        self.inv_H = 1.0 / kernel.H
+        nu = [m / r for m, r in zip(mu_f, rho0_f) if m > 0]
+        self.nu_max = max(nu) if (nu and terms.viscous) else 0.0
+        self.last_step: dict[str, Any] = {}
+        self.timers = {"neighbours": 0.0, "eos": 0.0, "walls": 0.0, "rates": 0.0,
+                       "update": 0.0, "check": 0.0}
+        self.integrator = Heun(particles, self._evaluate, lo, period)
+        self._amax = math.hypot(self.gx, self.gy)
+        self.refresh()
+
+    # ------------------------------------------------------------------ stages
+    def invalidate_neighbours(self) -> None:
+        """Force a neighbour rebuild (after changing ``x``, ``kind`` or ``n`` outside)."""
+        self.nl.valid = False
+        if self.integrator.capacity != self.particles.capacity:
+            self.integrator.resize()
+
+    def refresh(self) -> None:
+        """Neighbours, EOS and walls for the current state (no time advance)."""
+        P = self.particles
+        t0 = _time.perf_counter()
+        self.nl.update(P.x, P.kind, P.n)
+        t1 = _time.perf_counter()
+        eos_pass(P.n, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f, self.c_f,
+                 self.gamma_f, self.p_b)
+        t2 = _time.perf_counter()
+        if self.has_walls:
+            nl = self.nl
+            wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
+                        nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
+                        self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
+                        self.p_b)
+        t3 = _time.perf_counter()
+        tm = self.timers
+        tm["neighbours"] += t1 - t0
+        tm["eos"] += t2 - t1
+        tm["walls"] += t3 - t2
+
+    def _evaluate(self, dt: float, drho: np.ndarray, du: np.ndarray, ds: np.ndarray) -> None:
+        self.refresh()
+        P = self.particles
+        nl = self.nl
+        t0 = _time.perf_counter()
+        self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.nbr,
+                   nl.box, self.H2, self.inv_H, self.kernel.f_scale, self.mu_f, self.diff_f,
+                   self.epsilon * self.kernel.h_sigma**2 / dt, self.eps_rif,
+                   SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
+        self.timers["rates"] += _time.perf_counter() - t0
+
+    # --------------------------------------------------------------- protocol
+    def dt_limits(self) -> dict[str, float]:
+        """The three step limits of :mod:`hybrid.sph.integrator` for the current state."""
+        P = self.particles
+        it = self.integrator
+        vmax, amax = max_speed_terms(P.n, P.kind, P.fluid, P.u, it.ds, it.du, P.rho,
+                                     self.rho0_f, self.c_f, self.gamma_f)
+        if self.step_index == 0:
+            amax = max(amax, self._amax)
+        out = {"dt_acoustic": self.cfl * self.dx / vmax if vmax > 0 else math.inf,
+               "dt_viscous": (self.c_visc * self.dx**2 / self.nu_max
+                              if self.nu_max > 0 else math.inf),
+               "dt_force": (self.c_force * math.sqrt(self.dx / amax)
+                            if amax > 0 else math.inf)}
+        return out
+
+    def stable_dt(self) -> float:
+        """``min(acoustic CFL, viscous, force)`` limit (see :mod:`hybrid.sph.integrator`)."""
+        lim = self.dt_limits()
+        dt = min(lim.values())
+        if self.comm is not None:
+            from mpi4py import MPI
+
+            dt = self.comm.allreduce(dt, op=MPI.MIN)
+        self._limits = lim
+        return float(dt)
+
+    def advance(self, dt: float) -> None:
+        """One two-stage step of size ``dt``; raises :class:`SolverFailure` on a bad state."""
+        if not (dt > 0 and math.isfinite(dt)):
+            raise SolverFailure(f"SPH step {self.step_index + 1} t={self.t:.6g}: time step "
+                                f"dt = {dt!r} is not a finite positive number",
+                                self.step_index + 1, self.t)
+        t0 = _time.perf_counter()
+        self.integrator.step(dt)
+        t1 = _time.perf_counter()
+        P = self.particles
+        i, code = check(P.n, P.kind, P.fluid, P.x, P.u, P.rho, self.rho0_f, self.band[0],
+                        self.band[1])
+        t2 = _time.perf_counter()
+        self.timers["check"] += t2 - t1
+        rates_t = self.timers
+        rates_t["update"] += 0.0  # the updates are inside integrator.step (see bench)
+        if i >= 0:
+            self._fail(int(i), int(code), dt)
+        self.t += dt
+        self.step_index += 1
+        lim = getattr(self, "_limits", None) or {}
+        self.last_step = {"step": self.step_index, "t": self.t, "dt": dt, **lim,
+                          "limit": min(lim, key=lim.get) if lim else "fixed"}
+        self._limits = None
+
+    def _fail(self, i: int, code: int, dt: float) -> None:
+        P = self.particles
+        f = self.fluid_names[int(P.fluid[i])]
+        if code == 1:
+            val = tuple(P.x[i])
+        elif code == 2:
+            val = tuple(P.u[i])
+        elif code == 3:
+            val = float(P.rho[i])
+        else:
+            val = float(P.rho[i] / self.rho0_f[P.fluid[i]])
+        extra = (f" outside physics.density_band {self.band}" if code == 4
+                 else " is not finite")
+        step = self.step_index + 1
+        t = self.t + dt
+        msg = (f"SPH step {step} t={t:.6g}: particle {i} (fluid {f!r}) "
+               f"{_QUANTITY[code]} = {val}{extra}")
+        exc = SolverFailure(msg, step, t)
+        exc.particle = i  # type: ignore[attr-defined]
+        exc.fluid = f  # type: ignore[attr-defined]
+        exc.quantity = _QUANTITY[code]  # type: ignore[attr-defined]
+        exc.value = val  # type: ignore[attr-defined]
+        raise exc
+
+    def restore_last_good(self) -> None:
+        """Put back the state at the start of the failed step (the last good one)."""
+        self.integrator.restore()
+        self.invalidate_neighbours()
+        self.refresh()
+
+    def _active(self) -> np.ndarray:
+        P = self.particles
+        return np.flatnonzero(P.kind[: P.n] == FLUID)
+
+    def sample(self) -> Sample:
+        """Active fluid particles: ``x, u, volume = m/rho, alpha`` one-hot, ``rho, p``."""
+        from hybrid.eos import pressure
+
+        P = self.particles
+        idx = self._active()
+        fl = P.fluid[idx]
+        rho = P.rho[idx].copy()
+        alpha = np.zeros((len(idx), len(self.fluid_names)))
+        alpha[np.arange(len(idx)), fl] = 1.0
+        p = pressure(rho, self.rho0_f[fl], self.c_f[fl], self.gamma_f[fl], self.p_b)
+        return Sample(x=P.x[idx].copy(), u=P.u[idx].copy(), volume=P.m[idx] / rho,
+                      alpha=alpha, rho=rho, p=np.asarray(p, dtype=float))
+
+    def mass(self) -> dict[str, float]:
+        """``sum m`` per fluid over fluid and deactivated particles (reduced over ranks)."""
+        P = self.particles
+        n = P.n
+        own = (P.kind[:n] == FLUID) | (P.kind[:n] == DEACTIVATED)
+        out = {}
+        for k, name in enumerate(self.fluid_names):
+            sel = own & (P.fluid[:n] == k)
+            v = float(np.sum(P.m[:n][sel]))
+            if self.comm is not None:
+                v = self.comm.allreduce(v)
+            out[name] = v
+        return out
+
+    def counts(self) -> dict[str, int]:
+        n = int(np.count_nonzero(self.particles.kind[: self.particles.n] == FLUID))
+        if self.comm is not None:
+            n = self.comm.allreduce(n)
+        return {"n_particles": n, "n_cells": 0}
+
+    def write_fields(self, directory: Path, index: int) -> None:
+        """All live particles as ``directory/particles_{index:05d}.vtu`` (meshio)."""
+        from hybrid.io.vtu import write_particles
+
+        P = self.particles
+        n = P.n
+        self.refresh()
+        write_particles(Path(directory) / f"particles_{index:05d}.vtu", P.x[:n],
+                        {"u": P.u[:n], "rho": P.rho[:n], "p": P.p[:n],
+                         "fluid": P.fluid[:n].astype(np.int32),
+                         "kind": P.kind[:n].astype(np.int32)})
+
+    def describe(self) -> dict[str, Any]:
+        """Terms built, kernel constants, particle counts by kind."""
+        P = self.particles
+        kinds = {KIND_NAMES[k]: int(np.count_nonzero(P.kind[: P.n] == k)) for k in KIND_NAMES}
+        return {"terms": list(self.terms.names()) + (["walls"] if self.has_walls else []),
+                "kernel": self.kernel.name, "H": self.kernel.H,
+                "h_sigma": self.kernel.h_sigma, "kinds": kinds}

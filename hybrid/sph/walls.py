@@ -1,0 +1,92 @@
+r"""Solid walls with the dummy particles of Adami, Hu & Adams (2012, J. Comput. Phys.
+231, 7057).
+
+Wall particles sit on the lattice outside each non-periodic side, ``ceil(H/dx)``
+layers deep. Every stage their state is extrapolated from the fluid neighbours ``f``:
+
+.. math::
+
+    p_w = \frac{\sum_f p_f W_{wf} + \vec g\cdot\sum_f \rho_f \vec r_{wf} W_{wf}}
+               {\sum_f W_{wf}},\qquad
+    \rho_w = \rho(p_w)\ \text{(EOS of the wall particle's fluid)},\qquad
+    \vec u_w = 2\vec u_{wall} - \frac{\sum_f \vec u_f W_{wf}}{\sum_f W_{wf}}
+
+(eqs. (22), (27) of Adami et al., a resting wall, ``u_wall = 0``; ``r_wf = r_w - r_f``).
+The extrapolated velocity gives no-slip in the viscous term and a no-penetration
+divergence in the continuity equation. A wall particle without fluid neighbours keeps
+``p = p_b`` and ``u = 0``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from hybrid.eos import density
+from hybrid.sph.neighbours import min_image
+from hybrid.sph.particles import FLUID, WALL
+
+
+def make_walls(domain_lo, domain_hi, periodic, dx: float, H: float) -> np.ndarray:
+    """Lattice positions of the wall particles around the non-periodic sides.
+
+    The fluid lattice has points at ``lo + (i + 1/2) dx``; wall layers continue it for
+    ``ceil(H/dx)`` rows beyond each wall (corners included when both axes are walls).
+    """
+    lo = np.asarray(domain_lo, float)
+    hi = np.asarray(domain_hi, float)
+    nl = int(np.ceil(H / dx - 1e-9))
+    n = np.rint((hi - lo) / dx).astype(int)
+    ix = np.arange(-nl if not periodic[0] else 0, n[0] + (nl if not periodic[0] else 0))
+    iy = np.arange(-nl if not periodic[1] else 0, n[1] + (nl if not periodic[1] else 0))
+    gx, gy = np.meshgrid(ix, iy, indexing="ij")
+    gx = gx.ravel()
+    gy = gy.ravel()
+    outside = (gx < 0) | (gx >= n[0]) | (gy < 0) | (gy >= n[1])
+    pts = np.column_stack([lo[0] + (gx[outside] + 0.5) * dx, lo[1] + (gy[outside] + 0.5) * dx])
+    return pts
+
+
+@njit(cache=True, parallel=True)
+def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, nbr, box, H2, inv_H, w_scale,
+                w_shape, gx, gy, rho0_f, c_f, gamma_f, p_b):
+    """Adami extrapolation for every wall particle (gather over fluid neighbours)."""
+    lx = box[0]
+    ly = box[1]
+    hx = 0.5 * lx
+    hy = 0.5 * ly
+    for i in prange(n):
+        if kind[i] != WALL:
+            continue
+        sw = 0.0
+        sp = 0.0
+        sg = 0.0
+        sux = 0.0
+        suy = 0.0
+        for k in range(start[i], start[i + 1]):
+            j = nbr[k]
+            if kind[j] != FLUID:
+                continue
+            dx = min_image(x[i, 0] - x[j, 0], lx, hx)
+            dy = min_image(x[i, 1] - x[j, 1], ly, hy)
+            r2 = dx * dx + dy * dy
+            if r2 >= H2:
+                continue
+            w = w_scale * w_shape(r2**0.5 * inv_H)
+            sw += w
+            sp += p[j] * w
+            sg += rho[j] * (gx * dx + gy * dy) * w
+            sux += u[j, 0] * w
+            suy += u[j, 1] * w
+        f = fluid[i]
+        if sw > 0.0:
+            pw = (sp + sg) / sw
+            u[i, 0] = -sux / sw
+            u[i, 1] = -suy / sw
+        else:
+            pw = p_b
+            u[i, 0] = 0.0
+            u[i, 1] = 0.0
+        p[i] = pw
+        rho[i] = density(pw, rho0_f[f], c_f[f], gamma_f[f], p_b)
+        V[i] = m[i] / rho[i]
