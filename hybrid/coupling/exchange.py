@@ -1,0 +1,158 @@
+r"""One step of mass exchange across the coupled interface (seed III.A–B).
+
+:class:`InterfaceExchange` holds the segments and the per-segment pending masses and
+turns, each step, the segment states (``alpha, rho_k, u`` at the segments) and the
+SPH particles' motion into mass changes, removals and creations such that
+
+.. math:: M_{\text{SPH}}^{n+1} + P^{n+1} = M_{\text{SPH}}^n + P^n + \sum_s \Delta m_s ,
+
+per fluid, to round-off (``P`` the pending mass of :mod:`hybrid.coupling.correction`).
+The VoF gives up the same ``sum_s Delta m_s`` through its Dirichlet faces.
+
+Order within a step: prescribed mass (5)–(7); predicted exchange of the first particle
+row (8), applied; particles whose new position left the SPH region, or whose mass fell
+below ``m_min``, removed (their mass enters the imbalance); boundary particles grown past
+``m_max`` split, the excess becoming a new particle touching the boundary; the
+imbalance moved off segments of the wrong fluid (III.B) and placed as ``delta m**``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from hybrid.coupling.correction import pending_mass, place_increments, redistribute
+from hybrid.coupling.mass_flux import boundary_exchange, prescribed_mass
+
+
+@dataclass
+class ExchangeResult:
+    """What one exchange step asks of the particle storage.
+
+    ``m`` is the updated mass of the existing particles, ``remove`` a boolean mask of
+    particles to delete, and ``new_*`` the particles to append.
+    """
+
+    m: np.ndarray
+    remove: np.ndarray
+    new_x: np.ndarray
+    new_u: np.ndarray
+    new_rho: np.ndarray
+    new_m: np.ndarray
+    new_fluid: np.ndarray
+    prescribed: np.ndarray  # (F,) sum of Delta m per fluid this step
+    n_removed: int = 0
+    n_created: int = 0
+    n_split: int = 0
+
+
+@dataclass
+class InterfaceExchange:
+    """Mass exchange across segments with midpoints ``r``, normals ``n`` (out of the SPH),
+    tangents ``t`` and areas ``area``.
+
+    Parameters
+    ----------
+    rho0 : (F,) nominal densities; dx : particle spacing (nominal mass
+        ``m0 = rho0 dx^d``).
+    inside : ``f(x) -> bool array``, True inside the SPH region (particles outside it
+        after a step are removed).
+    """
+
+    r: np.ndarray
+    n: np.ndarray
+    t: np.ndarray
+    area: np.ndarray
+    rho0: np.ndarray
+    dx: float
+    inside: object
+    d: int = 2
+    m_min_frac: float = 0.01
+    m_max_frac: float = 1.0
+    m_create_frac: float = 0.01
+    pending: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        S, F = len(self.r), len(self.rho0)
+        self.pending = np.zeros((S, F))
+        self.m0 = np.asarray(self.rho0, float) * self.dx**self.d
+        self.m_min = self.m_min_frac * self.m0
+        self.m_max = self.m_max_frac * self.m0
+        self.m_create = self.m_create_frac * self.m0
+        self._tree = cKDTree(self.r)
+        self._dm = np.zeros((S, F))
+
+    def pending_mass(self) -> np.ndarray:
+        return pending_mass(self.pending)
+
+    def step(self, x_old: np.ndarray, x_new: np.ndarray, ut: np.ndarray, rho: np.ndarray,
+             m: np.ndarray, fluid: np.ndarray, active: np.ndarray, alpha_s: np.ndarray,
+             rho_s: np.ndarray, u_s: np.ndarray, dt: float) -> ExchangeResult:
+        """Exchange mass for one step ``dt`` (see the module docstring for the order)."""
+        S, F = self.pending.shape
+        m = m.copy()
+        dm = prescribed_mass(alpha_s, rho_s, u_s, self.n, self.area, dt, self._dm)
+        prescribed = dm.sum(axis=0)
+        imbalance = dm.copy()
+        # candidates: active particles within reach of the interface (first row)
+        reach = 1.5 * self.dx
+        dist, _ = self._tree.query(x_old, k=1, distance_upper_bound=reach + self.area.max())
+        cand = np.flatnonzero(np.isfinite(dist) & active).astype(np.int64)
+        vol = m / rho
+        dm_star = np.zeros(len(cand))
+        share = np.zeros((S, F))
+        seg_of = np.full(len(cand), -1, dtype=np.int64)
+        boundary_exchange(cand, x_old, ut, rho, vol, fluid, self.rho0, self.r, self.n,
+                          self.t, self.area, dt, float(self.d), reach, dm_star, share, seg_of)
+        m[cand] += dm_star
+        imbalance -= share
+        # removals: shrunk below m_min, or more than dx outside the SPH region
+        remove = np.zeros(len(m), dtype=bool)
+        far_out = ~np.asarray(self.inside(x_new[cand]), dtype=bool)
+        if far_out.any():
+            d_out, _ = self._tree.query(x_new[cand[far_out]], k=1)
+            far_out[far_out] = d_out > self.dx
+        gone = far_out | (m[cand] < self.m_min[fluid[cand]])
+        _, nearest = self._tree.query(x_new[cand[gone]], k=1)
+        for i, s in zip(cand[gone], np.atleast_1d(nearest)):
+            imbalance[s, fluid[i]] += m[i]
+            remove[i] = True
+        # III.B: increments off segments of the wrong fluid; then delta m**
+        if F > 1:
+            redistribute(imbalance, alpha_s, self.r, self.t, 3.0 * self.area.max())
+        active_after = active & ~remove
+        cap = S * F
+        cs = np.zeros(cap, dtype=np.int64)
+        cf = np.zeros(cap, dtype=np.int64)
+        cm = np.zeros(cap)
+        cand_keep = cand.copy()
+        seg_keep = np.where(remove[cand], -1, seg_of)
+        n_new = place_increments(imbalance, self.pending, cand_keep, seg_keep, fluid,
+                                 active_after, m, self.m_min, self.m_max, self.m_create,
+                                 cs, cf, cm)
+        new_seg, new_fluid, new_mass = cs[:n_new].tolist(), cf[:n_new].tolist(), cm[:n_new].tolist()
+        # a first-row particle that eq. (8) grew past m_max hands the excess to a new one
+        over = np.flatnonzero(~remove[cand] & (seg_of >= 0)
+                              & (m[cand] > self.m_max[fluid[cand]] * (1 + 1e-12)))
+        for c in over:
+            i = cand[c]
+            k = fluid[i]
+            new_seg.append(seg_of[c])
+            new_fluid.append(k)
+            new_mass.append(m[i] - self.m_max[k])
+            m[i] = self.m_max[k]
+        n_split = len(over)
+        new_seg_a = np.asarray(new_seg, dtype=np.int64)
+        new_fluid_a = np.asarray(new_fluid, dtype=np.int64)
+        new_mass_a = np.asarray(new_mass, dtype=float)
+        new_rho = rho_s[new_seg_a, new_fluid_a] if len(new_seg_a) else np.zeros(0)
+        # a new particle's cuboid touches the boundary: centre half its height inside
+        height = new_mass_a / (np.maximum(new_rho, 1e-300) * self.area[new_seg_a]) if len(new_seg_a) else np.zeros(0)
+        new_x = self.r[new_seg_a] - self.n[new_seg_a] * (0.5 * height)[:, None]
+        new_u = u_s[new_seg_a]
+        return ExchangeResult(m=m, remove=remove, new_x=new_x, new_u=new_u, new_rho=new_rho,
+                              new_m=new_mass_a, new_fluid=new_fluid_a, prescribed=prescribed,
+                              n_removed=int(remove.sum()), n_created=int(n_new),
+                              n_split=n_split)
