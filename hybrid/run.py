@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hybrid import __version__
 from hybrid.errors import SolverFailure
 from hybrid.scene import Scene
@@ -55,6 +57,24 @@ def code_version() -> str:
     return f"{__version__}+{sha}" if sha else __version__
 
 
+def health(sample: Any, rho0: np.ndarray, comm: Any) -> dict[str, float]:
+    """Largest density deviation ``|rho / rho_ref - 1|`` (``rho_ref = sum alpha_k rho0_k``)
+    and the bounds of the volume fractions, reduced over ranks."""
+    if len(sample.rho):
+        ref = sample.alpha @ rho0
+        dev = float(np.max(np.abs(sample.rho / ref - 1.0)))
+        a_lo, a_hi = float(sample.alpha.min()), float(sample.alpha.max())
+    else:
+        dev, a_lo, a_hi = 0.0, np.inf, -np.inf
+    if comm is not None and comm.size > 1:
+        from mpi4py import MPI
+
+        dev = comm.allreduce(dev, op=MPI.MAX)
+        a_lo = comm.allreduce(a_lo, op=MPI.MIN)
+        a_hi = comm.allreduce(a_hi, op=MPI.MAX)
+    return {"rho_dev": dev, "alpha_lo": a_lo, "alpha_hi": a_hi}
+
+
 def _default_comm(comm: Any) -> Any:
     if comm is not None:
         return comm
@@ -91,8 +111,12 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
     analyses = diagnostics.build(scene, comm)
     series: dict[str, list[float]] = {"t": []}
 
+    rho0 = np.array([f.rho0 for f in scene.fluids])
+
     def record() -> None:
         series["t"].append(solver.t)
+        for k, v in health(solver.sample(), rho0, comm).items():
+            series.setdefault(k, []).append(v)
         for a in analyses:
             for k, v in a.record(solver).items():
                 series.setdefault(k, []).append(float(v))
@@ -168,6 +192,8 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
         "stable": failure is None,
         "failure": failure,
     }
+    summary["rho_dev_max"] = max(series["rho_dev"]) if series["rho_dev"] else None
+    summary["alpha_bounds"] = [min(series["alpha_lo"]), max(series["alpha_hi"])]
     for a in analyses:
         summary.update(a.finish(solver, series))
     summary["wall_s"] = _time.perf_counter() - wall0
