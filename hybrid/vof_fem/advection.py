@@ -1,0 +1,260 @@
+r"""Geometric advection of the volume fraction (unsplit, flux-polygon, PLIC).
+
+For a face ``f`` with end points ``a, b`` (normal ``n = rot(b - a)`` from owner ``o`` to
+neighbour ``q``) the region swept through it in one step is the polygon
+``a, b, b', a'`` with ``a' = a - dt u(a)`` (the end points traced back). It is split by
+the face's line; the part on each side is clipped against that cell's PLIC half-plane
+``n_c . (x - x_c) <= s_c`` (full cells: all of it, empty: none). The signed fluid area
+is the fluid volume that crosses the face (positive from ``o`` to ``q``); the
+difference between the exact volume flux ``Phi dt`` and the swept polygon's area is
+carried with the upwind cell's ``alpha``, so that a full (empty) neighbourhood moves
+exactly ``Phi dt`` (``0``):
+
+.. math::
+
+    F_f = A(Q_o \cap H_o) + A(Q_q \cap H_q) + (\Phi_f \delta t - A(Q))\,\alpha_{up}.
+
+Update of the owned cells, with the compressible source (``s = 0`` for a
+divergence-free flux, where the solver builds no source term):
+
+.. math::
+
+    \alpha_c^{n+1} = \alpha_c^n - \frac{1}{V_c}\sum_f \pm F_f
+                     + \frac{\beta_c}{V_c} \sum_f \pm \Phi_f \delta t .
+
+Conservative bounding: values outside ``[0, 1]`` are repaired by face-local transfers
+of the excess (deficit) to neighbours with room (content), each face moving at most
+``1/n_faces`` of either cell's excess and room, so the exchange is antisymmetric and
+conserves volume exactly; what is left beyond ``[-1e-12, 1 + 1e-12]`` is clipped and
+counted.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from hybrid.vof_fem.plic import FULL, MIXED
+from hybrid.vof_fem.polygon import MAXV, clip, signed_area
+
+#: |alpha - clamp(alpha)| above this after bounding is clipped and counted
+CLIP_TOL = 1e-12
+
+
+@njit(cache=True)
+def _clip_to_cell(px, py, m, cvx, cvy, nv, d, bx, by, cx_, cy_):
+    """Clip polygon ``p[:m]`` to convex cell ``d``; result in ``b``; returns count."""
+    k = m
+    for i in range(m):
+        bx[i] = px[i]
+        by[i] = py[i]
+    for j in range(nv):
+        j1 = j + 1 if j + 1 < nv else 0
+        ex = cvx[d, j1] - cvx[d, j]
+        ey = cvy[d, j1] - cvy[d, j]
+        nx = ey
+        ny = -ex
+        k = clip(bx, by, k, nx, ny, nx * cvx[d, j] + ny * cvy[d, j], cx_, cy_)
+        for i in range(k):
+            bx[i] = cx_[i]
+            by[i] = cy_[i]
+        if k < 3:
+            return 0
+    return k
+
+
+@njit(cache=True)
+def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, vflux, alpha, plic,
+                cvx, cvy, nvert, cx, cy, out):
+    """Fluid-0 volume ``out[f]`` crossing each interior face in one step.
+
+    The swept polygon ``a, b, b', c', a'`` (``c'`` moved off the midpoint of
+    ``b' a'`` so that the polygon's area is exactly ``Phi dt``) is intersected with every cell around the face's
+    end points (``cand``) and, in mixed cells, with the PLIC half-plane; ``a_back,
+    b_back`` (nf, 2) are the traced-back end points, ``vflux`` the exact ``Phi dt``.
+    """
+    px = np.empty(5)
+    py = np.empty(5)
+    bx = np.empty(MAXV)
+    by = np.empty(MAXV)
+    tx = np.empty(MAXV)
+    ty = np.empty(MAXV)
+    for f in range(fo.shape[0]):
+        k0 = cand_ptr[f]
+        k1 = cand_ptr[f + 1]
+        fl = plic[cand[k0], 0]
+        uniform = True
+        for k in range(k0 + 1, k1):
+            if plic[cand[k], 0] != fl:
+                uniform = False
+                break
+        if uniform and fl != MIXED:
+            out[f] = vflux[f] if fl == FULL else 0.0
+            continue
+        px[0] = fa[f, 0]
+        py[0] = fa[f, 1]
+        px[1] = fb[f, 0]
+        py[1] = fb[f, 1]
+        px[2] = b_back[f, 0]
+        py[2] = b_back[f, 1]
+        px[4] = a_back[f, 0]
+        py[4] = a_back[f, 1]
+        # fifth vertex on the traced-back edge, moved so that the area is exactly Phi dt
+        ex = px[4] - px[2]
+        ey = py[4] - py[2]
+        el = np.sqrt(ex * ex + ey * ey)
+        px[3] = 0.5 * (px[2] + px[4])
+        py[3] = 0.5 * (py[2] + py[4])
+        if el > 0.0:
+            quad = 0.5 * ((px[0] * py[1] - px[1] * py[0]) + (px[1] * py[2] - px[2] * py[1])
+                          + (px[2] * py[4] - px[4] * py[2]) + (px[4] * py[0] - px[0] * py[4]))
+            # the triangle (b', c', a') adds lam * el / 2 with c' = mid + lam * rot(e)/el
+            lam = 2.0 * (vflux[f] - quad) / el
+            px[3] += lam * ey / el
+            py[3] -= lam * ex / el
+        covered = 0.0
+        fluid = 0.0
+        for k in range(k0, k1):
+            d = cand[k]
+            m = _clip_to_cell(px, py, 5, cvx, cvy, nvert[d], d, bx, by, tx, ty)
+            if m < 3:
+                continue
+            area = signed_area(bx, by, m)
+            covered += area
+            flag = plic[d, 0]
+            if flag == FULL:
+                fluid += area
+            elif flag == MIXED:
+                nx = plic[d, 1]
+                ny = plic[d, 2]
+                s = plic[d, 3] + nx * cx[d] + ny * cy[d]
+                q = clip(bx, by, m, nx, ny, s, tx, ty)
+                if q >= 3:
+                    fluid += signed_area(tx, ty, q)
+        up = fo[f] if vflux[f] >= 0.0 else fn[f]
+        out[f] = fluid + (vflux[f] - covered) * alpha[up]
+
+
+@njit(cache=True)
+def apply_fluxes(alpha, vol, fo, fn, flux, n_own, out):
+    """``out[c] = alpha[c] - sum_f (+-) flux_f / V_c`` for owned cells."""
+    for c in range(n_own):
+        out[c] = alpha[c] * vol[c]
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        q = fn[f]
+        if o < n_own:
+            out[o] -= flux[f]
+        if q < n_own:
+            out[q] += flux[f]
+    for c in range(n_own):
+        out[c] /= vol[c]
+
+
+@njit(cache=True)
+def apply_divergence_source(alpha_old, beta, vol, fo, fn, vflux, n_own, out):
+    """Compressible source ``+ beta_c alpha_c^n sum_f (+-) Phi_f dt / V_c``."""
+    div = np.zeros(n_own)
+    for f in range(fo.shape[0]):
+        if fo[f] < n_own:
+            div[fo[f]] += vflux[f]
+        if fn[f] < n_own:
+            div[fn[f]] -= vflux[f]
+    for c in range(n_own):
+        out[c] += beta[c] * alpha_old[c] * div[c] / vol[c]
+
+
+@njit(cache=True)
+def bound_transfer(alpha, vol, nvert, fo, fn, n_own, out):
+    """One sweep of face-local conservative bounding; returns the largest violation.
+
+    ``alpha`` (extended, halo up to date) in, ``out`` (owned) the repaired values.
+    """
+    for c in range(n_own):
+        out[c] = alpha[c] * vol[c]
+    worst = 0.0
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        q = fn[f]
+        ao = alpha[o]
+        aq = alpha[q]
+        if 0.0 <= ao <= 1.0 and 0.0 <= aq <= 1.0:
+            continue
+        wo = 1.0 / nvert[o]
+        wq = 1.0 / nvert[q]
+        t = 0.0
+        # excess above 1 flows to room below 1
+        if ao > 1.0 and aq < 1.0:
+            t += min((ao - 1.0) * vol[o] * wo, (1.0 - max(aq, 0.0)) * vol[q] * wq)
+        if aq > 1.0 and ao < 1.0:
+            t -= min((aq - 1.0) * vol[q] * wq, (1.0 - max(ao, 0.0)) * vol[o] * wo)
+        # deficit below 0 is filled from content above 0
+        if ao < 0.0 and aq > 0.0:
+            t -= min(-ao * vol[o] * wo, min(aq, 1.0) * vol[q] * wq)
+        if aq < 0.0 and ao > 0.0:
+            t += min(-aq * vol[q] * wq, min(ao, 1.0) * vol[o] * wo)
+        if o < n_own:
+            out[o] -= t
+        if q < n_own:
+            out[q] += t
+    for c in range(n_own):
+        out[c] /= vol[c]
+        v = max(out[c] - 1.0, -out[c])
+        if v > worst:
+            worst = v
+    return worst
+
+
+@njit(cache=True)
+def clip_alpha(alpha, vol, n_own, tol):
+    """Clip owned ``alpha`` beyond ``[-tol, 1 + tol]``; return (count, clipped volume)."""
+    count = 0
+    dv = 0.0
+    for c in range(n_own):
+        a = alpha[c]
+        if a < -tol:
+            dv += -a * vol[c]
+            alpha[c] = 0.0
+            count += 1
+        elif a > 1.0 + tol:
+            dv += (a - 1.0) * vol[c]
+            alpha[c] = 1.0
+            count += 1
+    return count, dv
+
+
+# ----------------------------------------------------------------- NumPy references
+def face_fluxes_reference(fv, a_back, b_back, vflux, alpha, plic) -> np.ndarray:
+    """Slow reference of :func:`face_fluxes` built on the NumPy polygon clipper."""
+    from hybrid.vof_fem.polygon import area_reference, clip_reference
+
+    out = np.zeros(len(fv.fo))
+    for f in range(len(fv.fo)):
+        quad = area_reference(np.array([fv.fa[f], fv.fb[f], b_back[f], a_back[f]]))
+        e = a_back[f] - b_back[f]
+        el = float(np.linalg.norm(e))
+        c = 0.5 * (a_back[f] + b_back[f])
+        if el > 0:
+            c = c + 2.0 * (vflux[f] - quad) / el * np.array([e[1], -e[0]]) / el
+        poly = np.array([fv.fa[f], fv.fb[f], b_back[f], c, a_back[f]])
+        covered = fluid = 0.0
+        for d in fv.cand[fv.cand_ptr[f]:fv.cand_ptr[f + 1]]:
+            nv = fv.nvert[d]
+            cell = np.column_stack([fv.cvx[d, :nv], fv.cvy[d, :nv]])
+            piece = poly
+            for j in range(nv):
+                e = cell[(j + 1) % nv] - cell[j]
+                nrm = np.array([e[1], -e[0]])
+                if len(piece):
+                    piece = clip_reference(piece, nrm, float(nrm @ cell[j]))
+            a = area_reference(piece)
+            covered += a
+            if plic[d, 0] == FULL:
+                fluid += a
+            elif plic[d, 0] == MIXED and len(piece):
+                nc = plic[d, 1:3]
+                s = plic[d, 3] + float(nc @ np.array([fv.cx[d], fv.cy[d]]))
+                fluid += area_reference(clip_reference(piece, nc, s))
+        up = fv.fo[f] if vflux[f] >= 0 else fv.fn[f]
+        out[f] = fluid + (vflux[f] - covered) * alpha[up]
+    return out

@@ -1,0 +1,82 @@
+"""Cell averages of a scene's initial condition on the finite-volume cells.
+
+``alpha`` is the volume fraction of each fluid, from the scene's ``Initial.fluid``
+sampled on a sub-grid of every cell: a coarse ``4 x 4`` sample decides whether the cell
+is pure; mixed cells are sampled on ``SUB x SUB`` points (midpoint rule in the cell's
+reference coordinates, area-weighted for quadrilaterals). Velocity and pressure are
+point values at the centroid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+SUB = 32
+
+
+def _ref_points(nv: int, k: int) -> tuple[np.ndarray, np.ndarray]:
+    """Reference sample points and weights: quads on [0,1]^2, triangles barycentric."""
+    if nv == 4:
+        g = (np.arange(k) + 0.5) / k
+        u, v = np.meshgrid(g, g, indexing="ij")
+        return np.column_stack([u.ravel(), v.ravel()]), np.full(k * k, 1.0 / (k * k))
+    pts = []
+    for i in range(k):
+        for j in range(k - i):
+            pts.append(((i + 1.0 / 3.0) / k, (j + 1.0 / 3.0) / k))  # upward sub-triangles
+            if i + j < k - 1:
+                pts.append(((i + 2.0 / 3.0) / k, (j + 2.0 / 3.0) / k))  # downward
+    p = np.array(pts)
+    return p, np.full(len(p), 1.0 / len(p))
+
+
+def _map(poly: np.ndarray, nv: int, ref: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Physical points (nc, npts, 2) and Jacobian weights (nc, npts) of ref points."""
+    if nv == 4:  # ccw quad p0 p1 p2 p3, bilinear
+        u, v = ref[:, 0][None, :, None], ref[:, 1][None, :, None]
+        p0, p1, p2, p3 = (poly[:, j][:, None, :] for j in range(4))
+        x = (1 - u) * (1 - v) * p0 + u * (1 - v) * p1 + u * v * p2 + (1 - u) * v * p3
+        dxu = (1 - v) * (p1 - p0) + v * (p2 - p3)
+        dxv = (1 - u) * (p3 - p0) + u * (p2 - p1)
+        jac = dxu[..., 0] * dxv[..., 1] - dxu[..., 1] * dxv[..., 0]
+        return x, jac
+    u, v = ref[:, 0][None, :, None], ref[:, 1][None, :, None]
+    p0, p1, p2 = (poly[:, j][:, None, :] for j in range(3))
+    x = p0 + u * (p1 - p0) + v * (p2 - p0)
+    return x, np.ones(x.shape[:2])
+
+
+def cell_fractions(initial, fluid_names: list[str], cvx: np.ndarray, cvy: np.ndarray,
+                   nvert: np.ndarray, cells: np.ndarray) -> np.ndarray:
+    """Volume fraction (len(cells), n_fluids) of each fluid in each listed cell."""
+    nf = len(fluid_names)
+    out = np.zeros((len(cells), nf))
+    if nf == 1 or isinstance(initial.fluid, str):
+        out[:, fluid_names.index(initial.fluid) if isinstance(initial.fluid, str) else 0] = 1
+        return out
+    index = {n: i for i, n in enumerate(fluid_names)}
+    for nv in np.unique(nvert[cells]):
+        sel = cells[nvert[cells] == nv]
+        rows = np.flatnonzero(nvert[cells] == nv)
+        poly = np.stack([cvx[sel, :nv], cvy[sel, :nv]], axis=-1)
+        ref, _ = _ref_points(int(nv), 4)
+        x, _ = _map(poly, int(nv), ref)
+        ids = _ids(initial, index, x)
+        pure = np.all(ids == ids[:, :1], axis=1)
+        out[rows[pure], ids[pure, 0]] = 1.0
+        mixed = np.flatnonzero(~pure)
+        if len(mixed):
+            ref, w = _ref_points(int(nv), SUB)
+            for chunk in np.array_split(mixed, max(1, len(mixed) // 256)):
+                x, jac = _map(poly[chunk], int(nv), ref)
+                ids = _ids(initial, index, x)
+                wj = jac * w[None, :]
+                tot = wj.sum(axis=1)
+                for k in range(nf):
+                    out[rows[chunk], k] = np.sum(np.where(ids == k, wj, 0.0), axis=1) / tot
+    return out
+
+
+def _ids(initial, index: dict, x: np.ndarray) -> np.ndarray:
+    names = initial.fluid_names(x.reshape(-1, 2))
+    return np.array([index[str(n)] for n in names], dtype=np.int64).reshape(x.shape[:2])

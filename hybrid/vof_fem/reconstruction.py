@@ -1,0 +1,67 @@
+"""Interface reconstruction step: classify, Youngs (+ LVIRA) normals, PLIC planes.
+
+Runs on the mixed owned cells only, then sends the planes to the halo (one exchange).
+The result is ``plic`` (n_ext, 4): ``flag, nx, ny, s`` per cell (see
+:mod:`hybrid.vof_fem.plic`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hybrid.vof_fem.faces import FVMesh
+from hybrid.vof_fem.plic import classify, lvira_normals, plane_constants, youngs_normals
+
+#: alpha within this of 0 or 1 is a pure cell (no reconstruction)
+PURE_TOL = 1e-12
+#: normal schemes: Youngs alone, or LVIRA started from Youngs
+NORMALS = ("youngs", "lvira")
+
+
+class Reconstruction:
+    """Work arrays built once; :meth:`__call__` fills and returns ``plic``."""
+
+    def __init__(self, fv: FVMesh, normals: str = "lvira", width: float = 0.35,
+                 xtol: float = 1e-7) -> None:
+        if normals not in NORMALS:
+            from hybrid.errors import ConfigError
+
+            raise ConfigError(f"normals = {normals!r} is not allowed: one of {NORMALS}")
+        self.fv = fv
+        self.lvira = normals == "lvira"
+        self.width = width
+        self.xtol = xtol
+        # LVIRA stencil: the cells sharing a vertex with each owned cell (not itself)
+        sptr = [0]
+        scells: list[int] = []
+        mx = fv.cvx.shape[1]
+        for c in range(fv.n_own):
+            cells = set(fv.vcells[fv.vptr[c * mx]:fv.vptr[(c + 1) * mx]].tolist())
+            cells.discard(c)
+            scells.extend(sorted(cells))
+            sptr.append(len(scells))
+        self.sptr = np.array(sptr, dtype=np.int64)
+        self.scells = np.array(scells, dtype=np.int64)
+        self.flag = np.zeros(fv.n_ext, dtype=np.int64)
+        self.nrm = np.zeros((fv.n_own, 2))
+        self.s = np.zeros(fv.n_own)
+        self.plic = np.zeros((fv.n_ext, 4))
+        self.n_mixed = 0
+
+    def __call__(self, alpha: np.ndarray) -> np.ndarray:
+        fv = self.fv
+        self.n_mixed = classify(alpha, fv.n_ext, PURE_TOL, self.flag)
+        youngs_normals(alpha, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx, fv.cy, fv.vptr,
+                       fv.vcells, self.flag, fv.n_own, self.nrm)
+        if self.lvira:
+            lvira_normals(alpha, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx, fv.cy, self.sptr,
+                          self.scells, self.flag, fv.n_own, self.nrm, self.width, self.xtol)
+        plane_constants(alpha, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx, fv.cy, self.flag,
+                        fv.n_own, self.nrm, self.s)
+        p = self.plic
+        n = fv.n_own
+        p[:n, 0] = self.flag[:n]
+        p[:n, 1:3] = self.nrm
+        p[:n, 3] = self.s
+        fv.halo.update(p)
+        return p

@@ -1,0 +1,270 @@
+"""The VoF solver: geometric VoF on DG-0 fields of a dolfinx mesh (Solver protocol).
+
+Two modes, chosen at set-up from the scene:
+
+- *prescribed*: the scene's name is registered in :mod:`hybrid.vof_fem.prescribed`
+  (single vortex, Zalesak); only ``alpha`` is advected by the exact face fluxes, no
+  pressure system is built;
+- *coupled* pressure–velocity (compressibleInterIsoFoam without energy equation):
+  :mod:`hybrid.vof_fem.flow` builds the momentum predictor, the implicit PETSc pressure
+  equation and the corrections.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hybrid.errors import ConfigError, SolverFailure
+from hybrid.solver import Sample
+from hybrid.vof_fem import advection as adv
+from hybrid.vof_fem.faces import FVMesh, build_fv_mesh
+from hybrid.vof_fem.initial import cell_fractions
+from hybrid.vof_fem.prescribed import PRESCRIBED, PrescribedFlow, trace_back
+from hybrid.vof_fem.reconstruction import Reconstruction
+
+#: alpha may leave [0, 1] by this much before the run stops
+ALPHA_TOL = 1e-10
+#: bounding sweeps per step (each one halo exchange)
+BOUND_SWEEPS = 8
+
+
+def periods_of(scene: Any) -> list[np.ndarray]:
+    """Translation vectors of the scene's periodic directions."""
+    lx, ly = scene.domain.size
+    out = []
+    if scene.domain.periodic[0]:
+        out.append(np.array([lx, 0.0]))
+    if scene.domain.periodic[1]:
+        out.append(np.array([0.0, ly]))
+    return out
+
+
+class VoFSolver:
+    """Finite-volume VoF on a dolfinx mesh (see module docstring)."""
+
+    mode = "vof"
+
+    def __init__(self, scene: Any, comm: Any, mesh: Any, facet_tags: Any,
+                 groups: dict[str, int]) -> None:
+        self.scene = scene
+        self.comm = comm
+        self.mesh = mesh
+        self.t = 0.0
+        self.step_index = 0
+        self.fluid_names = [f.name for f in scene.fluids]
+        if len(self.fluid_names) > 2:
+            raise ConfigError(f"fluids = {self.fluid_names!r} is not allowed: the VoF "
+                              "solver takes one or two fluids")
+        kinds = dict(scene.regions.boundaries)
+        self.fv: FVMesh = build_fv_mesh(mesh, facet_tags, groups, kinds, periods_of(scene),
+                                        comm)
+        fv = self.fv
+        self.timers = {"reconstruction": 0.0, "advection": 0.0, "assembly": 0.0,
+                       "solve": 0.0, "momentum": 0.0}
+        self.ksp_iterations = 0
+        self.clip_count = 0
+        self.clip_volume = 0.0
+        self.two_fluid = len(self.fluid_names) == 2
+        # ---- initial condition (extended cells, then halo for consistency)
+        frac = cell_fractions(scene.initial, self.fluid_names, fv.cvx, fv.cvy, fv.nvert,
+                              np.arange(fv.n_own))
+        self.alpha = np.zeros(fv.n_ext)
+        self.alpha[: fv.n_own] = frac[:, 0]
+        fv.halo.update(self.alpha)
+        self.recon = Reconstruction(fv)
+        self.flux = np.zeros(len(fv.fo))
+        self._work = np.zeros(fv.n_own)
+        x = np.column_stack([fv.cx, fv.cy])
+        self.u = np.asarray(scene.initial.velocity(x), dtype=float).copy()
+        self.prescribed: PrescribedFlow | None = PRESCRIBED.get(scene.name)
+        if self.prescribed is not None:
+            pf = self.prescribed
+            self._psi_a = pf.stream(fv.fa)
+            self._psi_b = pf.stream(fv.fb)
+            self._vflux = np.zeros(len(fv.fo))
+            # |Phi| summed per owned cell at g = g_max (convective Courant number)
+            self._co_sum = _abs_flux_sum(fv, np.abs(self._psi_a - self._psi_b) * pf.g_max)
+            self.u = pf.velocity(x) * pf.g(0.0)
+            self.flow = None
+            self.p = np.zeros(fv.n_ext)
+            self.rho = self._mixture_density_const()
+        else:
+            from hybrid.vof_fem.flow import Flow
+
+            self.flow = Flow(self)
+            self.p = self.flow.p
+            self.rho = self.flow.rho
+        self._last_good = self._state()
+        self._dg0 = None
+
+    # ------------------------------------------------------------------ protocol
+    def stable_dt(self) -> float:
+        tm = self.scene.time
+        if tm.dt is not None:
+            return float(tm.dt)
+        if self.flow is not None:
+            return self.flow.stable_dt()
+        co = self._co_sum / self.fv.vol[: self.fv.n_own]
+        local = float(np.max(co)) if len(co) else 0.0
+        cmax = self.comm.allreduce(local, op=_max())
+        return float(tm.courant / (0.5 * cmax)) if cmax > 0 else float(tm.t_end)
+
+    def advance(self, dt: float) -> None:
+        self._last_good = self._state()
+        if self.flow is not None:
+            self.flow.advance(dt)
+        else:
+            vflux, a_back, b_back = self._prescribed_geometry(dt)
+            self.advect(vflux, a_back, b_back, None)
+            pf = self.prescribed
+            x = np.column_stack([self.fv.cx, self.fv.cy])
+            self.u = pf.velocity(x) * pf.g(self.t + dt)
+        self.t += dt
+        self.step_index += 1
+        self.check()
+
+    def restore_last_good(self) -> None:
+        t, step, alpha, rest = self._last_good
+        self.t, self.step_index = t, step
+        self.alpha[:] = alpha
+        if self.flow is not None:
+            self.flow.restore(rest)
+
+    def sample(self) -> Sample:
+        fv = self.fv
+        n = fv.n_own
+        a = self.alpha[:n]
+        alpha = np.column_stack([a, 1.0 - a]) if self.two_fluid else a[:, None].copy()
+        return Sample(x=np.column_stack([fv.cx[:n], fv.cy[:n]]), u=self.u[:n].copy(),
+                      volume=fv.vol[:n].copy(), alpha=alpha, rho=self.rho[:n].copy(),
+                      p=self.p[:n].copy())
+
+    def mass(self) -> dict[str, float]:
+        n = self.fv.n_own
+        v = self.fv.vol[:n]
+        a = self.alpha[:n]
+        if self.flow is not None:
+            rk = self.flow.phase_densities()
+        else:
+            rk = [np.full(n, f.rho0) for f in self.scene.fluids]
+        out = {self.fluid_names[0]: float(np.sum(a * rk[0][:n] * v))}
+        if self.two_fluid:
+            out[self.fluid_names[1]] = float(np.sum((1.0 - a) * rk[1][:n] * v))
+        return {k: self.comm.allreduce(val) for k, val in out.items()}
+
+    def volume(self) -> float:
+        """Global volume of fluid 0, ``sum alpha V``."""
+        n = self.fv.n_own
+        return self.comm.allreduce(float(np.sum(self.alpha[:n] * self.fv.vol[:n])))
+
+    def counts(self) -> dict[str, int]:
+        return {"n_particles": 0, "n_cells": int(self.fv.n_global)}
+
+    def write_fields(self, directory: Path, index: int) -> None:
+        from hybrid.vof_fem.output import write_xdmf
+
+        write_xdmf(self, Path(directory), index)
+
+    # ---------------------------------------------------------------- internals
+    def _prescribed_geometry(self, dt: float):
+        pf = self.prescribed
+        fv = self.fv
+        dG = pf.G(self.t + dt) - pf.G(self.t)
+        np.multiply(self._psi_a - self._psi_b, dG, out=self._vflux)
+        a_back = trace_back(fv.fa, pf, self.t, dt)
+        b_back = trace_back(fv.fb, pf, self.t, dt)
+        return self._vflux, a_back, b_back
+
+    def advect(self, vflux: np.ndarray, a_back: np.ndarray, b_back: np.ndarray,
+               beta: np.ndarray | None) -> None:
+        """One geometric advection step of ``alpha`` with face volumes ``vflux``."""
+        fv = self.fv
+        t0 = time.perf_counter()
+        plic = self.recon(self.alpha)
+        t1 = time.perf_counter()
+        adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, a_back, b_back,
+                        vflux, self.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy,
+                        self.flux)
+        new = self._work
+        adv.apply_fluxes(self.alpha, fv.vol, fv.fo, fv.fn, self.flux, fv.n_own, new)
+        if beta is not None:
+            adv.apply_divergence_source(self.alpha, beta, fv.vol, fv.fo, fv.fn, vflux,
+                                        fv.n_own, new)
+        self.alpha[: fv.n_own] = new
+        fv.halo.update(self.alpha)
+        self._bound()
+        self.timers["reconstruction"] += t1 - t0
+        self.timers["advection"] += time.perf_counter() - t1
+
+    def _bound(self) -> None:
+        fv = self.fv
+        n = fv.n_own
+        for _ in range(BOUND_SWEEPS):
+            worst = float(max(np.max(self.alpha[:n] - 1.0), np.max(-self.alpha[:n])))
+            if self.comm.allreduce(worst, op=_max()) <= 0.0:
+                break
+            adv.bound_transfer(self.alpha, fv.vol, fv.nvert, fv.fo, fv.fn, n, self._work)
+            self.alpha[:n] = self._work
+            fv.halo.update(self.alpha)
+        count, dv = adv.clip_alpha(self.alpha, fv.vol, n, adv.CLIP_TOL)
+        count = self.comm.allreduce(int(count))
+        if count:
+            self.clip_count += count
+            self.clip_volume += self.comm.allreduce(float(dv))
+            fv.halo.update(self.alpha)
+
+    def check(self) -> None:
+        """Raise :class:`SolverFailure` on NaN/inf or alpha out of bounds."""
+        n = self.fv.n_own
+        a = self.alpha[:n]
+        bad = ~np.isfinite(a)
+        where = None
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            where = ("alpha", i, a[i])
+        else:
+            lo, hi = int(np.argmin(a)), int(np.argmax(a))
+            if a[lo] < -ALPHA_TOL:
+                where = ("alpha (below 0)", lo, a[lo])
+            elif a[hi] > 1.0 + ALPHA_TOL:
+                where = ("alpha (above 1)", hi, a[hi])
+        if where is None and self.flow is not None:
+            where = self.flow.check()
+        msg = None
+        if where is not None:
+            q, i, v = where
+            msg = (f"VoF step {self.step_index}, t = {self.t:.6g}: {q} = {v!r} in cell at "
+                   f"({self.fv.cx[i]:.6g}, {self.fv.cy[i]:.6g})")
+        msgs = self.comm.allgather(msg)
+        first = next((m for m in msgs if m is not None), None)
+        if first is not None:
+            raise SolverFailure(first, step=self.step_index, t=self.t)
+
+    def _state(self):
+        rest = self.flow.snapshot() if self.flow is not None else None
+        return (self.t, self.step_index, self.alpha.copy(), rest)
+
+    def _mixture_density_const(self) -> np.ndarray:
+        r = [f.rho0 for f in self.scene.fluids]
+        if self.two_fluid:
+            return self.alpha * r[0] + (1.0 - self.alpha) * r[1]
+        return np.full(self.fv.n_ext, r[0])
+
+
+def _abs_flux_sum(fv: FVMesh, absflux: np.ndarray) -> np.ndarray:
+    s = np.zeros(fv.n_own)
+    own_o = fv.fo < fv.n_own
+    own_n = fv.fn < fv.n_own
+    np.add.at(s, fv.fo[own_o], absflux[own_o])
+    np.add.at(s, fv.fn[own_n], absflux[own_n])
+    return s
+
+
+def _max():
+    from mpi4py import MPI
+
+    return MPI.MAX
