@@ -33,17 +33,26 @@ from hybrid.sph.state import correct, predict
 class Heun:
     """Buffers and stages of the two-stage scheme.
 
-    ``evaluate(dt, drho, du, ds)`` must refresh neighbours, EOS and walls for the
-    current particle state and write the rates of the fluid particles.
+    ``evaluate(dt, drho, du, ds, moved2)`` must bring neighbours (rebuilt when
+    ``moved2`` exceeds the squared half skin) and walls up to date for the current state
+    and write the rates of the fluid particles. ``eos`` is ``(rho0_f, c_f, gamma_f, p_b,
+    band_lo, band_hi)``. After :meth:`step`, ``moved2``, ``bad``, ``vmax``, ``amax`` hold
+    the reductions of the final update.
     """
 
-    def __init__(self, particles: Particles, evaluate: Callable, lo: np.ndarray,
-                 period: np.ndarray) -> None:
+    def __init__(self, particles: Particles, evaluate: Callable, neighbours, lo: np.ndarray,
+                 period: np.ndarray, eos: tuple) -> None:
         self.P = particles
         self.evaluate = evaluate
+        self.nl = neighbours
         self.lo = lo
         self.period = period
+        self.eos = eos
         self.capacity = 0
+        self.moved2 = np.inf
+        self.bad = 0
+        self.vmax = 0.0
+        self.amax = 0.0
         self.resize()
 
     def resize(self) -> None:
@@ -77,13 +86,18 @@ class Heun:
         self.P.rho[:n] = self.rho0[:n]
 
     def step(self, dt: float) -> None:
-        """One full step of size ``dt``."""
+        """One full step of size ``dt`` (state checked by the caller via ``bad``)."""
         P = self.P
+        nl = self.nl
         n = P.n
         self.save()
-        self.evaluate(dt, self.drho1, self.du1, self.ds1)
-        predict(n, P.kind, dt, self.x0, self.u0, self.rho0, self.du1, self.drho1, self.ds1,
-                P.x, P.u, P.rho, self.lo, self.period)
-        self.evaluate(dt, self.drho, self.du, self.ds)
-        correct(n, P.kind, dt, self.x0, self.u0, self.rho0, self.du1, self.drho1, self.ds1,
-                self.du, self.drho, self.ds, P.x, P.u, P.rho, self.lo, self.period)
+        self.evaluate(dt, self.drho1, self.du1, self.ds1, self.moved2)
+        d2, bad = predict(n, P.kind, P.fluid, dt, self.x0, self.u0, self.rho0, self.du1,
+                          self.drho1, self.ds1, P.x, P.u, P.rho, P.m, P.p, P.V, self.lo,
+                          self.period, nl.xref, nl.box, *self.eos)
+        self.evaluate(dt, self.drho, self.du, self.ds, d2)
+        d2, bad2, vmax, amax = correct(
+            n, P.kind, P.fluid, dt, self.x0, self.u0, self.rho0, self.du1, self.drho1,
+            self.ds1, self.du, self.drho, self.ds, P.x, P.u, P.rho, P.m, P.p, P.V, self.lo,
+            self.period, nl.xref, nl.box, *self.eos)
+        self.moved2, self.bad, self.vmax, self.amax = d2, bad2, vmax, amax

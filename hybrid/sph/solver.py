@@ -82,7 +82,9 @@ class SPHSolver:
         self.last_step: dict[str, Any] = {}
         self.timers = {"neighbours": 0.0, "eos": 0.0, "walls": 0.0, "rates": 0.0,
                        "update": 0.0, "check": 0.0}
-        self.integrator = Heun(particles, self._evaluate, lo, period)
+        self._half_skin2 = (0.5 * neighbours.skin) ** 2
+        self.integrator = Heun(particles, self._evaluate, neighbours, lo, period,
+                               (rho0_f, c_f, gamma_f, self.p_b, self.band[0], self.band[1]))
         self._amax = math.hypot(self.gx, self.gy)
         self.refresh()
 
@@ -94,10 +96,16 @@ class SPHSolver:
             self.integrator.resize()
 
     def refresh(self) -> None:
-        """Neighbours, EOS and walls for the current state (no time advance)."""
+        """Neighbours, EOS and walls for the current state (no time advance).
+
+        Call after changing particle arrays from outside (ghost states, masses, kinds,
+        positions, count): it also invalidates the step-limit reductions.
+        """
         P = self.particles
         t0 = _time.perf_counter()
-        self.nl.update(P.x, P.kind, P.n)
+        self.nl.build(P.x, P.kind, P.n)
+        self.integrator.moved2 = 0.0
+        self.integrator.vmax = 0.0
         t1 = _time.perf_counter()
         eos_pass(P.n, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f, self.c_f,
                  self.gamma_f, self.p_b)
@@ -107,33 +115,52 @@ class SPHSolver:
             wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
                         nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
                         self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
-                        self.p_b)
+                        self.p_b, self.dx**2)
         t3 = _time.perf_counter()
         tm = self.timers
         tm["neighbours"] += t1 - t0
         tm["eos"] += t2 - t1
         tm["walls"] += t3 - t2
 
-    def _evaluate(self, dt: float, drho: np.ndarray, du: np.ndarray, ds: np.ndarray) -> None:
-        self.refresh()
+    def _evaluate(self, dt: float, drho: np.ndarray, du: np.ndarray, ds: np.ndarray,
+                  moved2: float) -> None:
+        """Stage rates: neighbours (rebuilt if moved ``> skin/2``), walls, fused loop.
+
+        EOS and volumes of the fluid particles were refreshed by the previous update.
+        """
         P = self.particles
         nl = self.nl
         t0 = _time.perf_counter()
+        if not nl.valid or nl.n != P.n or moved2 > self._half_skin2:
+            nl.build(P.x, P.kind, P.n)
+        t1 = _time.perf_counter()
+        if self.has_walls:
+            wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
+                        nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
+                        self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
+                        self.p_b, self.dx**2)
+        t2 = _time.perf_counter()
         self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.nbr,
                    nl.box, self.H2, self.inv_H, self.kernel.f_scale, self.mu_f, self.diff_f,
                    self.epsilon * self.kernel.h_sigma**2 / dt, self.eps_rif,
                    SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
-        self.timers["rates"] += _time.perf_counter() - t0
+        t3 = _time.perf_counter()
+        tm = self.timers
+        tm["neighbours"] += t1 - t0
+        tm["walls"] += t2 - t1
+        tm["rates"] += t3 - t2
 
     # --------------------------------------------------------------- protocol
     def dt_limits(self) -> dict[str, float]:
         """The three step limits of :mod:`hybrid.sph.integrator` for the current state."""
         P = self.particles
         it = self.integrator
-        vmax, amax = max_speed_terms(P.n, P.kind, P.fluid, P.u, it.ds, it.du, P.rho,
-                                     self.rho0_f, self.c_f, self.gamma_f)
-        if self.step_index == 0:
+        if self.step_index == 0 or it.vmax == 0.0:
+            vmax, amax = max_speed_terms(P.n, P.kind, P.fluid, P.u, it.ds, it.du, P.rho,
+                                         self.rho0_f, self.c_f, self.gamma_f)
             amax = max(amax, self._amax)
+        else:
+            vmax, amax = it.vmax, it.amax
         out = {"dt_acoustic": self.cfl * self.dx / vmax if vmax > 0 else math.inf,
                "dt_viscous": (self.c_visc * self.dx**2 / self.nu_max
                               if self.nu_max > 0 else math.inf),
@@ -159,17 +186,18 @@ class SPHSolver:
                                 f"dt = {dt!r} is not a finite positive number",
                                 self.step_index + 1, self.t)
         t0 = _time.perf_counter()
+        tm = self.timers
+        before = tm["neighbours"] + tm["walls"] + tm["rates"]
         self.integrator.step(dt)
         t1 = _time.perf_counter()
-        P = self.particles
-        i, code = check(P.n, P.kind, P.fluid, P.x, P.u, P.rho, self.rho0_f, self.band[0],
-                        self.band[1])
-        t2 = _time.perf_counter()
-        self.timers["check"] += t2 - t1
-        rates_t = self.timers
-        rates_t["update"] += 0.0  # the updates are inside integrator.step (see bench)
-        if i >= 0:
-            self._fail(int(i), int(code), dt)
+        tm["update"] += (t1 - t0) - (tm["neighbours"] + tm["walls"] + tm["rates"] - before)
+        if self.integrator.bad:
+            P = self.particles
+            i, code = check(P.n, P.kind, P.fluid, P.x, P.u, P.rho, self.rho0_f,
+                            self.band[0], self.band[1])
+            tm["check"] += _time.perf_counter() - t1
+            if i >= 0:
+                self._fail(int(i), int(code), dt)
         self.t += dt
         self.step_index += 1
         lim = getattr(self, "_limits", None) or {}

@@ -1,5 +1,10 @@
-"""Per-particle passes of a stage: EOS (seed eq. (4), :mod:`hybrid.eos`), volumes,
-the two-stage updates and the stability check. All O(N), no neighbours."""
+"""Per-particle passes: EOS (seed eq. (4), :mod:`hybrid.eos`), volumes, the two stage
+updates and the stability check. All O(N), no neighbours.
+
+The stage updates are fused with the EOS and the reductions the step needs (largest
+displacement since the neighbour list was built, largest signal speed and
+acceleration, count of bad particles), so a step launches few parallel loops.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,7 @@ import numpy as np
 from numba import njit, prange
 
 from hybrid.eos import pressure
+from hybrid.sph.neighbours import min_image
 from hybrid.sph.particles import DEACTIVATED, FLUID
 
 
@@ -32,41 +38,85 @@ def _wrap(v, lo, length):
     return v
 
 
-@njit(cache=True, parallel=True)
-def predict(n, kind, dt, x0, u0, rho0, du, drho, ds, x, u, rho, lo, box):
-    """Stage 1 (Euler predictor): ``y* = y0 + dt f(y0)``; positions move with ``u + du``.
+@njit(cache=True, inline="always")
+def _finish(i, x, u, rho, m, p, V, fluid, xref, box, rho0_f, c_f, gamma_f, p_b, band_lo,
+            band_hi):
+    """EOS and volume of particle ``i``; returns (displacement^2, bad flag)."""
+    f = fluid[i]
+    r = rho[i]
+    p[i] = pressure(r, rho0_f[f], c_f[f], gamma_f[f], p_b)
+    V[i] = m[i] / r
+    dx = min_image(x[i, 0] - xref[i, 0], box[0], 0.5 * box[0])
+    dy = min_image(x[i, 1] - xref[i, 1], box[1], 0.5 * box[1])
+    q = r / rho0_f[f]
+    ok = (np.isfinite(x[i, 0]) and np.isfinite(x[i, 1]) and np.isfinite(u[i, 0])
+          and np.isfinite(u[i, 1]) and np.isfinite(r) and q >= band_lo and q <= band_hi)
+    return dx * dx + dy * dy, 0 if ok else 1
 
-    ``box`` holds the period of each axis (0 on non-periodic axes).
+
+@njit(cache=True, parallel=True)
+def predict(n, kind, fluid, dt, x0, u0, rho0, du, drho, ds, x, u, rho, m, p, V, lo, period,
+            xref, box, rho0_f, c_f, gamma_f, p_b, band_lo, band_hi):
+    """Stage 1 (Euler predictor) ``y* = y0 + dt f(y0)``, positions moving with ``u + du``,
+    then EOS and volume of the new state.
+
+    ``period`` holds the period per axis (0: not periodic), ``box`` the same with
+    ``inf`` for non-periodic axes (minimum image). Returns the largest squared
+    displacement from ``xref`` and the number of bad particles.
     """
+    d2 = 0.0
+    bad = 0
     for i in prange(n):
         if kind[i] != FLUID:
             continue
-        x[i, 0] = _wrap(x0[i, 0] + dt * (u0[i, 0] + ds[i, 0]), lo[0], box[0])
-        x[i, 1] = _wrap(x0[i, 1] + dt * (u0[i, 1] + ds[i, 1]), lo[1], box[1])
+        x[i, 0] = _wrap(x0[i, 0] + dt * (u0[i, 0] + ds[i, 0]), lo[0], period[0])
+        x[i, 1] = _wrap(x0[i, 1] + dt * (u0[i, 1] + ds[i, 1]), lo[1], period[1])
         u[i, 0] = u0[i, 0] + dt * du[i, 0]
         u[i, 1] = u0[i, 1] + dt * du[i, 1]
         rho[i] = rho0[i] + dt * drho[i]
+        e, b = _finish(i, x, u, rho, m, p, V, fluid, xref, box, rho0_f, c_f, gamma_f, p_b,
+                       band_lo, band_hi)
+        d2 = max(d2, e)
+        bad += b
+    return d2, bad
 
 
 @njit(cache=True, parallel=True)
-def correct(n, kind, dt, x0, u0, rho0, du1, drho1, ds1, du, drho, ds, x, u, rho, lo, box):
-    """Stage 2 (Heun / SSP-RK2): ``y = y0 + dt/2 (f(y0) + f(y*))``.
+def correct(n, kind, fluid, dt, x0, u0, rho0, du1, drho1, ds1, du, drho, ds, x, u, rho, m, p,
+            V, lo, period, xref, box, rho0_f, c_f, gamma_f, p_b, band_lo, band_hi):
+    """Stage 2 (Heun / SSP-RK2) ``y = y0 + dt/2 (f(y0) + f(y*))``, then EOS and volume.
 
     On entry ``u`` holds the stage-1 velocity ``u*`` (transport velocity ``u* + du*``);
-    it is overwritten with the new velocity. ``box`` holds the period of each axis
-    (0 on non-periodic axes).
+    it is overwritten. Returns ``(max displacement^2, bad count, max signal speed
+    c_i + |u_i + du_i|, max |du_i/dt|)`` for the neighbour list, the check and the
+    next step's limits.
     """
     h = 0.5 * dt
+    d2 = 0.0
+    bad = 0
+    vmax = 0.0
+    amax = 0.0
     for i in prange(n):
         if kind[i] != FLUID:
             continue
         vx = u0[i, 0] + ds1[i, 0] + u[i, 0] + ds[i, 0]
         vy = u0[i, 1] + ds1[i, 1] + u[i, 1] + ds[i, 1]
-        x[i, 0] = _wrap(x0[i, 0] + h * vx, lo[0], box[0])
-        x[i, 1] = _wrap(x0[i, 1] + h * vy, lo[1], box[1])
+        x[i, 0] = _wrap(x0[i, 0] + h * vx, lo[0], period[0])
+        x[i, 1] = _wrap(x0[i, 1] + h * vy, lo[1], period[1])
         u[i, 0] = u0[i, 0] + h * (du1[i, 0] + du[i, 0])
         u[i, 1] = u0[i, 1] + h * (du1[i, 1] + du[i, 1])
         rho[i] = rho0[i] + h * (drho1[i] + drho[i])
+        e, b = _finish(i, x, u, rho, m, p, V, fluid, xref, box, rho0_f, c_f, gamma_f, p_b,
+                       band_lo, band_hi)
+        d2 = max(d2, e)
+        bad += b
+        f = fluid[i]
+        c = c_f[f] * (rho[i] / rho0_f[f]) ** (0.5 * (gamma_f[f] - 1.0))
+        wx = u[i, 0] + ds[i, 0]
+        wy = u[i, 1] + ds[i, 1]
+        vmax = max(vmax, c + (wx * wx + wy * wy) ** 0.5)
+        amax = max(amax, (du[i, 0] * du[i, 0] + du[i, 1] * du[i, 1]) ** 0.5)
+    return d2, bad, vmax, amax
 
 
 @njit(cache=True)
@@ -87,7 +137,7 @@ def check(n, kind, fluid, x, u, rho, rho0_f, band_lo, band_hi):
         if not np.isfinite(r):
             return i, 3
         q = r / rho0_f[fluid[i]]
-        if q < band_lo or q > band_hi:
+        if not (q >= band_lo and q <= band_hi):
             return i, 4
     return -1, 0
 

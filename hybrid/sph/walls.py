@@ -14,7 +14,7 @@ layers deep. Every stage their state is extrapolated from the fluid neighbours `
 (eqs. (22), (27) of Adami et al., a resting wall, ``u_wall = 0``; ``r_wf = r_w - r_f``).
 The extrapolated velocity gives no-slip in the viscous term and a no-penetration
 divergence in the continuity equation. A wall particle without fluid neighbours keeps
-``p = p_b`` and ``u = 0``.
+``p = p_b`` and ``u = 0``. Wall volumes stay ``dx^d``.
 """
 
 from __future__ import annotations
@@ -49,8 +49,14 @@ def make_walls(domain_lo, domain_hi, periodic, dx: float, H: float) -> np.ndarra
 
 @njit(cache=True, parallel=True)
 def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, nbr, box, H2, inv_H, w_scale,
-                w_shape, gx, gy, rho0_f, c_f, gamma_f, p_b):
-    """Adami extrapolation for every wall particle (gather over fluid neighbours)."""
+                w_shape, gx, gy, rho0_f, c_f, gamma_f, p_b, vol):
+    """Adami extrapolation for every wall particle (gather over fluid neighbours).
+
+    The wall particle's volume stays the lattice volume ``vol = dx^d`` (Adami et al.
+    use the wall particles' number density); only its density and pressure follow the
+    fluid. A volume ``m_w/rho_w`` would make the compressed wall look less dense than
+    the fluid and the shifting would pull particles into it.
+    """
     lx = box[0]
     ly = box[1]
     hx = 0.5 * lx
@@ -89,4 +95,4 @@ def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, nbr, box, H2, inv_H, 
             u[i, 1] = 0.0
         p[i] = pw
         rho[i] = density(pw, rho0_f[f], c_f[f], gamma_f[f], p_b)
-        V[i] = m[i] / rho[i]
+        V[i] = vol

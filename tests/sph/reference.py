@@ -1,0 +1,130 @@
+"""Slow, obvious NumPy references for the SPH kernels (all pairs, no neighbour list).
+
+Written independently of ``hybrid.sph``: own kernel formulas, dense pair matrices,
+the equations exactly as the docstrings of ``hybrid.sph.continuity``, ``.momentum``,
+``.shifting`` and ``.walls`` state them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+FLUID, GHOST, WALL, DEACTIVATED = 0, 1, 2, 3
+
+
+def kernel_shape(name: str, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """``w(q)``, ``w'(q)`` and the 2D normalisation of kernel ``name`` (support 1)."""
+    if name == "quintic":
+        # M6 with h = H/3: W = 7/(478 pi h^2) [(3-s)^5 - 6(2-s)^5 + 15(1-s)^5], s = r/h
+        s = 3.0 * q
+        a, b, c = np.clip(3 - s, 0, None), np.clip(2 - s, 0, None), np.clip(1 - s, 0, None)
+        w = a**5 - 6 * b**5 + 15 * c**5
+        dw = 3.0 * (-5 * a**4 + 30 * b**4 - 75 * c**4)
+        alpha = 7.0 / (478.0 * np.pi) * 9.0  # per H^2
+        return w, dw, alpha
+    if name == "wendland_c2":
+        a = np.clip(1 - q, 0, None)
+        return a**4 * (1 + 4 * q), -20.0 * q * a**3, 7.0 / np.pi
+    raise ValueError(name)
+
+
+def W(name: str, r: np.ndarray, H: float) -> np.ndarray:
+    w, _, alpha = kernel_shape(name, np.asarray(r) / H)
+    return alpha / H**2 * w
+
+
+def dWdr(name: str, r: np.ndarray, H: float) -> np.ndarray:
+    _, dw, alpha = kernel_shape(name, np.asarray(r) / H)
+    return alpha / H**3 * dw
+
+
+def pair_geometry(x: np.ndarray, box: tuple[float, float]):
+    """Dense ``r_ij = x_i - x_j`` with minimum image (``box`` inf on walls) and ``|r|``."""
+    d = x[:, None, :] - x[None, :, :]
+    for a in range(2):
+        L = box[a]
+        if np.isfinite(L):
+            d[..., a] -= L * np.round(d[..., a] / L)
+    r = np.sqrt(np.sum(d * d, axis=-1))
+    return d, r
+
+
+def tait(rho, rho0, c, gamma, p_b=0.0):
+    return rho0 * c**2 / gamma * ((rho / rho0) ** gamma - 1.0) + p_b
+
+
+def tait_inv(p, rho0, c, gamma, p_b=0.0):
+    return rho0 * (1.0 + gamma * (p - p_b) / (rho0 * c**2)) ** (1.0 / gamma)
+
+
+def wall_reference(x, u, rho, p, kind, fluid, box, kernel, H, g, rho0_f, c_f, gamma_f, p_b):
+    """Adami et al. (2012) wall states by the formula, over fluid neighbours."""
+    d, r = pair_geometry(x, box)
+    w = W(kernel, r, H) * (r < H)
+    pw, rw, uw = p.copy(), rho.copy(), u.copy()
+    fl = kind == FLUID
+    for i in np.flatnonzero(kind == WALL):
+        ww = w[i] * fl
+        sw = ww.sum()
+        if sw > 0:
+            pw[i] = (np.sum(p * ww) + np.sum(rho * (d[i] @ np.asarray(g)) * ww)) / sw
+            uw[i] = -np.sum(u * ww[:, None], axis=0) / sw
+        else:
+            pw[i] = p_b
+            uw[i] = 0
+        f = fluid[i]
+        rw[i] = tait_inv(pw[i], rho0_f[f], c_f[f], gamma_f[f], p_b)
+    return pw, rw, uw
+
+
+def rates_reference(x, u, rho, p, V, m, fluid, kind, box, kernel, H, h_sigma, mu_f, c_f,
+                    delta, eps, eps_rif, dt, shift_cap_len, g, terms):
+    """Eqs. (1)-(3) by dense sums. ``terms``: dict of booleans (viscous, shifting,
+    diffusion, tic, gravity). Returns ``drho, du, ds`` (zero for non-fluid)."""
+    n = len(x)
+    d, r = pair_geometry(x, box)
+    active = kind != DEACTIVATED
+    near = (r < H) & (r > 0) & active[None, :]
+    rs = np.where(r > 0, r, 1.0)
+    F = np.where(near, dWdr(kernel, rs, H) / rs, 0.0)
+    gradW = F[..., None] * d  # grad_i W_ij
+    VgW = V[None, :, None] * gradW
+    same = fluid[:, None] == fluid[None, :]
+    drho = np.zeros(n)
+    du = np.zeros((n, 2))
+    ds = np.zeros((n, 2))
+    for i in np.flatnonzero(kind == FLUID):
+        duj = u - u[i]
+        T = np.einsum("ja,jb->ab", duj, VgW[i])
+        gc = VgW[i].sum(axis=0)
+        rif = (VgW[i] * (~same[i])[:, None]).sum(axis=0)
+        if terms["shifting"]:
+            s = -eps * h_sigma**2 / dt * (gc + eps_rif * rif)
+            smax = shift_cap_len / dt
+            if np.linalg.norm(s) > smax:
+                s *= smax / np.linalg.norm(s)
+        else:
+            s = np.zeros(2)
+        grad_rho = ((rho - rho[i])[:, None] * VgW[i] * same[i][:, None]).sum(axis=0)
+        out = -rho[i] * np.trace(T) + s @ grad_rho
+        if terms["diffusion"]:
+            rji = -d[i]  # r_j - r_i
+            D = 2 * c_f[fluid[i]] * np.sum(same[i] * V * (rho - rho[i])
+                                            * np.einsum("ja,ja->j", rji, gradW[i])
+                                            / rs[i] ** 2)
+            out += delta * h_sigma * D
+        drho[i] = out
+        if terms["tic"] and p[i] < 0:
+            Fp = p - p[i]
+        else:
+            Fp = p + p[i]
+        a = T @ s - (Fp[:, None] * VgW[i]).sum(axis=0) / rho[i]
+        if terms["viscous"]:
+            mi, mj = mu_f[fluid[i]], mu_f[fluid]
+            muij = np.where(mi + mj > 0, 2 * mi * mj / np.where(mi + mj > 0, mi + mj, 1), 0)
+            a += np.sum((muij * (V[i] ** 2 + V**2) * F[i])[:, None] * (u[i] - u), axis=0) / m[i]
+        if terms["gravity"]:
+            a += np.asarray(g)
+        du[i] = a
+        ds[i] = s
+    return drho, du, ds
