@@ -1,0 +1,134 @@
+"""Boundary segments of the coupled interface (seed III, DESIGN.md "Coupling").
+
+Every facet of the mesh's coupled group is split into ``k = |facet| / dx`` equal
+segments of length ``dx``; in 2D a segment's area is ``A_s = dx^(d-1) = dx``. Each
+segment carries its midpoint, its unit normal pointing *into* the SPH region (oriented
+with the SPH shape's signed distance), the tangent ``t = (n_y, -n_x)``, its parent
+facet (local index) and the VoF cell next to that facet. A curved interface is its
+mesh's polygon: segments lie on the facets (chords), so they tile the facets exactly.
+
+Segments are built by the rank that owns the facet; ``offset`` is the global index of
+the rank's first segment (facets in ascending global order on each rank).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hybrid.errors import ConfigError
+from hybrid.vof_fem import mesh as vm
+
+#: a facet must hold an integer number of segments to this (absolute) tolerance
+TILE_TOL = 1e-9
+
+
+@dataclass(frozen=True)
+class Segments:
+    """The segments owned by this rank.
+
+    Attributes
+    ----------
+    midpoint : (S, 2) segment midpoints.
+    normal : (S, 2) unit normals pointing into the SPH region.
+    tangent : (S, 2) unit tangents, ``(n_y, -n_x)``.
+    area : (S,) segment areas ``dx^(d-1)``.
+    facet : (S,) local index of the parent facet.
+    cell : (S,) local index of the VoF cell adjacent to the parent facet.
+    per_facet : (S,) number of segments on the parent facet.
+    dx : particle spacing.
+    offset : global index of this rank's first segment.
+    total : number of segments on all ranks.
+    """
+
+    midpoint: np.ndarray
+    normal: np.ndarray
+    tangent: np.ndarray
+    area: np.ndarray
+    facet: np.ndarray
+    cell: np.ndarray
+    per_facet: np.ndarray
+    dx: float
+    offset: int
+    total: int
+
+    def __len__(self) -> int:
+        return len(self.area)
+
+
+def build_segments(meshdata: vm.MeshData, dx: float, sph: Any, group: str = "coupled") -> Segments:
+    """Split the owned facets of ``group`` into segments of length ``dx``.
+
+    Parameters
+    ----------
+    meshdata
+        The loaded VoF mesh.
+    dx
+        SPH particle spacing (the segment length).
+    sph
+        The SPH region shape (``signed_distance(x)``, negative inside).
+    group
+        Physical group of the coupled facets.
+
+    Raises
+    ------
+    ConfigError
+        On every rank, if some facet is not an integer number of ``dx`` long
+        ("segments do not tile the facets"), or the VoF cell of a facet lies on the
+        SPH side of it.
+    """
+    comm = meshdata.comm
+    facets = vm.group_facets(meshdata, group, owned=True)
+    ends = vm.facet_vertices(meshdata, facets)[:, :, :2]
+    chord = ends[:, 1] - ends[:, 0]
+    length = np.linalg.norm(chord, axis=1)
+    k_real = length / dx
+    k = np.rint(k_real).astype(np.int64)
+    bad = np.flatnonzero((np.abs(k_real - k) > TILE_TOL) | (k < 1))
+    problem = None
+    if len(bad):
+        f = bad[0]
+        problem = (
+            f"segments do not tile the facets: the {group!r} facet at "
+            f"{tuple(np.round(ends[f].mean(axis=0), 12))} is {length[f]:.15g} long, "
+            f"{k_real[f]:.12g} x dx (dx = {dx!r}); facets must be an integer number of dx "
+            f"long (to {TILE_TOL:g})"
+        )
+    tangent = chord / np.where(length > 0, length, 1.0)[:, None]
+    normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])
+    mid = 0.5 * (ends[:, 0] + ends[:, 1])
+    eps = 1e-3 * length[:, None]
+    into = sph.signed_distance(mid + eps * normal) < sph.signed_distance(mid - eps * normal)
+    normal = np.where(into[:, None], normal, -normal)
+    cells = vm.boundary_facet_cells(meshdata, facets)
+    if problem is None and len(facets):
+        side = np.einsum("ij,ij->i", vm.cell_centroids(meshdata, cells) - mid, normal)
+        wrong = np.flatnonzero(side >= 0)
+        if len(wrong):
+            problem = (
+                f"regions.coupled = {group!r}: the VoF cell next to the facet at "
+                f"{tuple(np.round(mid[wrong[0]], 12))} lies on the SPH side of it"
+            )
+    problems = [p for p in comm.allgather(problem) if p is not None]
+    if problems:
+        raise ConfigError(problems[0])
+    seg_facet = np.repeat(np.arange(len(facets)), k)
+    j = np.concatenate([np.arange(n) for n in k]) if len(k) else np.zeros(0, dtype=np.int64)
+    frac = (j + 0.5) / k[seg_facet]
+    midpoint = ends[seg_facet, 0] + frac[:, None] * chord[seg_facet]
+    n_s = normal[seg_facet] + 0.0  # no negative zeros
+    count = len(seg_facet)
+    return Segments(
+        midpoint=midpoint,
+        normal=n_s,
+        tangent=np.column_stack([n_s[:, 1], -n_s[:, 0]]),
+        area=np.full(count, dx ** (meshdata.mesh.geometry.dim - 1)),
+        facet=facets[seg_facet].astype(np.int32),
+        cell=cells[seg_facet],
+        per_facet=k[seg_facet],
+        dx=float(dx),
+        offset=int(comm.exscan(count) or 0),
+        total=int(comm.allreduce(count)),
+    )
