@@ -1,0 +1,188 @@
+r"""Shepard interpolation from SPH particles to points (segments, probes).
+
+.. math::  \langle f\rangle(\vec x) = \frac{\sum_j f_j V_j W(|\vec x - \vec x_j|, H)}
+                                          {\sum_j V_j W(|\vec x - \vec x_j|, H)}
+
+(Shepard 1968; in SPH e.g. Liu & Liu, *Smoothed Particle Hydrodynamics*, 2003, §4). The
+kernel's normalisation cancels, so only its shape ``w(q)``, ``q = r/H`` on ``[0, 1]``,
+enters: pass any ``@njit`` shape function. The default is the quintic B-spline of
+:mod:`hybrid.sph.kernels`. Constants are reproduced exactly (to round-off) wherever a
+point has neighbours; a linear field is reproduced where the weighted neighbour
+centroid coincides with the point (e.g. lattice points and cell centres of a full
+lattice; along the interface, tangentially only, since particles are on one side).
+
+The fast path bins the particles into cells of size ``H`` (periodic directions wrap)
+and visits the 3x3 neighbouring cells of each target in a ``prange`` loop; the NumPy
+:func:`shepard_reference` is the all-pairs formula it is tested against. The
+fast kernel takes the shape function as an argument, so numba compiles it per process
+(about 2 s) instead of caching it.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import numpy as np
+from numba import njit, prange
+
+try:  # the SPH kernels are the single source of truth when present
+    from hybrid.sph.kernels import quintic_w
+except ImportError:  # pragma: no cover - only before hybrid.sph.kernels exists
+
+    @njit(cache=True)
+    def quintic_w(q):
+        """Quintic B-spline shape on ``q = r/H`` (support ``H = 3h``), unnormalised."""
+        a, b, c = 1.0 - q, 2.0 / 3.0 - q, 1.0 / 3.0 - q
+        w = 0.0
+        if a > 0.0:
+            w += a**5
+            if b > 0.0:
+                w -= 6.0 * b**5
+                if c > 0.0:
+                    w += 15.0 * c**5
+        return w
+
+Shape = Callable[[float], float]
+
+
+@njit(cache=True)
+def _bin_particles(x, lo, ncell, h_cell):
+    """Counting sort of particles into a grid: (order, start) with cell c's particles
+    ``order[start[c]:start[c+1]]``; cell of particle ``(ix, iy) -> ix * ny + iy``."""
+    n = x.shape[0]
+    nx, ny = ncell[0], ncell[1]
+    cell = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        ix = min(max(int((x[i, 0] - lo[0]) / h_cell[0]), 0), nx - 1)
+        iy = min(max(int((x[i, 1] - lo[1]) / h_cell[1]), 0), ny - 1)
+        cell[i] = ix * ny + iy
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for i in range(n):
+        start[cell[i] + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        order[fill[cell[i]]] = i
+        fill[cell[i]] += 1
+    return order, start
+
+
+@njit(parallel=True)  # not cached: numba cannot cache a function taking a kernel
+def _shepard_binned(targets, x, values, volumes, H, w, lo, ncell, h_cell, period, order, start,
+                    out, wsum):
+    nx, ny = ncell[0], ncell[1]
+    nc = values.shape[1]
+    for t in prange(targets.shape[0]):
+        tx, ty = targets[t, 0], targets[t, 1]
+        cx = int(np.floor((tx - lo[0]) / h_cell[0]))
+        cy = int(np.floor((ty - lo[1]) / h_cell[1]))
+        acc = np.zeros(nc)
+        s = 0.0
+        for ox in range(-1, 2):
+            ix = cx + ox
+            if period[0] > 0.0:
+                ix = ix % nx
+            elif ix < 0 or ix >= nx:
+                continue
+            for oy in range(-1, 2):
+                iy = cy + oy
+                if period[1] > 0.0:
+                    iy = iy % ny
+                elif iy < 0 or iy >= ny:
+                    continue
+                c = ix * ny + iy
+                for p in range(start[c], start[c + 1]):
+                    j = order[p]
+                    dx = tx - x[j, 0]
+                    dy = ty - x[j, 1]
+                    if period[0] > 0.0:
+                        dx -= period[0] * np.rint(dx / period[0])
+                    if period[1] > 0.0:
+                        dy -= period[1] * np.rint(dy / period[1])
+                    q = np.sqrt(dx * dx + dy * dy) / H
+                    if q < 1.0:
+                        wv = volumes[j] * w(q)
+                        s += wv
+                        for k in range(nc):
+                            acc[k] += wv * values[j, k]
+        wsum[t] = s
+        for k in range(nc):
+            out[t, k] = acc[k] / s if s > 0.0 else np.nan
+
+
+def shepard(targets: np.ndarray, x: np.ndarray, values: np.ndarray, volumes: np.ndarray,
+            H: float, w: Shape = quintic_w, box: tuple | None = None,
+            period: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """Shepard-interpolate ``values`` at ``x`` (with ``volumes``) to ``targets``.
+
+    Parameters
+    ----------
+    targets : (T, 2) points.
+    x : (N, 2) particle positions.
+    values : (N,) or (N, C) particle values.
+    volumes : (N,) particle volumes ``m / rho``.
+    H : kernel support radius.
+    w : ``@njit`` kernel shape ``w(q)``, zero for ``q >= 1``.
+    box : ``(lo, hi)`` of the domain; required along periodic directions (the period
+        must be ``hi - lo``), else the particles' bounding box.
+    period : period per direction, 0 for none.
+
+    Returns
+    -------
+    values : (T,) or (T, C); NaN where a target has no neighbour.
+    weight : (T,) ``sum_j V_j w(q_ij)`` (0: no neighbour).
+    """
+    targets = np.ascontiguousarray(targets, dtype=float)
+    x = np.ascontiguousarray(x, dtype=float)
+    vals = np.asarray(values, dtype=float)
+    scalar = vals.ndim == 1
+    vals = np.ascontiguousarray(vals.reshape(len(x), -1))
+    vol = np.ascontiguousarray(volumes, dtype=float)
+    per = np.asarray(period, dtype=float)
+    if box is None:
+        if np.any(per > 0):
+            raise ValueError("shepard: a periodic direction needs box=(lo, hi)")
+        both = np.vstack([x, targets]) if len(x) else targets
+        lo, hi = both.min(axis=0) - H, both.max(axis=0) + H
+    else:
+        lo, hi = np.asarray(box[0], float), np.asarray(box[1], float)
+    size = hi - lo
+    ncell = np.maximum(np.floor(size / H).astype(np.int64), 1)
+    h_cell = size / ncell  # >= H, so 3x3 cells cover the support
+    # 3x3 cells must not double count when a periodic direction has < 3 cells
+    if np.any((per > 0) & (ncell < 3)):
+        raise ValueError("shepard: a periodic direction must be at least 3 H long")
+    if len(x) and box is not None:
+        inside = np.all((x >= lo - 1e-12 * size) & (x <= hi + 1e-12 * size))
+        if not inside:
+            raise ValueError("shepard: particles outside box")
+    order, start = _bin_particles(x, lo, ncell, h_cell)
+    out = np.empty((len(targets), vals.shape[1]))
+    wsum = np.empty(len(targets))
+    _shepard_binned(targets, x, vals, vol, float(H), w, lo, ncell, h_cell, per, order, start,
+                    out, wsum)
+    return (out[:, 0] if scalar else out), wsum
+
+
+def shepard_reference(targets: np.ndarray, x: np.ndarray, values: np.ndarray,
+                      volumes: np.ndarray, H: float, w: Shape = quintic_w,
+                      period: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """All-pairs NumPy Shepard interpolation (the slow reference of :func:`shepard`)."""
+    targets = np.asarray(targets, float)
+    x = np.asarray(x, float)
+    vals = np.asarray(values, float)
+    scalar = vals.ndim == 1
+    vals = vals.reshape(len(x), -1)
+    d = targets[:, None, :] - x[None, :, :]
+    for a in range(2):
+        if period[a] > 0:
+            d[..., a] -= period[a] * np.rint(d[..., a] / period[a])
+    q = np.linalg.norm(d, axis=-1) / H
+    wq = np.vectorize(w, otypes=[float])(q) * (q < 1.0)
+    weights = wq * np.asarray(volumes, float)[None, :]
+    s = weights.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = np.where(s[:, None] > 0, weights @ vals / s[:, None], np.nan)
+    return (out[:, 0] if scalar else out), s
