@@ -39,51 +39,40 @@ DIM = 2
 # ----------------------------------------------------------------- shape functions
 @njit(cache=True, inline="always")
 def quintic_w(q):
-    """Quintic B-spline shape ``w(q)``, ``q = r/H`` (support ``H = 3h``)."""
-    a = 1.0 - q
-    b = 2.0 / 3.0 - q
-    c = 1.0 / 3.0 - q
-    w = 0.0
-    if a > 0.0:
-        w += a * a * a * a * a
-        if b > 0.0:
-            w -= 6.0 * b * b * b * b * b
-            if c > 0.0:
-                w += 15.0 * c * c * c * c * c
-    return w
+    """Quintic B-spline shape ``w(q)``, ``q = r/H`` (support ``H = 3h``), branch-free."""
+    a = max(1.0 - q, 0.0)
+    b = max(2.0 / 3.0 - q, 0.0)
+    c = max(1.0 / 3.0 - q, 0.0)
+    a2 = a * a
+    b2 = b * b
+    c2 = c * c
+    return a2 * a2 * a - 6.0 * b2 * b2 * b + 15.0 * c2 * c2 * c
 
 
 @njit(cache=True, inline="always")
 def quintic_f(q):
-    """``w'(q)/q`` of the quintic B-spline (finite at ``q -> 0``)."""
-    a = 1.0 - q
-    b = 2.0 / 3.0 - q
-    c = 1.0 / 3.0 - q
-    d = 0.0
-    if a > 0.0:
-        d -= 5.0 * a * a * a * a
-        if b > 0.0:
-            d += 30.0 * b * b * b * b
-            if c > 0.0:
-                d -= 75.0 * c * c * c * c
-    return d / q
+    """``w'(q)/q`` of the quintic B-spline (``q > 0``), branch-free."""
+    a = max(1.0 - q, 0.0)
+    b = max(2.0 / 3.0 - q, 0.0)
+    c = max(1.0 / 3.0 - q, 0.0)
+    a2 = a * a
+    b2 = b * b
+    c2 = c * c
+    return (-5.0 * a2 * a2 + 30.0 * b2 * b2 - 75.0 * c2 * c2) / q
 
 
 @njit(cache=True, inline="always")
 def wendland_c2_w(q):
-    """Wendland C2 shape ``w(q) = (1-q)^4 (1+4q)``, ``q = r/H``."""
-    a = 1.0 - q
-    if a <= 0.0:
-        return 0.0
-    return a * a * a * a * (1.0 + 4.0 * q)
+    """Wendland C2 shape ``w(q) = (1-q)^4 (1+4q)``, ``q = r/H``, branch-free."""
+    a = max(1.0 - q, 0.0)
+    a2 = a * a
+    return a2 * a2 * (1.0 + 4.0 * q)
 
 
 @njit(cache=True, inline="always")
 def wendland_c2_f(q):
-    """``w'(q)/q = -20 (1-q)^3`` of Wendland C2."""
-    a = 1.0 - q
-    if a <= 0.0:
-        return 0.0
+    """``w'(q)/q = -20 (1-q)^3`` of Wendland C2, branch-free."""
+    a = max(1.0 - q, 0.0)
     return -20.0 * a * a * a
 
 

@@ -21,6 +21,8 @@ compiled once per process (:data:`_CACHE`).
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import Callable
 
@@ -155,7 +157,7 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
                 r2 = dx * dx + dy * dy
                 if r2 >= H2:
                     continue
-                F = f_scale * fk(r2**0.5 * inv_H)
+                F = f_scale * fk(math.sqrt(r2) * inv_H)
                 Vj = V[j]
                 FV = F * Vj
                 wx = FV * dx

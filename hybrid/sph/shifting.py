@@ -16,6 +16,8 @@ so a particle never jumps more than a tenth of the spacing in one step.
 
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 #: largest shift per step, as a fraction of the particle spacing ``dx``.
@@ -29,7 +31,7 @@ def shift_velocity(gcx, gcy, rfx, rfy, coef, eps_rif, umax):
     sy = -coef * (gcy + eps_rif * rfy)
     s2 = sx * sx + sy * sy
     if s2 > umax * umax:
-        f = umax / s2**0.5
+        f = umax / math.sqrt(s2)
         sx *= f
         sy *= f
     return sx, sy

@@ -8,6 +8,8 @@ acceleration, count of bad particles), so a step launches few parallel loops.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -114,8 +116,8 @@ def correct(n, kind, fluid, dt, x0, u0, rho0, du1, drho1, ds1, du, drho, ds, x, 
         c = c_f[f] * (rho[i] / rho0_f[f]) ** (0.5 * (gamma_f[f] - 1.0))
         wx = u[i, 0] + ds[i, 0]
         wy = u[i, 1] + ds[i, 1]
-        vmax = max(vmax, c + (wx * wx + wy * wy) ** 0.5)
-        amax = max(amax, (du[i, 0] * du[i, 0] + du[i, 1] * du[i, 1]) ** 0.5)
+        vmax = max(vmax, c + math.sqrt(wx * wx + wy * wy))
+        amax = max(amax, math.sqrt(du[i, 0] * du[i, 0] + du[i, 1] * du[i, 1]))
     return d2, bad, vmax, amax
 
 
@@ -154,8 +156,8 @@ def max_speed_terms(n, kind, fluid, u, ds, du, rho, rho0_f, c_f, gamma_f):
         c = c_f[f] * (rho[i] / rho0_f[f]) ** (0.5 * (gamma_f[f] - 1.0))
         vx = u[i, 0] + ds[i, 0]
         vy = u[i, 1] + ds[i, 1]
-        v = c + (vx * vx + vy * vy) ** 0.5
+        v = c + math.sqrt(vx * vx + vy * vy)
         vmax = max(vmax, v)
-        a = (du[i, 0] * du[i, 0] + du[i, 1] * du[i, 1]) ** 0.5
+        a = math.sqrt(du[i, 0] * du[i, 0] + du[i, 1] * du[i, 1])
         amax = max(amax, a)
     return vmax, amax

@@ -19,6 +19,8 @@ divergence in the continuity equation. A wall particle without fluid neighbours 
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -78,7 +80,7 @@ def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, nbr, box, H2, inv_H, 
             r2 = dx * dx + dy * dy
             if r2 >= H2:
                 continue
-            w = w_scale * w_shape(r2**0.5 * inv_H)
+            w = w_scale * w_shape(math.sqrt(r2) * inv_H)
             sw += w
             sp += p[j] * w
             sg += rho[j] * (gx * dx + gy * dy) * w

@@ -1,0 +1,174 @@
+"""``hybrid bench sph``: particle-steps per second of the SPH solver.
+
+``bench(n_particles, steps, case)`` builds a periodic box (``case="tg"``: single-fluid
+inviscid Taylor–Green; ``case="kh"``: the two-fluid viscous Kelvin–Helmholtz box of
+``hybrid.scenes.kelvin_helmholtz`` in ``mode=sph``), runs two warm-up steps (JIT), then
+times ``steps`` steps. The split of time is given per part of a step (neighbour
+search, walls, fused rate loop, updates) and, with ``term_split``, per physics term:
+the rate loop is re-timed with kernels compiled without each optional term, and the
+difference is that term's cost.
+
+``skip_bench`` shows the saving from building only what a scene needs: the same
+particles run as single-fluid inviscid and as two-fluid viscous.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import platform
+import time
+from typing import Any
+
+import numpy as np
+
+
+def _tg_scene(n_particles: int, two_fluid_viscous: bool = False):
+    from hybrid.scene import Fluid, Initial
+    from hybrid.scenes import make
+
+    nx = max(10, int(round(math.sqrt(n_particles))))
+    sc = make("taylor_green", {"nx": nx, "t_end": 1.0})
+    if not two_fluid_viscous:
+        f = sc.fluids[0]
+        return sc.replace(fluids=(dataclasses.replace(f, mu=0.0),),
+                          physics=dataclasses.replace(sc.physics, viscosity=False))
+    f = sc.fluids[0]
+    fl = (f, Fluid("heavy", 2.0 * f.rho0, f.c, f.gamma, 2.0 * f.mu))
+
+    def fluid(x: np.ndarray) -> np.ndarray:
+        return np.where(np.abs(x[:, 1] - 0.5) < 0.25, "heavy", f.name)
+
+    ini = Initial(fluid=fluid, velocity=sc.initial.velocity, pressure=None)
+    return sc.replace(fluids=fl, initial=ini)
+
+
+def _kh_scene(n_particles: int):
+    from hybrid.scenes import make
+
+    r = max(30, 3 * int(round(math.sqrt(n_particles / 2.0) / 3.0)))
+    return make("kelvin_helmholtz", {"mode": "sph", "resolution": r, "t_end": 1.0})
+
+
+def _time_steps(s: Any, steps: int) -> float:
+    for k in s.timers:
+        s.timers[k] = 0.0
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        s.advance(s.stable_dt())
+    return time.perf_counter() - t0
+
+
+def _pairs_within_H(s: Any) -> float:
+    P, nl = s.particles, s.nl
+    n = P.n
+    i = np.repeat(np.arange(n), np.diff(nl.start[: n + 1]))
+    j = nl.nbr[: nl.start[n]]
+    d = P.x[i] - P.x[j]
+    for a in range(2):
+        if np.isfinite(nl.box[a]):
+            d[:, a] -= nl.box[a] * np.round(d[:, a] / nl.box[a])
+    inside = np.einsum("ij,ij->i", d, d) < s.kernel.H**2
+    fl = P.kind[:n] == 0
+    return float(np.count_nonzero(inside & fl[i])) / max(int(np.count_nonzero(fl)), 1)
+
+
+def _rates_time(s: Any, rates: Any, repeat: int) -> float:
+    P, nl, it = s.particles, s.nl, s.integrator
+    args = (P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.nbr, nl.box,
+            s.H2, s.inv_H, s.kernel.f_scale, s.mu_f, s.diff_f,
+            s.epsilon * s.kernel.h_sigma**2 / 1e-4, s.eps_rif, 1.0, s.gx, s.gy,
+            it.drho, it.du, it.ds)
+    rates(*args)
+    best = math.inf
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        rates(*args)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def term_split(s: Any, repeat: int = 5) -> dict[str, float]:
+    """Seconds per rate-loop call attributable to each optional term (ablation)."""
+    from hybrid.sph.rates import make_rates
+
+    full = _rates_time(s, s.rates, repeat)
+    out = {"rates_loop_s": full}
+    terms = s.terms
+    for name in ("viscous", "shifting", "diffusion", "tic", "multi", "gravity"):
+        if not getattr(terms, name):
+            continue
+        reduced = dataclasses.replace(terms, **{name: False})
+        k = make_rates(reduced, s.kernel.f)
+        out[f"{name}_s"] = full - _rates_time(s, k, repeat)
+    return out
+
+
+def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
+          term_split_on: bool = True) -> dict[str, Any]:
+    """Time ``steps`` steps of the ``case`` box with about ``n_particles`` particles.
+
+    Returns ``particle_steps_per_s``, ``n_particles``, ``steps``, ``wall_s``,
+    ``neighbour_pairs_per_particle`` (within ``H``) and ``verlet_entries_per_particle``
+    (within ``H + skin``), ``threads``, ``time_split_s`` (per part of the step) and,
+    with ``term_split_on``, ``term_split_s`` (per physics term of the rate loop).
+    """
+    import numba
+
+    from hybrid.sph import build
+
+    if case == "tg":
+        sc = _tg_scene(n_particles)
+    elif case == "kh":
+        sc = _kh_scene(n_particles)
+    else:
+        from hybrid.errors import ConfigError
+
+        raise ConfigError(f"case = {case!r} is not allowed: 'tg' or 'kh'")
+    s = build(sc)
+    n = s.counts()["n_particles"]
+    _time_steps(s, 2)  # JIT and first neighbour build
+    wall = _time_steps(s, steps)
+    out: dict[str, Any] = {
+        "case": case,
+        "scene": sc.name,
+        "terms": list(s.terms.names()),
+        "n_particles": n,
+        "steps": steps,
+        "wall_s": wall,
+        "particle_steps_per_s": n * steps / wall,
+        "neighbour_pairs_per_particle": _pairs_within_H(s),
+        "verlet_entries_per_particle": s.nl.pairs_per_particle(s.particles.n),
+        "neighbour_builds": s.nl.builds,
+        "threads": numba.get_num_threads(),
+        "threading_layer": numba.threading_layer(),
+        "time_split_s": {k: v for k, v in s.timers.items()},
+        "load_average": list(os.getloadavg()),
+        "cpus": os.cpu_count(),
+        "machine": platform.processor() or platform.machine(),
+    }
+    if term_split_on:
+        out["term_split_s"] = term_split(s)
+    return out
+
+
+def skip_bench(n_particles: int = 40000, steps: int = 20) -> dict[str, Any]:
+    """Single-fluid inviscid vs two-fluid viscous on the same periodic particles."""
+    from hybrid.sph import build
+
+    res: dict[str, Any] = {"n_particles": None, "steps": steps}
+    for label, two in (("single_fluid_inviscid", False), ("two_fluid_viscous", True)):
+        s = build(_tg_scene(n_particles, two_fluid_viscous=two))
+        n = s.counts()["n_particles"]
+        _time_steps(s, 2)
+        wall = _time_steps(s, steps)
+        res["n_particles"] = n
+        res[label] = {"terms": list(s.terms.names()), "wall_s": wall,
+                      "us_per_particle_step": 1e6 * wall / (n * steps),
+                      "particle_steps_per_s": n * steps / wall}
+    a = res["single_fluid_inviscid"]["us_per_particle_step"]
+    b = res["two_fluid_viscous"]["us_per_particle_step"]
+    res["cost_ratio_two_fluid_viscous_over_single_inviscid"] = b / a
+    res["particle_steps_per_s"] = res["single_fluid_inviscid"]["particle_steps_per_s"]
+    return res
