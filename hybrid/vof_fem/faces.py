@@ -78,6 +78,9 @@ class FVMesh:
     # vertex neighbours of owned cells: CSR over c * MAXNV + j
     vptr: np.ndarray
     vcells: np.ndarray
+    # vertex keys (c * MAXNV + slot, into vptr) of each interior face's ends a and b
+    fva: np.ndarray
+    fvb: np.ndarray
     # cells around the end points of each interior face (swept-region candidates)
     cand_ptr: np.ndarray
     cand: np.ndarray
@@ -352,7 +355,7 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
                     return t
         return -1
 
-    F = {k: [] for k in ("fo", "fn", "a", "b", "base", "slot")}
+    F = {k: [] for k in ("fo", "fn", "a", "b", "base", "slot", "va", "vb")}
     B = {k: [] for k in ("bc", "a", "b", "tag")}
     for s0, s1 in zip(grp_start, grp_end):
         if not np.any(mine[s0:s1]):
@@ -413,6 +416,9 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
             F["b"].append(b)
             F["base"].append(e_base)
             F["slot"].append(bj)
+            j_next = (bj + 1) % int(gnv[base])
+            F["va"].append(e_base * MAXNV + (bj if base == g1 else j_next))
+            F["vb"].append(e_base * MAXNV + (j_next if base == g1 else bj))
 
     # candidate cells of each face's swept region: the cells around its end points
     vp = np.array(vptr, dtype=np.int64)
@@ -474,6 +480,7 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
         bc=bc, ba=ba, bb=bb, bnx=bnx, bny=bny, blen=blen, bmx=bmx, bmy=bmy,
         bdelta=bdelta, btag=np.array(B["tag"], dtype=np.int64),
         vptr=vp, vcells=vc,
+        fva=np.array(F["va"], dtype=np.int64), fvb=np.array(F["vb"], dtype=np.int64),
         cand_ptr=np.array(cand_ptr, dtype=np.int64), cand=np.array(cand, dtype=np.int64),
         halo=halo, groups={n: int(groups[n]) for n in kinds},
     )

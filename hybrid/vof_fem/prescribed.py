@@ -50,7 +50,15 @@ def register(name: str, flow: PrescribedFlow) -> PrescribedFlow:
 
 
 def trace_back(x: Array, flow: PrescribedFlow, t: float, dt: float) -> Array:
-    """Departure points of ``x`` over ``[t, t + dt]`` (midpoint rule in space)."""
-    dG = flow.G(t + dt) - flow.G(t)
-    half = x - 0.5 * dG * flow.velocity(x)
-    return x - dG * flow.velocity(half)
+    """Departure points of ``x`` over ``[t, t + dt]``.
+
+    With ``tau = G(t)`` the trajectories obey the autonomous ``dx/dtau = u_s(x)``;
+    one classical Runge–Kutta step of ``-(G(t + dt) - G(t))`` integrates them back.
+    """
+    h = -(flow.G(t + dt) - flow.G(t))
+    v = flow.velocity
+    k1 = v(x)
+    k2 = v(x + 0.5 * h * k1)
+    k3 = v(x + 0.5 * h * k2)
+    k4 = v(x + h * k3)
+    return x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)

@@ -108,10 +108,7 @@ class VoFSolver:
             return float(tm.dt)
         if self.flow is not None:
             return self.flow.stable_dt()
-        co = self._co_sum / self.fv.vol[: self.fv.n_own]
-        local = float(np.max(co)) if len(co) else 0.0
-        cmax = self.comm.allreduce(local, op=_max())
-        return float(tm.courant / (0.5 * cmax)) if cmax > 0 else float(tm.t_end)
+        return self._prescribed_dt()
 
     def advance(self, dt: float) -> None:
         self._last_good = self._state()
@@ -156,6 +153,23 @@ class VoFSolver:
             out[self.fluid_names[1]] = float(np.sum((1.0 - a) * rk[1][:n] * v))
         return {k: self.comm.allreduce(val) for k, val in out.items()}
 
+    def boundary_facets(self, name: str) -> np.ndarray:
+        """Midpoints (k, 2) of this rank's faces of boundary ``name``: the order of the
+        arrays :meth:`set_dirichlet` takes."""
+        self._need_flow("boundary_facets")
+        return self.flow.bd.midpoints(name)
+
+    def set_dirichlet(self, name: str, p=None, u=None, alpha=None) -> None:
+        """Dirichlet values on the faces of boundary ``name`` (coupled/dirichlet kind),
+        arrays ordered as :meth:`boundary_facets`; used from the next step on."""
+        self._need_flow("set_dirichlet")
+        self.flow.bd.set(name, p=p, u=u, alpha=alpha)
+
+    def _need_flow(self, what: str) -> None:
+        if self.flow is None:
+            raise ConfigError(f"{what}: scene {self.scene.name!r} runs a prescribed "
+                              "velocity; it has no pressure/velocity boundary data")
+
     def volume(self) -> float:
         """Global volume of fluid 0, ``sum alpha V``."""
         n = self.fv.n_own
@@ -170,6 +184,19 @@ class VoFSolver:
         write_xdmf(self, Path(directory), index)
 
     # ---------------------------------------------------------------- internals
+    def _prescribed_dt(self) -> float:
+        """Fixed step at the scene's Courant number for the flow's peak speed.
+
+        ``Co = 0.5 sum_f |Phi_f| dt / V`` (OpenFOAM's definition) with ``|g| = g_max``.
+        (An adjustable step following ``|g(t)|`` was tried: fewer steps, larger E1.)
+        """
+        if not hasattr(self, "_co_max"):
+            co = self._co_sum / self.fv.vol[: self.fv.n_own]
+            local = float(np.max(co)) if len(co) else 0.0
+            self._co_max = self.comm.allreduce(local, op=_max())
+        tm = self.scene.time
+        return float(tm.courant / (0.5 * self._co_max)) if self._co_max > 0 else tm.t_end
+
     def _prescribed_geometry(self, dt: float):
         pf = self.prescribed
         fv = self.fv
@@ -180,8 +207,14 @@ class VoFSolver:
         return self._vflux, a_back, b_back
 
     def advect(self, vflux: np.ndarray, a_back: np.ndarray, b_back: np.ndarray,
-               beta: np.ndarray | None) -> None:
-        """One geometric advection step of ``alpha`` with face volumes ``vflux``."""
+               beta: np.ndarray | None, bflux: np.ndarray | None = None,
+               bvflux: np.ndarray | None = None) -> None:
+        """One geometric advection step of ``alpha`` with face volumes ``vflux``.
+
+        ``beta`` (owned cells) switches on the compressible source
+        ``beta alpha div(u)``; ``bflux``/``bvflux`` are the fluid/total volumes through
+        the boundary faces (open boundaries only).
+        """
         fv = self.fv
         t0 = time.perf_counter()
         plic = self.recon(self.alpha)
@@ -191,9 +224,14 @@ class VoFSolver:
                         self.flux)
         new = self._work
         adv.apply_fluxes(self.alpha, fv.vol, fv.fo, fv.fn, self.flux, fv.n_own, new)
+        if bflux is not None:
+            np.subtract.at(new, fv.bc, bflux / fv.vol[fv.bc])
         if beta is not None:
             adv.apply_divergence_source(self.alpha, beta, fv.vol, fv.fo, fv.fn, vflux,
                                         fv.n_own, new)
+            if bvflux is not None:
+                a = self.alpha[fv.bc]
+                np.add.at(new, fv.bc, beta[fv.bc] * a * bvflux / fv.vol[fv.bc])
         self.alpha[: fv.n_own] = new
         fv.halo.update(self.alpha)
         self._bound()

@@ -1,0 +1,247 @@
+r"""Momentum predictor terms on the finite-volume cells (explicit, face based).
+
+Non-conservative form of the momentum equation per unit mass,
+
+.. math::
+
+    \frac{\partial u}{\partial t} + u\cdot\nabla u
+      = -\frac{\nabla p}{\rho} + g + \frac{1}{\rho}\nabla\cdot(\mu\nabla u),
+
+discretised as
+
+- convection: ``-(1/V) sum_f Phi_f (u_f - u_P)`` with the linear-upwind face value
+  ``u_f = u_up + grad(u)_up . (x_f - x_up)`` (least-squares cell gradients), i.e.
+  ``div(u u) - u div(u)``;
+- viscosity (only when a fluid has ``mu > 0``): ``(1 / (rho_P V)) sum_f mu_f L_f
+  (u_N - u_P) / delta_f``, no-slip walls with ``u_b = 0``, Dirichlet faces with ``u_b``;
+- pressure and gravity act on faces (``a_f``) and reach the cells through the
+  reconstruction ``R(a)_P = (sum_f L n n^T)^{-1} sum_f L n a_f`` (exact for uniform
+  fields), which keeps hydrostatic states at rest to round-off.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def ls_matrices(fo, fn, cx, cy, n_own, out):
+    """Inverse least-squares matrices ``(sum d d^T)^{-1}`` over face neighbours."""
+    m = np.zeros((n_own, 3))
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        q = fn[f]
+        dx = cx[q] - cx[o]
+        dy = cy[q] - cy[o]
+        for c in (o, q):
+            if c < n_own:
+                m[c, 0] += dx * dx
+                m[c, 1] += dx * dy
+                m[c, 2] += dy * dy
+    for c in range(n_own):
+        a, b, d = m[c, 0], m[c, 1], m[c, 2]
+        eps = 1e-12 * (a + d)
+        a += eps
+        d += eps
+        det = a * d - b * b
+        out[c, 0, 0] = d / det
+        out[c, 0, 1] = -b / det
+        out[c, 1, 0] = -b / det
+        out[c, 1, 1] = a / det
+
+
+@njit(cache=True)
+def ls_gradient(q, fo, fn, cx, cy, minv, n_own, out):
+    """Least-squares gradient ``out[c, k, :]`` of the columns of ``q`` (n_ext, K)."""
+    K = q.shape[1]
+    for c in range(n_own):
+        for k in range(K):
+            out[c, k, 0] = 0.0
+            out[c, k, 1] = 0.0
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        s = fn[f]
+        dx = cx[s] - cx[o]
+        dy = cy[s] - cy[o]
+        for k in range(K):
+            dq = q[s, k] - q[o, k]
+            if o < n_own:
+                out[o, k, 0] += dx * dq
+                out[o, k, 1] += dy * dq
+            if s < n_own:
+                out[s, k, 0] += dx * dq
+                out[s, k, 1] += dy * dq
+    for c in range(n_own):
+        for k in range(K):
+            bx = out[c, k, 0]
+            by = out[c, k, 1]
+            out[c, k, 0] = minv[c, 0, 0] * bx + minv[c, 0, 1] * by
+            out[c, k, 1] = minv[c, 1, 0] * bx + minv[c, 1, 1] * by
+
+
+@njit(cache=True)
+def convection(u, grad, phi, fo, fn, fmx, fmy, cx, cy, vol, n_own, bc, bphi, bu, out):
+    """``out[c] -= (1/V) sum_f Phi_f (u_f - u_P)`` (linear upwind; adds to ``out``).
+
+    Boundary faces: inflow (``bphi < 0``) brings ``bu``; outflow adds nothing.
+    """
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        q = fn[f]
+        ph = phi[f]
+        up = o if ph >= 0.0 else q
+        rx = fmx[f] - cx[up]
+        ry = fmy[f] - cy[up]
+        for k in range(2):
+            uf = u[up, k] + grad[up, k, 0] * rx + grad[up, k, 1] * ry
+            if o < n_own:
+                out[o, k] -= ph * (uf - u[o, k]) / vol[o]
+            if q < n_own:
+                out[q, k] += ph * (uf - u[q, k]) / vol[q]
+    for j in range(bc.shape[0]):
+        c = bc[j]
+        if bphi[j] < 0.0:
+            for k in range(2):
+                out[c, k] -= bphi[j] * (bu[j, k] - u[c, k]) / vol[c]
+
+
+@njit(cache=True)
+def viscosity(u, mu_f, rho, fo, fn, flen, fdelta, vol, n_own, bc, bmu, blen, bdelta, bu,
+              bvisc, out):
+    """``out[c] += (1/(rho V)) sum_f mu_f L (u_N - u_P)/delta`` (adds to ``out``).
+
+    Boundary faces with ``bvisc[j]`` take the wall/Dirichlet velocity ``bu[j]``.
+    """
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        q = fn[f]
+        w = mu_f[f] * flen[f] / fdelta[f]
+        for k in range(2):
+            d = w * (u[q, k] - u[o, k])
+            if o < n_own:
+                out[o, k] += d / (rho[o] * vol[o])
+            if q < n_own:
+                out[q, k] -= d / (rho[q] * vol[q])
+    for j in range(bc.shape[0]):
+        if bvisc[j]:
+            c = bc[j]
+            w = bmu[j] * blen[j] / bdelta[j]
+            for k in range(2):
+                out[c, k] += w * (bu[j, k] - u[c, k]) / (rho[c] * vol[c])
+
+
+@njit(cache=True)
+def recon_matrices(fo, fn, fnx, fny, flen, bc, bnx, bny, blen, n_own, out):
+    """Inverses of ``sum_f L n n^T`` over all faces of each owned cell."""
+    m = np.zeros((n_own, 3))
+    for f in range(fo.shape[0]):
+        for c in (fo[f], fn[f]):
+            if c < n_own:
+                m[c, 0] += flen[f] * fnx[f] * fnx[f]
+                m[c, 1] += flen[f] * fnx[f] * fny[f]
+                m[c, 2] += flen[f] * fny[f] * fny[f]
+    for j in range(bc.shape[0]):
+        c = bc[j]
+        m[c, 0] += blen[j] * bnx[j] * bnx[j]
+        m[c, 1] += blen[j] * bnx[j] * bny[j]
+        m[c, 2] += blen[j] * bny[j] * bny[j]
+    for c in range(n_own):
+        a, b, d = m[c, 0], m[c, 1], m[c, 2]
+        det = a * d - b * b
+        out[c, 0, 0] = d / det
+        out[c, 0, 1] = -b / det
+        out[c, 1, 0] = -b / det
+        out[c, 1, 1] = a / det
+
+
+@njit(cache=True)
+def reconstruct(acc_f, fo, fn, fnx, fny, flen, bc, bnx, bny, blen, bacc, minv, n_own, out):
+    """Cell vectors ``out[c] = minv_c sum_f L n a_f`` from normal face accelerations."""
+    s = np.zeros((n_own, 2))
+    for f in range(fo.shape[0]):
+        ax = flen[f] * fnx[f] * acc_f[f]
+        ay = flen[f] * fny[f] * acc_f[f]
+        for c in (fo[f], fn[f]):
+            if c < n_own:
+                s[c, 0] += ax
+                s[c, 1] += ay
+    for j in range(bc.shape[0]):
+        c = bc[j]
+        s[c, 0] += blen[j] * bnx[j] * bacc[j]
+        s[c, 1] += blen[j] * bny[j] * bacc[j]
+    for c in range(n_own):
+        out[c, 0] = minv[c, 0, 0] * s[c, 0] + minv[c, 0, 1] * s[c, 1]
+        out[c, 1] = minv[c, 1, 0] * s[c, 0] + minv[c, 1, 1] * s[c, 1]
+
+
+@njit(cache=True)
+def face_interp_normal(u, fo, fn, fw, fnx, fny, flen, out):
+    """``out[f] = L n . (w u_o + (1 - w) u_n)``: the interpolated volume flux."""
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        q = fn[f]
+        w = fw[f]
+        ux = w * u[o, 0] + (1.0 - w) * u[q, 0]
+        uy = w * u[o, 1] + (1.0 - w) * u[q, 1]
+        out[f] = flen[f] * (fnx[f] * ux + fny[f] * uy)
+
+
+@njit(cache=True)
+def face_interp(q, fo, fn, fw, out):
+    """Linear interpolation of a cell scalar to the faces."""
+    for f in range(fo.shape[0]):
+        out[f] = fw[f] * q[fo[f]] + (1.0 - fw[f]) * q[fn[f]]
+
+
+@njit(cache=True)
+def face_acceleration(p, rho_f, fo, fn, fdelta, gn, out):
+    """``a_f = g . n - (p_N - p_P) / (rho_f delta_f)``."""
+    for f in range(fo.shape[0]):
+        out[f] = gn[f] - (p[fn[f]] - p[fo[f]]) / (rho_f[f] * fdelta[f])
+
+
+@njit(cache=True)
+def divergence(phi, fo, fn, n_own, bc, bphi, out):
+    """``out[c] = sum_f (+-) Phi_f`` over the faces of owned cells."""
+    for c in range(n_own):
+        out[c] = 0.0
+    for f in range(fo.shape[0]):
+        if fo[f] < n_own:
+            out[fo[f]] += phi[f]
+        if fn[f] < n_own:
+            out[fn[f]] -= phi[f]
+    for j in range(bc.shape[0]):
+        out[bc[j]] += bphi[j]
+
+
+@njit(cache=True)
+def pressure_convection(p, phi, fo, fn, n_own, vol, out):
+    """``out[c] = (1/V) sum_f Phi_f (p_up - p_P)``: the explicit ``u . grad p``."""
+    for c in range(n_own):
+        out[c] = 0.0
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        q = fn[f]
+        up = o if phi[f] >= 0.0 else q
+        if o < n_own:
+            out[o] += phi[f] * (p[up] - p[o]) / vol[o]
+        if q < n_own:
+            out[q] -= phi[f] * (p[up] - p[q]) / vol[q]
+
+
+@njit(cache=True)
+def vertex_velocity(u, vol, vptr, vcells, keys, out):
+    """Volume-weighted mean of ``u`` over the cells around each vertex key."""
+    for i in range(keys.shape[0]):
+        k = keys[i]
+        sx = 0.0
+        sy = 0.0
+        sv = 0.0
+        for j in range(vptr[k], vptr[k + 1]):
+            d = vcells[j]
+            sx += u[d, 0] * vol[d]
+            sy += u[d, 1] * vol[d]
+            sv += vol[d]
+        out[i, 0] = sx / sv
+        out[i, 1] = sy / sv

@@ -1,0 +1,173 @@
+r"""Implicit pressure equation (compressibleInterIsoFoam without energy equation).
+
+Per owned cell ``P`` (volume ``V``), with the predicted velocity ``u~`` (no pressure
+force) and the face acceleration ``a_f = g . n - (p_N - p_P) / (rho_f delta_f)``:
+
+.. math::
+
+    \Big(\sum_k \frac{\alpha_k \psi_k}{\rho_k}\Big)_P \frac{p_P - p_P^n}{\delta t} V
+    + \sum_f \Phi_f = 0, \qquad
+    \Phi_f = L_f\, n_f \cdot \overline{u~}_f + \delta t\, L_f\, a_f ,
+
+so that the matrix is the compressibility diagonal plus the face Laplacian with
+``1/a_P = dt / rho_f`` on the faces (symmetric, positive definite):
+
+.. math::
+
+    A_{PP} = \frac{C_P V_P}{\delta t} + \sum_f \frac{\delta t L_f}{\rho_f \delta_f},\qquad
+    A_{PN} = -\frac{\delta t L_f}{\rho_f \delta_f}.
+
+Dirichlet pressure faces add ``dt L / (rho_P delta_b)`` to the diagonal and its
+``p_b`` to the right-hand side. The PETSc MPIAIJ matrix is preallocated once on the
+extended cells' global numbering (owned rows, columns through a local-to-global map
+over owned, ghost and periodic-image cells), refilled with ``setValuesLocalCSR`` every
+step and solved with KSP (default CG + hypre BoomerAMG; options prefix ``vof_p_`` so
+``-vof_p_ksp_type gmres -vof_p_pc_type gamg`` override from the command line).
+Rows are assembled by the rank owning the cell, so a face on a rank boundary enters
+each of its two rows exactly once (no off-process insertion).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from hybrid.errors import SolverFailure
+
+
+@njit(cache=True)
+def face_coefficients(fo, fn, flen, fdelta, rho_f, dt, out):
+    """``out[f] = dt L_f / (rho_f delta_f)``."""
+    for f in range(fo.shape[0]):
+        out[f] = dt * flen[f] / (rho_f[f] * fdelta[f])
+
+
+@njit(cache=True)
+def fill_values(vals, diag_slot, off_o, off_n, fo, fn, coef, n_own, cdiag, bc_cell, bcoef):
+    """CSR values of the pressure matrix (owned rows), from scratch."""
+    vals[:] = 0.0
+    for c in range(n_own):
+        vals[diag_slot[c]] += cdiag[c]
+    for f in range(fo.shape[0]):
+        o = fo[f]
+        q = fn[f]
+        if o < n_own:
+            vals[diag_slot[o]] += coef[f]
+            vals[off_o[f]] -= coef[f]
+        if q < n_own:
+            vals[diag_slot[q]] += coef[f]
+            vals[off_n[f]] -= coef[f]
+    for k in range(bc_cell.shape[0]):
+        vals[diag_slot[bc_cell[k]]] += bcoef[k]
+
+
+class PressureSystem:
+    """Matrix, vectors and KSP of the pressure equation, built once.
+
+    Parameters
+    ----------
+    fv : the finite-volume mesh.
+    rtol, atol : KSP tolerances (overridable with ``-vof_p_ksp_rtol`` ...).
+    """
+
+    PREFIX = "vof_p_"
+
+    def __init__(self, fv, rtol: float = 1e-10, atol: float = 1e-14,
+                 ksp_type: str = "cg", pc_type: str = "hypre") -> None:
+        from petsc4py import PETSc
+
+        self.PETSc = PETSc
+        self.fv = fv
+        n_own = fv.n_own
+        comm = fv.comm
+        offsets = np.concatenate([[0], np.cumsum(comm.allgather(n_own))])
+        r0, r1 = int(offsets[comm.rank]), int(offsets[comm.rank + 1])
+        # CSR pattern of owned rows in extended (local) column numbering
+        rows: list[list[int]] = [[c] for c in range(n_own)]
+        for f in range(len(fv.fo)):
+            o, q = int(fv.fo[f]), int(fv.fn[f])
+            if o < n_own:
+                rows[o].append(q)
+            if q < n_own:
+                rows[q].append(o)
+        indptr = [0]
+        cols: list[int] = []
+        where: dict[tuple[int, int], int] = {}
+        for c, r in enumerate(rows):
+            for col in sorted(set(r)):
+                where[(c, col)] = len(cols)
+                cols.append(col)
+            indptr.append(len(cols))
+        self.indptr = np.array(indptr, dtype=PETSc.IntType)
+        self.cols = np.array(cols, dtype=PETSc.IntType)
+        self.vals = np.zeros(len(cols))
+        self.diag_slot = np.array([where[(c, c)] for c in range(n_own)], dtype=np.int64)
+        self.off_o = np.array([where.get((int(o), int(q)), -1) for o, q in zip(fv.fo, fv.fn)],
+                              dtype=np.int64)
+        self.off_n = np.array([where.get((int(q), int(o)), -1) for o, q in zip(fv.fo, fv.fn)],
+                              dtype=np.int64)
+        gcols = fv.gid[self.cols]
+        diag = (gcols >= r0) & (gcols < r1)
+        d_nnz = np.add.reduceat(diag.astype(np.int64), self.indptr[:-1]) if n_own else []
+        o_nnz = np.diff(self.indptr) - d_nnz if n_own else []
+        A = PETSc.Mat().createAIJ(((n_own, PETSc.DECIDE), (n_own, PETSc.DECIDE)),
+                                  nnz=(np.asarray(d_nnz, dtype=PETSc.IntType),
+                                       np.asarray(o_nnz, dtype=PETSc.IntType)), comm=comm)
+        lgmap = PETSc.LGMap().create(fv.gid.astype(PETSc.IntType), comm=comm)
+        A.setLGMap(lgmap, lgmap)
+        A.setOption(PETSc.Mat.Option.NEW_NONZERO_ALLOCATION_ERR, True)
+        A.setOption(PETSc.Mat.Option.SYMMETRIC, True)
+        self.A = A
+        self.b = A.createVecLeft()
+        self.x = A.createVecRight()
+        ksp = PETSc.KSP().create(comm)
+        ksp.setOptionsPrefix(self.PREFIX)
+        ksp.setOperators(A)
+        ksp.setType(ksp_type)
+        pc = ksp.getPC()
+        try:
+            pc.setType(pc_type)
+            if pc_type == "hypre":
+                pc.setHYPREType("boomeramg")
+        except PETSc.Error:  # hypre missing: algebraic multigrid of PETSc
+            pc.setType("gamg")
+        ksp.setTolerances(rtol=rtol, atol=atol, max_it=2000)
+        ksp.setInitialGuessNonzero(True)
+        ksp.setFromOptions()
+        self.ksp = ksp
+        self.iterations = 0
+        self.last_iterations = 0
+
+    def assemble(self, coef, cdiag, bc_cell, bcoef) -> None:
+        """Refill the matrix with face coefficients and the diagonal terms."""
+        fv = self.fv
+        fill_values(self.vals, self.diag_slot, self.off_o, self.off_n, fv.fo, fv.fn, coef,
+                    fv.n_own, cdiag, bc_cell, bcoef)
+        A = self.A
+        A.zeroEntries()
+        A.setValuesLocalCSR(self.indptr, self.cols, self.vals,
+                            addv=self.PETSc.InsertMode.ADD_VALUES)
+        A.assemble()
+
+    def solve(self, rhs: np.ndarray, guess: np.ndarray, step: int, t: float) -> np.ndarray:
+        """Solve ``A p = rhs`` (owned rows) from ``guess``; raise on KSP divergence."""
+        self.b.array[:] = rhs
+        self.x.array[:] = guess
+        self.ksp.solve(self.b, self.x)
+        reason = self.ksp.getConvergedReason()
+        its = self.ksp.getIterationNumber()
+        self.last_iterations = its
+        self.iterations += its
+        if reason < 0:
+            raise SolverFailure(
+                f"VoF step {step}, t = {t:.6g}: pressure KSP diverged with reason "
+                f"{reason} ({_reason_name(self.PETSc, reason)}) after {its} iterations, "
+                f"residual {self.ksp.getResidualNorm():.3e}", step=step, t=t)
+        return self.x.array.copy()
+
+
+def _reason_name(PETSc, reason: int) -> str:
+    for name in dir(PETSc.KSP.ConvergedReason):
+        if not name.startswith("_") and getattr(PETSc.KSP.ConvergedReason, name) == reason:
+            return name
+    return "unknown"
