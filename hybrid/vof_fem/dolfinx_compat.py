@@ -94,11 +94,16 @@ def petsc_vector(u: fem.Function) -> Any:
 
 
 def cell_to_dof(space: fem.FunctionSpace) -> np.ndarray:
-    """DG-0 dof of every local cell (the dofmap is renumbered; same in 0.9)."""
-    dm = space.dofmap
+    """DG-0 dof of every local cell (the dofmap may be renumbered).
+
+    0.5.2: ``dofmap.list`` is an AdjacencyList with one dof per cell; 0.9: a 2D array
+    (``dofmap.list[:, 0]``).
+    """
+    dofs = np.asarray(space.dofmap.list.array, dtype=np.int32)
     imap = space.mesh.topology.index_map(space.mesh.topology.dim)
-    n = imap.size_local + imap.num_ghosts
-    return np.array([dm.cell_dofs(c)[0] for c in range(n)], dtype=np.int32)
+    if len(dofs) != imap.size_local + imap.num_ghosts:
+        raise ValueError("cell_to_dof: not a scalar DG-0 space")
+    return dofs
 
 
 # ----------------------------------------------------------------- linear algebra
@@ -110,8 +115,11 @@ def sparsity_pattern(comm: MPI.Comm, index_map: Any, rows: np.ndarray, cols: np.
     sp = cpp.la.SparsityPattern(comm, [index_map, index_map], [1, 1])
     rows = np.asarray(rows, dtype=np.int32)
     cols = np.asarray(cols, dtype=np.int32)
-    for r, c in zip(rows, cols):
-        sp.insert(np.array([r], dtype=np.int32), np.array([c], dtype=np.int32))
+    order = np.argsort(rows, kind="stable")
+    rows, cols = rows[order], cols[order]
+    starts = np.flatnonzero(np.r_[True, rows[1:] != rows[:-1]])
+    for a, b in zip(starts, np.r_[starts[1:], len(rows)]):
+        sp.insert(rows[a:a + 1], np.unique(cols[a:b]))  # one row, its columns
     sp.assemble()
     return sp
 
