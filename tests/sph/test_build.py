@@ -1,0 +1,109 @@
+"""Building only what the scene needs, the lattice, and the protocol methods."""
+
+import meshio
+import numpy as np
+import pytest
+
+from hybrid.errors import ConfigError
+from hybrid.scene import Disc, Regions
+from hybrid.scenes import make
+from hybrid.sph import build
+from hybrid.sph.particles import FLUID, GHOST, WALL
+from helpers import box_scene
+
+
+def test_single_fluid_inviscid_periodic_builds_minimal_terms():
+    s = build(box_scene(n=12, fluids=1, mu=0.0))
+    names = s.describe()["terms"]
+    for absent in ("viscous", "rif", "gravity", "walls"):
+        assert absent not in names
+    assert not s.terms.multi and not s.terms.viscous and not s.terms.gravity
+    assert not s.has_walls
+    assert s.describe()["kinds"]["wall"] == 0 and s.describe()["kinds"]["ghost"] == 0
+
+
+def test_viscosity_switch_off_builds_no_viscous_kernel():
+    sc = box_scene(n=12, fluids=2, mu=0.01)
+    import dataclasses
+
+    sc2 = sc.replace(physics=dataclasses.replace(sc.physics, viscosity=False))
+    assert build(sc).terms.viscous and not build(sc2).terms.viscous
+
+
+def test_two_fluid_and_walls_build_their_terms():
+    s = build(box_scene(n=12, fluids=2, mu=0.01, gravity=(0, -1), periodic=(True, False)))
+    names = s.describe()["terms"]
+    for present in ("viscous", "rif", "gravity", "walls", "pressure_tic", "density_diffusion"):
+        assert present in names
+    P = s.particles
+    w = P.kind[: P.n] == WALL
+    # walls only below and above (x periodic): 3 layers of 12 on each side
+    assert w.sum() == 2 * 3 * 12
+    assert (P.x[: P.n][w][:, 1] < 0).sum() == 36
+
+
+def test_kernels_specialised_and_cached():
+    a = build(box_scene(n=12, fluids=1))
+    b = build(box_scene(n=14, fluids=1))
+    c = build(box_scene(n=12, fluids=2, mu=0.1))
+    assert a.rates is b.rates and a.rates is not c.rates
+
+
+def test_lattice_mass_velocity_and_pressure_init():
+    s = build(make("taylor_green", {"nx": 20}))
+    P = s.particles
+    assert P.n == 400 and s.counts() == {"n_particles": 400, "n_cells": 0}
+    x = P.x[: P.n]
+    assert np.allclose(np.sort(np.unique(np.round(x[:, 0], 12))), (np.arange(20) + 0.5) / 20)
+    assert np.allclose(P.m[: P.n], P.rho[: P.n] * s.dx**2, rtol=0, atol=1e-15)
+    assert np.allclose(s.sample().p, 0.25 * (np.cos(4 * np.pi * x[:, 0]) + np.cos(4 * np.pi * x[:, 1])),
+                       atol=1e-10)
+    assert np.allclose(P.u[: P.n, 0], np.sin(2 * np.pi * x[:, 0]) * np.cos(2 * np.pi * x[:, 1]))
+
+
+def test_disc_region_and_protocol(tmp_path):
+    sc = box_scene(n=20, fluids=2, periodic=(True, True))
+    sc = sc.replace(regions=Regions(sph=Disc((0.5, 0.5), 0.3)))
+    s = build(sc)
+    smp = s.sample()
+    assert np.all(np.hypot(smp.x[:, 0] - 0.5, smp.x[:, 1] - 0.5) < 0.3)
+    assert smp.alpha.shape == (len(smp.x), 2) and np.all(smp.alpha.sum(axis=1) == 1)
+    assert np.allclose(smp.volume, s.dx**2)
+    m = s.mass()
+    assert abs(sum(m.values()) - float(np.sum(smp.rho * smp.volume))) < 1e-12
+    s.write_fields(tmp_path, 3)
+    mesh = meshio.read(tmp_path / "particles_00003.vtu")
+    assert len(mesh.points) == s.particles.n
+    for k in ("u", "rho", "p", "fluid", "kind"):
+        assert k in mesh.point_data
+
+
+def test_ghosts_take_part_and_append_grows():
+    s = build(box_scene(n=12, fluids=1))
+    P = s.particles
+    cap = P.capacity
+    n0 = P.n
+    sl = P.append(np.array([[0.5, 0.5 + 0.01]]), np.array([[1.0, 0.0]]), np.array([1.2]),
+                  np.array([s.dx**2]), np.array([0], np.int32), GHOST)
+    assert P.capacity == cap and P.n == n0 + 1 and sl == slice(n0, n0 + 1)
+    s.invalidate_neighbours()
+    s.refresh()
+    st = s.particles
+    k = n0
+    # the ghost is in the lists of nearby fluid particles and changes their rates
+    nb = {int(j) for i in range(n0) for j in s.nl.nbr[s.nl.start[i]: s.nl.start[i + 1]]}
+    assert k in nb
+    P.reserve(cap * 2)
+    s.invalidate_neighbours()
+    s.refresh()
+    s.advance(s.stable_dt())
+    assert s.particles.kind[k] == GHOST and np.allclose(P.x[k], [0.5, 0.51])
+    assert (P.kind[: P.n] == FLUID).sum() == n0
+
+
+def test_multi_rank_rejected():
+    class Comm:
+        size = 2
+
+    with pytest.raises(ConfigError, match="one rank"):
+        build(box_scene(n=12), Comm())
