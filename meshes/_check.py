@@ -74,7 +74,9 @@ def check_mesh_spec(scene: Any) -> None:
     tol = ON_BOUNDARY_RTOL * max(scene.domain.size)
     if dist.size == 0 or dist.max() > tol:
         worst = int(np.argmax(dist)) if dist.size else -1
-        where = f"node at {tuple(np.round(x[worst], 12))} is {dist[worst]:.3g} away" if dist.size else "no nodes"
+        where = "no nodes"
+        if dist.size:
+            where = f"node at {tuple(np.round(x[worst], 12))} is {dist[worst]:.3g} away"
         raise ConfigError(
             f"regions.coupled = {reg.coupled!r} is not allowed: the coupled curve must lie on "
             f"the boundary of regions.sph = {reg.sph!r} (tolerance {tol:.3g}); {where}"

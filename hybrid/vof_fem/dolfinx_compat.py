@@ -62,7 +62,8 @@ def cell_geometry_dofs(mesh: Any) -> np.ndarray:
     return dofmap.array.reshape(num_cells, -1)
 
 
-def entities_to_geometry(mesh: Any, dim: int, entities: np.ndarray, orient: bool = False) -> np.ndarray:
+def entities_to_geometry(mesh: Any, dim: int, entities: np.ndarray,
+                         orient: bool = False) -> np.ndarray:
     """Geometry node indices of mesh entities, shape (len(entities), nodes per entity).
 
     0.9: ``cpp.mesh.entities_to_geometry(mesh._cpp_object, dim, entities, orient)``.

@@ -16,7 +16,8 @@ def _mesh(name: str, params: dict) -> dict:
     """Build ``name`` and return groups, element counts and node coordinates per group."""
     with meshes.gmsh_model("test") as model:
         meshes.BUILDERS[name](model, params)
-        out: dict = {"groups": meshes.physical_groups(model), "cells": {}, "nodes": {}, "facets": {}}
+        out: dict = {"groups": meshes.physical_groups(model), "cells": {}, "nodes": {},
+                     "facets": {}}
         types, tags, _ = model.mesh.getElements(2)
         out["cells"] = {int(t): len(e) for t, e in zip(types, tags)}
         for gname, (dim, tag) in out["groups"].items():

@@ -70,7 +70,8 @@ def test_coupled_group_must_be_a_curve():
     [Box((0.0, 0.25), (1.0, 0.7)), Box((0.0, 0.25 + 1e-6), (1.0, 0.75)), Disc((0.5, 0.5), 0.25)],
 )
 def test_coupled_curve_off_the_sph_boundary(sph):
-    with pytest.raises(ConfigError, match=r"regions\.coupled = 'coupled'.*boundary of regions\.sph"):
+    match = r"regions\.coupled = 'coupled'.*boundary of regions\.sph"
+    with pytest.raises(ConfigError, match=match):
         _scene(sph, KH).validate()
 
 

@@ -56,7 +56,8 @@ def test_unit_square(cell, factor):
 
 def test_periodic_box_facets_match():
     L, y0, y1 = 1.5, -0.5, 1.0
-    md = vm.load_mesh(MeshSpec("periodic_box", {"L": L, "y0": y0, "y1": y1, "nx": 6, "ny": 12}), COMM)
+    spec = MeshSpec("periodic_box", {"L": L, "y0": y0, "y1": y1, "nx": 6, "ny": 12})
+    md = vm.load_mesh(spec, COMM)
     assert _cells(md) == 72
     for a, b, shift in (("left", "right", (L, 0.0)), ("bottom", "top", (0.0, y1 - y0))):
         ma = _gather(vm.facet_midpoints(md, a)) + shift
@@ -75,7 +76,7 @@ def test_kh_coupled_strip(cell, factor):
     assert _cells(md) == factor * 40 * 60
     assert _count(md, "coupled") == 80
     lengths = _gather(vm.facet_lengths(md, "coupled"))
-    np.testing.assert_allclose(lengths, 3 * dx, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(lengths, 3 * dx, rtol=1e-12, atol=0)
     mids = _gather(vm.facet_midpoints(md, "coupled"))
     # facets aligned to x = 0: midpoints at (i + 1/2) Δx
     np.testing.assert_allclose(np.sort(mids[:, 0])[::2], (np.arange(40) + 0.5) * 3 * dx, atol=1e-14)
@@ -103,7 +104,7 @@ def test_disc_hole_area_and_chords():
     md = vm.load_mesh(MeshSpec("disc_hole", {"dx": dx, "radius": r}), COMM)
     assert _count(md, "coupled") == n
     lengths = _gather(vm.facet_lengths(md, "coupled"))
-    np.testing.assert_allclose(lengths, 3 * dx, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(lengths, 3 * dx, rtol=1e-12, atol=0)
     area = _sum(vm.cell_areas(md).sum())
     polygon = 1.0 - 0.5 * n * r * r * math.sin(2 * math.pi / n)
     assert area == pytest.approx(polygon, rel=1e-13)
@@ -113,7 +114,8 @@ def test_disc_hole_area_and_chords():
 
 
 def test_disc_hole_any_radius_equal_chords():
-    md = vm.load_mesh(MeshSpec("disc_hole", {"dx": 1.0 / 60, "radius": 0.23, "center": (0.4, 0.6)}), COMM)
+    spec = MeshSpec("disc_hole", {"dx": 1.0 / 60, "radius": 0.23, "center": (0.4, 0.6)})
+    md = vm.load_mesh(spec, COMM)
     n = disc_hole.facet_count(0.23, 0.05)
     lengths = _gather(vm.facet_lengths(md, "coupled"))
     assert len(lengths) == n
