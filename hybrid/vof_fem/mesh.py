@@ -56,7 +56,8 @@ class MeshData:
 def load_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> MeshData:
     """Build ``spec`` with gmsh on rank 0 and distribute it over ``comm``.
 
-    A bad builder name or parameter raises :class:`ConfigError` on every rank.
+    A bad builder name or parameter raises :class:`ConfigError` on every rank (another
+    builder failure a RuntimeError on the other ranks).
     """
     from meshes import BUILDERS, gmsh_model, physical_groups
 
@@ -67,14 +68,16 @@ def load_mesh(spec: MeshSpec, comm: MPI.Comm = MPI.COMM_WORLD) -> MeshData:
     if comm.rank != 0:
         groups, error = comm.bcast(None, root=0)
         if error is not None:
-            raise ConfigError(error)
+            bad_input, message = error
+            raise (ConfigError if bad_input else RuntimeError)(message)
         mesh, ct, ft = compat.model_to_mesh(None, comm, 0, gdim=2)
         return MeshData(mesh, ct, ft, groups)
     with gmsh_model("mesh") as model:
         try:
             BUILDERS[spec.builder](model, spec.params)
-        except ConfigError as exc:
-            comm.bcast((None, str(exc)), root=0)
+        except Exception as exc:  # every rank must leave, not wait in bcast
+            message = f"mesh builder {spec.builder!r}: {exc}"
+            comm.bcast((None, (isinstance(exc, ConfigError), message)), root=0)
             raise
         groups = {name: tag for name, (_, tag) in physical_groups(model).items()}
         comm.bcast((groups, None), root=0)
