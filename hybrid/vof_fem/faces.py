@@ -364,7 +364,8 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
         if n_in > 2:
             p = gpoly[ec[s0], es[s0]]
             raise ConfigError(f"mesh edge at ({p[0]:.6g}, {p[1]:.6g}) is shared by {n_in} "
-                              "cells (periodic sides too close or a non-manifold mesh)")
+                              "cells (a periodic direction needs at least 3 cells across, or the mesh is "
+                              "non-manifold)")
         if n_in == 1:
             g, j = int(ec[s0]), int(es[s0])
             a = gpoly[g, j]

@@ -218,14 +218,88 @@ def _lvira_cost(theta, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx,
 
 
 @njit(cache=True)
+def _brent_lvira(a, b, x, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx, vy,
+                 qx, qy, px, py, xtol):
+    """Brent's minimisation (golden section + parabolic steps) of the LVIRA misfit of
+    cell ``c`` on ``[a, b]`` from ``x``; returns (angle, misfit)."""
+    gold = 0.3819660112501051
+    w = x
+    v = x
+    fx = _lvira_cost(x, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx, vy,
+                     qx, qy, px, py)
+    fw = fx
+    fv = fx
+    d = 0.0
+    e = 0.0
+    for _ in range(100):
+        xm = 0.5 * (a + b)
+        tol1 = xtol + 1e-12 * abs(x)
+        tol2 = 2.0 * tol1
+        if abs(x - xm) <= tol2 - 0.5 * (b - a):
+            break
+        use_golden = True
+        if abs(e) > tol1:
+            r = (x - w) * (fx - fv)
+            q = (x - v) * (fx - fw)
+            p = (x - v) * q - (x - w) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            etemp = e
+            e = d
+            if abs(p) < abs(0.5 * q * etemp) and p > q * (a - x) and p < q * (b - x):
+                d = p / q
+                u = x + d
+                if u - a < tol2 or b - u < tol2:
+                    d = tol1 if xm - x >= 0.0 else -tol1
+                use_golden = False
+        if use_golden:
+            e = (a - x) if x >= xm else (b - x)
+            d = gold * e
+        if abs(d) >= tol1:
+            u = x + d
+        else:
+            u = x + (tol1 if d >= 0.0 else -tol1)
+        fu = _lvira_cost(u, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx, vy,
+                         qx, qy, px, py)
+        if fu <= fx:
+            if u >= x:
+                a = x
+            else:
+                b = x
+            v = w
+            fv = fw
+            w = x
+            fw = fx
+            x = u
+            fx = fu
+        else:
+            if u < x:
+                a = u
+            else:
+                b = u
+            if fu <= fw or w == x:
+                v = w
+                fv = fw
+                w = u
+                fw = fu
+            elif fu <= fv or v == x or v == w:
+                v = u
+                fv = fu
+    return x, fx
+
+
+@njit(cache=True)
 def lvira_normals(alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, flag, n_own, nrm,
                   width, xtol):
     """LVIRA (Puckett 1991): the angle minimising the stencil misfit, from Youngs.
 
     Minimises ``sum_d (A_d(line_c) / V_d - alpha_d)^2`` over the cells ``d`` around
     ``c`` (``sptr, scells``) with Brent's method on ``[theta_0 - width,
-    theta_0 + width]``, ``theta_0`` the Youngs angle already in ``nrm``. A straight
-    line is reproduced to ``xtol`` in angle.
+    theta_0 + width]``, ``theta_0`` the Youngs angle already in ``nrm``; when the
+    minimum sits on the edge of the window the window moves there (at most 4 times).
+    A straight line is reproduced to ``xtol`` in angle.
     """
     qx = np.empty(MAXV)
     qy = np.empty(MAXV)
@@ -233,7 +307,6 @@ def lvira_normals(alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, flag, n_own
     py = np.empty(MAXV)
     vx = np.empty(cvx.shape[1])
     vy = np.empty(cvx.shape[1])
-    gold = 0.3819660112501051
     for c in range(n_own):
         if flag[c] != MIXED:
             continue
@@ -242,74 +315,15 @@ def lvira_normals(alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, flag, n_own
             vx[j] = cvx[c, j] - cx[c]
             vy[j] = cvy[c, j] - cy[c]
         t0 = np.arctan2(nrm[c, 1], nrm[c, 0])
-        a = t0 - width
-        b = t0 + width
-        # Brent minimisation (golden section with parabolic steps)
         x = t0
-        w = t0
-        v = t0
-        fx = _lvira_cost(x, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx, vy,
-                         qx, qy, px, py)
-        fw = fx
-        fv = fx
-        d = 0.0
-        e = 0.0
-        for _ in range(60):
-            xm = 0.5 * (a + b)
-            tol1 = xtol + 1e-12 * abs(x)
-            tol2 = 2.0 * tol1
-            if abs(x - xm) <= tol2 - 0.5 * (b - a):
+        for _ in range(5):
+            a = t0 - width
+            b = t0 + width
+            x, fx = _brent_lvira(a, b, t0, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr,
+                                 scells, vx, vy, qx, qy, px, py, xtol)
+            if x - a > 4.0 * xtol and b - x > 4.0 * xtol:
                 break
-            use_golden = True
-            if abs(e) > tol1:
-                r = (x - w) * (fx - fv)
-                q = (x - v) * (fx - fw)
-                p = (x - v) * q - (x - w) * r
-                q = 2.0 * (q - r)
-                if q > 0.0:
-                    p = -p
-                q = abs(q)
-                etemp = e
-                e = d
-                if abs(p) < abs(0.5 * q * etemp) and p > q * (a - x) and p < q * (b - x):
-                    d = p / q
-                    u = x + d
-                    if u - a < tol2 or b - u < tol2:
-                        d = tol1 if xm - x >= 0.0 else -tol1
-                    use_golden = False
-            if use_golden:
-                e = (a - x) if x >= xm else (b - x)
-                d = gold * e
-            if abs(d) >= tol1:
-                u = x + d
-            else:
-                u = x + (tol1 if d >= 0.0 else -tol1)
-            fu = _lvira_cost(u, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx,
-                             vy, qx, qy, px, py)
-            if fu <= fx:
-                if u >= x:
-                    a = x
-                else:
-                    b = x
-                v = w
-                fv = fw
-                w = x
-                fw = fx
-                x = u
-                fx = fu
-            else:
-                if u < x:
-                    a = u
-                else:
-                    b = u
-                if fu <= fw or w == x:
-                    v = w
-                    fv = fw
-                    w = u
-                    fw = fu
-                elif fu <= fv or v == x or v == w:
-                    v = u
-                    fv = fu
+            t0 = x
         nrm[c, 0] = np.cos(x)
         nrm[c, 1] = np.sin(x)
 

@@ -1,4 +1,5 @@
-"""Test meshes built with dolfinx alone (no gmsh), with left/right/bottom/top tags."""
+"""Test meshes built with dolfinx alone (no gmsh), with left/right/bottom/top tags,
+and small scene factories for the VoF tests."""
 
 from __future__ import annotations
 
@@ -6,13 +7,14 @@ import numpy as np
 from mpi4py import MPI
 
 GROUPS = {"left": 1, "right": 2, "bottom": 3, "top": 4}
+SIDES = tuple(GROUPS)
 
 
 def rectangle(n: int, cell: str = "quad", lo=(0.0, 0.0), hi=(1.0, 1.0), ny: int | None = None,
               comm=MPI.COMM_WORLD, diagonal: str = "right"):
     """(mesh, facet_tags, groups) of a rectangle with ``n x ny`` cells."""
-    from dolfinx.mesh import (CellType, GhostMode, create_rectangle, locate_entities_boundary,
-                              meshtags, DiagonalType)
+    from dolfinx.mesh import (CellType, DiagonalType, GhostMode, create_rectangle,
+                              locate_entities_boundary, meshtags)
 
     ct = CellType.quadrilateral if cell == "quad" else CellType.triangle
     kw = {} if cell == "quad" else {"diagonal": getattr(DiagonalType, diagonal)}
@@ -37,3 +39,44 @@ def rectangle(n: int, cell: str = "quad", lo=(0.0, 0.0), hi=(1.0, 1.0), ny: int 
     idx, keep = np.unique(idx, return_index=True)
     tags = meshtags(mesh, tdim - 1, idx.astype(np.int32), val[keep])
     return mesh, tags, dict(GROUPS)
+
+
+def zero_velocity(x):
+    return np.zeros((len(x), 2))
+
+
+def layers_scene(n: int, dt: float, steps: int, g: float = 9.81):
+    """Still water/air layers (density ratio 1000) under gravity with walls."""
+    from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, Physics, Regions,
+                              Resolution, Scene, Time)
+
+    rl, rh = 1.0, 1000.0
+
+    def p0(x):
+        y = x[:, 1]
+        return np.where(y > 0.5, rl * g * (1 - y), rl * g * 0.5 + rh * g * (0.5 - y))
+
+    sc = Scene(
+        name="still_layers", domain=Domain((0, 0), (1, 1)),
+        fluids=(Fluid("water", rh, 1500.0, 7.0, 1e-3), Fluid("air", rl, 340.0, 1.4, 1.8e-5)),
+        initial=Initial(fluid=lambda x: np.where(x[:, 1] < 0.5, "water", "air"),
+                        velocity=zero_velocity, pressure=p0),
+        regions=Regions(mesh=MeshSpec("unit_square", {}), boundaries={k: "wall" for k in SIDES}),
+        resolution=Resolution(dx=1 / n), time=Time(t_end=steps * dt, dt=dt),
+        physics=Physics(gravity=(0, -g)))
+    return sc, p0
+
+
+def pulse_scene(n: int, c: float = 1.0, cfl: float = 0.25, t_end: float = 0.25,
+                amp: float = 1e-4):
+    """Gaussian pressure pulse in a periodic channel of 4 cells height."""
+    from hybrid.scene import Domain, Fluid, Initial, MeshSpec, Regions, Resolution, Scene, Time
+
+    return Scene(
+        name="acoustic_pulse", domain=Domain((0, 0), (1, 4 / n), (True, True)),
+        fluids=(Fluid("gas", 1.0, c, 1.0, 0.0),),
+        initial=Initial(fluid="gas", velocity=zero_velocity,
+                        pressure=lambda x: amp * np.exp(-((x[:, 0] - 0.5) ** 2) / 0.005)),
+        regions=Regions(mesh=MeshSpec("periodic_box", {}),
+                        boundaries={k: "periodic" for k in SIDES}),
+        resolution=Resolution(dx=1 / n), time=Time(t_end=t_end, dt=cfl / n / c))
