@@ -7,7 +7,10 @@ The exact decay of the velocity of the Taylor–Green vortex with wave number
 * ``decay_rate``: least-squares slope ``-d ln max|u| / dt`` over the recorded times,
 * ``decay_rate_error``: ``|rate - 2 k^2 nu| / (2 k^2 nu)``,
 * ``l1_velocity_error``: ``sum V | |u| - |u_exact| | / sum V |u_exact|`` at the last
-  time, ``u_exact`` the initial field times ``exp(-2 k^2 nu t)`` at the current points.
+  time, ``u_exact`` the initial field times ``exp(-2 k^2 nu t)`` at the current points,
+* ``decay_rate_mode`` and ``decay_rate_mode_error``: the same fit for the amplitude of
+  the Taylor–Green mode, ``A = sum V u . phi / sum V |phi|^2`` with ``phi`` the initial
+  field (a least-squares projection over all particles, less noisy than a maximum).
 """
 
 from __future__ import annotations
@@ -26,6 +29,13 @@ def exact_speed(x: np.ndarray, t: float, nu: float, L: float = 1.0, U: float = 1
     ux = np.sin(k * x[:, 0]) * np.cos(k * x[:, 1])
     uy = -np.cos(k * x[:, 0]) * np.sin(k * x[:, 1])
     return s * np.hypot(ux, uy)
+
+
+def tg_mode(x: np.ndarray, L: float = 1.0) -> np.ndarray:
+    """The Taylor–Green velocity field of unit amplitude at points ``x``."""
+    k = 2.0 * np.pi / L
+    return np.column_stack([np.sin(k * x[:, 0]) * np.cos(k * x[:, 1]),
+                            -np.cos(k * x[:, 0]) * np.sin(k * x[:, 1])])
 
 
 def decay_rate(t: np.ndarray, umax: np.ndarray) -> float:
@@ -63,7 +73,10 @@ class TGDecay:
     def record(self, solver: Any) -> dict[str, float]:
         s = solver.sample()
         umax = float(np.max(np.hypot(s.u[:, 0], s.u[:, 1]))) if len(s.u) else 0.0
-        return {"umax": self._max(umax),
+        phi = tg_mode(s.x, self.L)
+        num = self._sum(float(np.sum(s.volume * np.einsum("ij,ij->i", s.u, phi))))
+        den = self._sum(float(np.sum(s.volume * np.einsum("ij,ij->i", phi, phi))))
+        return {"umax": self._max(umax), "umode": num / den if den > 0 else 0.0,
                 "umax_exact": self.U * float(np.exp(-self.rate_exact * solver.t))}
 
     def finish(self, solver: Any, series: dict[str, list[float]]) -> dict[str, Any]:
@@ -77,6 +90,11 @@ class TGDecay:
         else:
             out["decay_rate"] = None
             out["decay_rate_error"] = None
+        amp = np.asarray(series.get("umode", []), float)
+        if len(t) >= 2 and len(amp) == len(t) and np.all(amp > 0):
+            rate = decay_rate(t, amp)
+            out["decay_rate_mode"] = rate
+            out["decay_rate_mode_error"] = abs(rate - self.rate_exact) / self.rate_exact
         s = solver.sample()
         ex = exact_speed(s.x, solver.t, self.nu, self.L, self.U)
         sp = np.hypot(s.u[:, 0], s.u[:, 1])

@@ -45,5 +45,5 @@ def hydrostatic(nx: int = 20, height: float = 1.0, width: float = 0.5, g: float 
         time=Time(t_end=t_end),
         physics=Physics(gravity=(0.0, -g)),
         output=Output(every=0.0, series_every=t_end / 20.0),
-        analysis=(),
+        analysis=("hydrostatic_pressure",),
     )

@@ -63,8 +63,9 @@ def _time_steps(s: Any, steps: int) -> float:
 def _pairs_within_H(s: Any) -> float:
     P, nl = s.particles, s.nl
     n = P.n
-    i = np.repeat(np.arange(n), np.diff(nl.start[: n + 1]))
-    j = nl.nbr[: nl.start[n]]
+    cnt = nl.end[:n] - nl.start[:n]
+    i = np.repeat(np.arange(n), cnt)
+    j = np.concatenate([nl.neighbours(k) for k in range(n)]).astype(np.int64)
     d = P.x[i] - P.x[j]
     for a in range(2):
         if np.isfinite(nl.box[a]):
@@ -74,12 +75,18 @@ def _pairs_within_H(s: Any) -> float:
     return float(np.count_nonzero(inside & fl[i])) / max(int(np.count_nonzero(fl)), 1)
 
 
-def _rates_time(s: Any, rates: Any, repeat: int) -> float:
+def _rates_args(s: Any) -> tuple:
     P, nl, it = s.particles, s.nl, s.integrator
-    args = (P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.nbr, nl.box,
+    return (P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.end, nl.nbr,
+            nl.box,
             s.H2, s.inv_H, s.kernel.f_scale, s.mu_f, s.diff_f,
             s.epsilon * s.kernel.h_sigma**2 / 1e-4, s.eps_rif, 1.0, s.gx, s.gy,
             it.drho, it.du, it.ds)
+
+
+def _rates_time(s: Any, rates: Any, repeat: int) -> float:
+    """Best of ``repeat`` calls of one rate kernel on the solver's current state."""
+    args = _rates_args(s)
     rates(*args)
     best = math.inf
     for _ in range(repeat):
@@ -89,19 +96,34 @@ def _rates_time(s: Any, rates: Any, repeat: int) -> float:
     return best
 
 
-def term_split(s: Any, repeat: int = 5) -> dict[str, float]:
-    """Seconds per rate-loop call attributable to each optional term (ablation)."""
+def term_split(s: Any, repeat: int = 7) -> dict[str, float]:
+    """Seconds per rate-loop call attributable to each optional term (ablation).
+
+    The full kernel and each kernel compiled without one term are timed interleaved,
+    best of ``repeat`` each, on the same state; a term's cost is the difference. On a
+    loaded machine differences below the timing noise can come out negative.
+    """
     from hybrid.sph.rates import make_rates
 
-    full = _rates_time(s, s.rates, repeat)
-    out = {"rates_loop_s": full}
     terms = s.terms
+    variants = {"full": s.rates}
     for name in ("viscous", "shifting", "diffusion", "tic", "multi", "gravity"):
-        if not getattr(terms, name):
-            continue
-        reduced = dataclasses.replace(terms, **{name: False})
-        k = make_rates(reduced, s.kernel.f)
-        out[f"{name}_s"] = full - _rates_time(s, k, repeat)
+        if getattr(terms, name):
+            variants[name] = make_rates(dataclasses.replace(terms, **{name: False}),
+                                        s.kernel.f)
+    args = _rates_args(s)
+    best = {k: math.inf for k in variants}
+    for k, fn in variants.items():
+        fn(*args)  # compile / warm
+    for _ in range(repeat):
+        for k, fn in variants.items():
+            t0 = time.perf_counter()
+            fn(*args)
+            best[k] = min(best[k], time.perf_counter() - t0)
+    out = {"rates_loop_s": best["full"]}
+    for k in variants:
+        if k != "full":
+            out[f"{k}_s"] = best["full"] - best[k]
     return out
 
 

@@ -32,10 +32,19 @@ def min_image(d, length, half):
 
 
 @njit(cache=True, parallel=True)
-def _count(x, n, cell_of, cell_start, order, ncx, ncy, per_x, per_y, r2max, box, counts):
+def _fill(x, n, cell_of, cell_start, order, ncx, ncy, per_x, per_y, r2max, box, stride,
+          start, end, nbr):
+    """One gather pass: neighbours of ``i`` into ``nbr[i*stride : end[i]]``.
+
+    Returns the largest neighbour count; if it exceeds ``stride`` the rows were
+    truncated and the caller must grow ``stride`` and call again.
+    """
     lx, ly = box[0], box[1]
     hx, hy = 0.5 * lx, 0.5 * ly
+    most = 0
     for i in prange(n):
+        base = i * stride
+        start[i] = base
         c = cell_of[i]
         k = 0
         if c >= 0:
@@ -63,45 +72,12 @@ def _count(x, n, cell_of, cell_start, order, ncx, ncy, per_x, per_y, r2max, box,
                         dx = min_image(xi - x[j, 0], lx, hx)
                         dy = min_image(yi - x[j, 1], ly, hy)
                         if dx * dx + dy * dy < r2max:
+                            if k < stride:
+                                nbr[base + k] = j
                             k += 1
-        counts[i] = k
-
-
-@njit(cache=True, parallel=True)
-def _fill(x, n, cell_of, cell_start, order, ncx, ncy, per_x, per_y, r2max, box, start, nbr):
-    lx, ly = box[0], box[1]
-    hx, hy = 0.5 * lx, 0.5 * ly
-    for i in prange(n):
-        c = cell_of[i]
-        if c < 0:
-            continue
-        k = start[i]
-        cx = c % ncx
-        cy = c // ncx
-        xi = x[i, 0]
-        yi = x[i, 1]
-        for oy in range(-1, 2):
-            ny = cy + oy
-            if per_y:
-                ny = ny % ncy
-            elif ny < 0 or ny >= ncy:
-                continue
-            for ox in range(-1, 2):
-                nx = cx + ox
-                if per_x:
-                    nx = nx % ncx
-                elif nx < 0 or nx >= ncx:
-                    continue
-                cc = ny * ncx + nx
-                for a in range(cell_start[cc], cell_start[cc + 1]):
-                    j = order[a]
-                    if j == i:
-                        continue
-                    dx = min_image(xi - x[j, 0], lx, hx)
-                    dy = min_image(yi - x[j, 1], ly, hy)
-                    if dx * dx + dy * dy < r2max:
-                        nbr[k] = j
-                        k += 1
+        end[i] = base + min(k, stride)
+        most = max(most, k)
+    return most
 
 
 @njit(cache=True, parallel=True)
@@ -152,37 +128,43 @@ class NeighbourList:
         self.cell_of = np.zeros(0, dtype=np.int64)
         self.order = np.zeros(0, dtype=np.int64)
         self.cell_start = np.zeros(ncx * ncy + 1, dtype=np.int64)
-        self.counts = np.zeros(0, dtype=np.int64)
-        self.start = np.zeros(1, dtype=np.int64)
-        self.nbr = np.zeros(0, dtype=np.int64)
+        self.start = np.zeros(0, dtype=np.int64)
+        self.end = np.zeros(0, dtype=np.int64)
+        self.stride = 0
+        self.nbr = np.zeros(0, dtype=np.int32)
         self.xref = np.zeros((0, 2))
         self.valid = False
         self.builds = 0
+        self.n = 0
 
-    def _ensure(self, capacity: int) -> None:
+    def _ensure(self, capacity: int, stride: int) -> None:
         if len(self.cell_of) < capacity:
             self.cell_of = np.zeros(capacity, dtype=np.int64)
             self.order = np.zeros(capacity, dtype=np.int64)
-            self.counts = np.zeros(capacity, dtype=np.int64)
-            self.start = np.zeros(capacity + 1, dtype=np.int64)
+            self.start = np.zeros(capacity, dtype=np.int64)
+            self.end = np.zeros(capacity, dtype=np.int64)
             self.xref = np.zeros((capacity, 2))
+        if len(self.nbr) < capacity * stride:
+            self.nbr = np.zeros(capacity * stride, dtype=np.int32)
+        self.stride = stride
 
     def build(self, x: np.ndarray, kind: np.ndarray, n: int) -> None:
         """Bin the particles and build the Verlet list for ``[0, n)``."""
-        self._ensure(len(x))
+        if self.stride == 0:
+            # lattice estimate of the count within H + skin, with room for disorder
+            self.stride = 16
+        self._ensure(len(x), self.stride)
         _bin_rect(x, kind, n, self.lo, 1.0 / self.cell_x, 1.0 / self.cell_y, self.ncx,
                   self.ncy, self.per[0], self.per[1], self.cell_of, self.cell_start,
                   self.order)
         r2 = self.radius * self.radius
-        args = (x, n, self.cell_of, self.cell_start, self.order, self.ncx, self.ncy,
-                self.per[0], self.per[1], r2, self.box)
-        _count(*args, self.counts)
-        self.start[0] = 0
-        np.cumsum(self.counts[:n], out=self.start[1: n + 1])
-        total = int(self.start[n])
-        if len(self.nbr) < total:
-            self.nbr = np.zeros(int(1.25 * total) + 64, dtype=np.int64)
-        _fill(*args, self.start, self.nbr)
+        while True:
+            most = _fill(x, n, self.cell_of, self.cell_start, self.order, self.ncx, self.ncy,
+                         self.per[0], self.per[1], r2, self.box, self.stride, self.start,
+                         self.end, self.nbr)
+            if most <= self.stride:
+                break
+            self._ensure(len(x), int(most * 1.25) + 4)
         self.xref[:n] = x[:n]
         self.n = n
         self.valid = True
@@ -196,8 +178,13 @@ class NeighbourList:
             return True
         return False
 
+    def neighbours(self, i: int) -> np.ndarray:
+        """Listed neighbours of particle ``i`` (within ``H + skin``)."""
+        return self.nbr[self.start[i]: self.end[i]]
+
     def pairs_per_particle(self, n: int) -> float:
-        return float(self.start[n]) / max(n, 1)
+        """Mean number of list entries per particle."""
+        return float(np.sum(self.end[:n] - self.start[:n])) / max(n, 1)
 
 
 @njit(cache=True)

@@ -85,7 +85,7 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
 
     Signature::
 
-        rates(n, x, u, rho, p, V, m, fluid, kind, start, nbr, box, H2, inv_H, f_scale,
+        rates(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, inv_H, f_scale,
               mu_f, diff_f, shift_coef, eps_rif, shift_umax, gx, gy,
               drho, du, ds)
 
@@ -104,7 +104,7 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
     fk = f_shape
 
     @njit(parallel=True, fastmath=False)
-    def rates(n, x, u, rho, p, V, m, fluid, kind, start, nbr, box, H2, inv_H, f_scale,
+    def rates(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, inv_H, f_scale,
               mu_f, diff_f, shift_coef, eps_rif, shift_umax, gx, gy, drho, du, ds):
         lx = box[0]
         ly = box[1]
@@ -150,7 +150,7 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
             dif = 0.0
             vsx = 0.0
             vsy = 0.0
-            for k in range(start[i], start[i + 1]):
+            for k in range(start[i], end[i]):
                 j = nbr[k]
                 dx = min_image(xi - x[j, 0], lx, hx)
                 dy = min_image(yi - x[j, 1], ly, hy)

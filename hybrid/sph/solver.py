@@ -113,7 +113,7 @@ class SPHSolver:
         if self.has_walls:
             nl = self.nl
             wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
-                        nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
+                        nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
                         self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
                         self.p_b, self.dx**2)
         t3 = _time.perf_counter()
@@ -136,12 +136,12 @@ class SPHSolver:
         t1 = _time.perf_counter()
         if self.has_walls:
             wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
-                        nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
+                        nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
                         self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
                         self.p_b, self.dx**2)
         t2 = _time.perf_counter()
-        self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.nbr,
-                   nl.box, self.H2, self.inv_H, self.kernel.f_scale, self.mu_f, self.diff_f,
+        self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.end,
+                   nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale, self.mu_f, self.diff_f,
                    self.epsilon * self.kernel.h_sigma**2 / dt, self.eps_rif,
                    SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
         t3 = _time.perf_counter()

@@ -50,7 +50,7 @@ def make_walls(domain_lo, domain_hi, periodic, dx: float, H: float) -> np.ndarra
 
 
 @njit(cache=True, parallel=True)
-def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, nbr, box, H2, inv_H, w_scale,
+def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, inv_H, w_scale,
                 w_shape, gx, gy, rho0_f, c_f, gamma_f, p_b, vol):
     """Adami extrapolation for every wall particle (gather over fluid neighbours).
 
@@ -71,7 +71,7 @@ def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, nbr, box, H2, inv_H, 
         sg = 0.0
         sux = 0.0
         suy = 0.0
-        for k in range(start[i], start[i + 1]):
+        for k in range(start[i], end[i]):
             j = nbr[k]
             if kind[j] != FLUID:
                 continue

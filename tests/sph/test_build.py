@@ -91,7 +91,7 @@ def test_ghosts_take_part_and_append_grows():
     st = s.particles
     k = n0
     # the ghost is in the lists of nearby fluid particles and changes their rates
-    nb = {int(j) for i in range(n0) for j in s.nl.nbr[s.nl.start[i]: s.nl.start[i + 1]]}
+    nb = {int(j) for i in range(n0) for j in s.nl.neighbours(i)}
     assert k in nb
     P.reserve(cap * 2)
     s.invalidate_neighbours()

@@ -22,7 +22,8 @@ def test_verlet_list_equals_brute_force(periodic):
     box = tuple(nl.box)
     _, r = ref.pair_geometry(x, box)
     for i in range(n):
-        got = set(nl.nbr[nl.start[i]: nl.start[i + 1]].tolist())
+        got = set(nl.neighbours(i).tolist())
+        assert len(got) == len(nl.neighbours(i))
         if kind[i] == DEACTIVATED:
             assert not got
             continue
