@@ -37,8 +37,10 @@ from numba import njit
 from hybrid.vof_fem.plic import FULL, MIXED
 from hybrid.vof_fem.polygon import MAXV, clip, signed_area
 
-#: |alpha - clamp(alpha)| above this after bounding is clipped and counted
+#: |alpha - clamp(alpha)| above this after bounding is clipped and counted ...
 CLIP_TOL = 1e-12
+#: ... up to this; a larger violation is left for the solver's check (a failure)
+CLIP_MAX = 1e-6
 
 
 @njit(cache=True)
@@ -206,12 +208,15 @@ def bound_transfer(alpha, vol, nvert, fo, fn, n_own, out):
 
 
 @njit(cache=True)
-def clip_alpha(alpha, vol, n_own, tol):
-    """Clip owned ``alpha`` beyond ``[-tol, 1 + tol]``; return (count, clipped volume)."""
+def clip_alpha(alpha, vol, n_own, tol, tmax):
+    """Clip owned ``alpha`` in ``[-tmax, -tol)`` and ``(1 + tol, 1 + tmax]``; return
+    (count, clipped volume). Larger violations are left untouched (a failure)."""
     count = 0
     dv = 0.0
     for c in range(n_own):
         a = alpha[c]
+        if a < -tmax or a > 1.0 + tmax:
+            continue
         if a < -tol:
             dv += -a * vol[c]
             alpha[c] = 0.0

@@ -150,7 +150,10 @@ class PressureSystem:
         A.assemble()
 
     def solve(self, rhs: np.ndarray, guess: np.ndarray, step: int, t: float) -> np.ndarray:
-        """Solve ``A p = rhs`` (owned rows) from ``guess``; raise on KSP divergence."""
+        """Solve ``A p = rhs`` (owned rows) from ``guess``; raise on KSP divergence.
+
+        ``step``, ``t``: completed steps and time at the start of the failing step.
+        """
         self.b.array[:] = rhs
         self.x.array[:] = guess
         self.ksp.solve(self.b, self.x)
@@ -160,7 +163,7 @@ class PressureSystem:
         self.iterations += its
         if reason < 0:
             raise SolverFailure(
-                f"VoF step {step}, t = {t:.6g}: pressure KSP diverged with reason "
+                f"VoF step {step + 1} (from t = {t:.6g}): pressure KSP diverged with reason "
                 f"{reason} ({_reason_name(self.PETSc, reason)}) after {its} iterations, "
                 f"residual {self.ksp.getResidualNorm():.3e}", step=step, t=t)
         return self.x.array.copy()

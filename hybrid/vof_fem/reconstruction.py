@@ -22,7 +22,7 @@ class Reconstruction:
     """Work arrays built once; :meth:`__call__` fills and returns ``plic``."""
 
     def __init__(self, fv: FVMesh, normals: str = "lvira", width: float = 0.35,
-                 xtol: float = 1e-7) -> None:
+                 xtol: float = 1e-9) -> None:
         if normals not in NORMALS:
             from hybrid.errors import ConfigError
 

@@ -248,7 +248,7 @@ class VoFSolver:
             adv.bound_transfer(self.alpha, fv.vol, fv.nvert, fv.fo, fv.fn, n, self._work)
             self.alpha[:n] = self._work
             fv.halo.update(self.alpha)
-        count, dv = adv.clip_alpha(self.alpha, fv.vol, n, adv.CLIP_TOL)
+        count, dv = adv.clip_alpha(self.alpha, fv.vol, n, adv.CLIP_TOL, adv.CLIP_MAX)
         count = self.comm.allreduce(int(count))
         if count:
             self.clip_count += count

@@ -1,0 +1,203 @@
+"""Pressure-coupled solver: kernels against references, the PETSc matrix against a
+dense reference, still layers, acoustic speed, Kelvin–Helmholtz, serial = parallel."""
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from hybrid.vof_fem import momentum as mo
+from hybrid.vof_fem.solver import VoFSolver
+
+COMM = MPI.COMM_WORLD
+
+
+def _solver(scene, n, cell="quad", comm=COMM, **kw):
+    from vof_meshes import rectangle
+
+    mesh, tags, groups = rectangle(n, cell, comm=comm, **kw)
+    return VoFSolver(scene, comm, mesh, tags, groups)
+
+
+def _kh(n, ratio=1.0, comm=COMM, cell="quad"):
+    """The lead's KH scene (mode vof) on a dolfinx mesh of the same box."""
+    import hybrid.scenes as S
+    from vof_meshes import rectangle
+
+    sc = S.make("kelvin_helmholtz", {"mode": "vof", "resolution": 3 * n,
+                                     "density_ratio": ratio})
+    mesh, tags, groups = rectangle(n, cell, lo=(0, -1), hi=(1, 1), ny=2 * n, comm=comm)
+    return sc, VoFSolver(sc, comm, mesh, tags, groups)
+
+
+def _random_state(s, seed=1):
+    rng = np.random.default_rng(seed)
+    fv = s.fv
+    u = np.zeros((fv.n_ext, 2))
+    u[: fv.n_own] = rng.normal(size=(fv.n_own, 2))
+    fv.halo.update(u)
+    return u
+
+
+def test_momentum_kernels_match_references():
+    sc, s = _kh(8, 2.0, comm=MPI.COMM_SELF, cell="tri")
+    fv, fl = s.fv, s.flow
+    n = fv.n_own
+    u = _random_state(s)
+    # least-squares gradient
+    grad = np.zeros((fv.n_ext, 2, 2))
+    mo.ls_gradient(u, fv.fo, fv.fn, fv.cx, fv.cy, fl.ls_minv, n, grad)
+    for c in range(0, n, 7):
+        rows, rhs = [], []
+        for f in np.flatnonzero((fv.fo == c) | (fv.fn == c)):
+            o = fv.fn[f] if fv.fo[f] == c else fv.fo[f]
+            rows.append([fv.cx[o] - fv.cx[c], fv.cy[o] - fv.cy[c]])
+            rhs.append(u[o] - u[c])
+        ref = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0].T
+        np.testing.assert_allclose(grad[c], ref, rtol=1e-8, atol=1e-10)
+    fv.halo.update(grad)
+    # convection (linear upwind) and viscosity against plain loops
+    phi = np.random.default_rng(2).normal(size=len(fv.fo)) * 0.01
+    out = np.zeros((n, 2))
+    mo.convection(u, grad, phi, fv.fo, fv.fn, fv.fmx, fv.fmy, fv.cx, fv.cy, fv.vol, n,
+                  fv.bc, np.zeros(len(fv.bc)), np.zeros((len(fv.bc), 2)), out)
+    ref = np.zeros((n, 2))
+    mu_f = np.full(len(fv.fo), 0.3)
+    rho = 1.0 + np.arange(fv.n_ext) % 3
+    vis = np.zeros((n, 2))
+    mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n, fv.bc,
+                 np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 2)),
+                 np.zeros(0, dtype=bool), vis)
+    vref = np.zeros((n, 2))
+    for f in range(len(fv.fo)):
+        o, q = fv.fo[f], fv.fn[f]
+        up = o if phi[f] >= 0 else q
+        xf = np.array([fv.fmx[f], fv.fmy[f]])
+        uf = u[up] + grad[up] @ (xf - np.array([fv.cx[up], fv.cy[up]]))
+        d = 0.3 * fv.flen[f] / fv.fdelta[f] * (u[q] - u[o])
+        if o < n:
+            ref[o] -= phi[f] * (uf - u[o]) / fv.vol[o]
+            vref[o] += d / (rho[o] * fv.vol[o])
+        if q < n:
+            ref[q] += phi[f] * (uf - u[q]) / fv.vol[q]
+            vref[q] -= d / (rho[q] * fv.vol[q])
+    np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(vis, vref, rtol=1e-12, atol=1e-12)
+    # reconstruction is exact for uniform fields
+    A = np.array([0.7, -1.3])
+    acc_f = fv.fnx * A[0] + fv.fny * A[1]
+    racc = np.zeros((n, 2))
+    mo.reconstruct(acc_f, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
+                   fv.blen, fv.bnx * A[0] + fv.bny * A[1], fl.r_minv, n, racc)
+    np.testing.assert_allclose(racc, np.broadcast_to(A, racc.shape), atol=1e-13)
+
+
+def test_pressure_matrix_matches_dense_reference():
+    sc, s = _kh(6, 2.0, comm=MPI.COMM_SELF, cell="tri")
+    fv, fl = s.fv, s.flow
+    n = fv.n_own
+    dt = 0.01
+    rho_f = np.zeros(len(fv.fo))
+    mo.face_interp(fl.rho, fv.fo, fv.fn, fv.fw, rho_f)
+    from hybrid.vof_fem.pressure import face_coefficients
+
+    coef = np.zeros(len(fv.fo))
+    face_coefficients(fv.fo, fv.fn, fv.flen, fv.fdelta, rho_f, dt, coef)
+    cdiag = fl._compressibility()[:n] * fv.vol[:n] / dt
+    fl.pressure.assemble(coef, cdiag, np.zeros(0, dtype=np.int64), np.zeros(0))
+    dense = np.diag(cdiag)
+    own = {g: i for i, g in enumerate(fv.gid[:n])}
+    for f in range(len(fv.fo)):
+        o, q = fv.fo[f], fv.fn[f]
+        go, gq = own[fv.gid[o]], own[fv.gid[q]]
+        if o < n:
+            dense[go, go] += coef[f]
+            dense[go, gq] -= coef[f]
+        if q < n:
+            dense[gq, gq] += coef[f]
+            dense[gq, go] -= coef[f]
+    A = fl.pressure.A
+    x = A.createVecRight()
+    y = A.createVecLeft()
+    v = np.random.default_rng(0).normal(size=n)
+    x.array[:] = v
+    A.mult(x, y)
+    np.testing.assert_allclose(y.array, dense @ v, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(dense, dense.T, atol=1e-14)
+
+
+@pytest.mark.mpi
+def test_still_layers_density_ratio_1000_stay_at_rest():
+    from vof_meshes import layers_scene
+
+    steps, dt = 1000, 1e-3
+    sc, p0 = layers_scene(24, dt, steps)
+    s = _solver(sc, 24)
+    for _ in range(steps):
+        s.advance(dt)
+    n = s.fv.n_own
+    umax = COMM.allreduce(float(np.abs(s.u[:n]).max()), op=MPI.MAX)
+    pe = p0(np.column_stack([s.fv.cx[:n], s.fv.cy[:n]]))
+    err = COMM.allreduce(float(np.abs(s.p[:n] - pe).max()), op=MPI.MAX)
+    pmax = COMM.allreduce(float(pe.max()), op=MPI.MAX)
+    assert umax < 1e-6
+    assert err / pmax < 1e-3
+
+
+@pytest.mark.mpi
+def test_acoustic_pulse_travels_at_the_sound_speed():
+    from vof_meshes import pulse_scene
+
+    n, c = 128, 1.0
+    sc = pulse_scene(n, c)
+    s = _solver(sc, n, lo=(0, 0), hi=(1, 4 / n), ny=4)
+    dt = sc.time.dt
+    for _ in range(int(round(sc.time.t_end / dt))):
+        s.advance(dt)
+    m = s.fv.n_own
+    x, p, v = s.fv.cx[:m], s.p[:m], s.fv.vol[:m]
+    w = np.where(x > 0.5, np.clip(p, 0, None) * v, 0.0)
+    xc = COMM.allreduce(float(np.sum(w * x))) / COMM.allreduce(float(np.sum(w)))
+    speed = (xc - 0.5) / s.t
+    assert speed == pytest.approx(c, rel=0.01)
+
+
+@pytest.mark.mpi
+@pytest.mark.parametrize("ratio", [1.0, 2.0])
+def test_kh_initial_mode_amplitude(ratio):
+    from hybrid.diagnostics.kh_mode import KHMode
+
+    sc, s = _kh(64, ratio)
+    m0 = KHMode(sc, COMM).record(s)["M"]
+    assert m0 == pytest.approx(0.00646, rel=0.03)
+
+
+@pytest.mark.mpi
+def test_kh_steps_match_serial():
+    """A few pressure-coupled steps on all ranks give the serial fields (1e-10)."""
+    sc, s = _kh(16, 2.0)
+    for _ in range(5):
+        s.advance(0.01)
+    n = s.fv.n_own
+    mine = np.column_stack([s.fv.cx[:n], s.fv.cy[:n], s.p[:n], s.u[:n], s.alpha[:n]])
+    allv = np.concatenate(COMM.allgather(mine))
+    _, ser = _kh(16, 2.0, comm=MPI.COMM_SELF)
+    for _ in range(5):
+        ser.advance(0.01)
+    m = ser.fv.n_own
+    ref = np.column_stack([ser.fv.cx[:m], ser.fv.cy[:m], ser.p[:m], ser.u[:m], ser.alpha[:m]])
+    key = lambda a: np.lexsort((np.round(a[:, 0], 9), np.round(a[:, 1], 9)))
+    np.testing.assert_allclose(allv[key(allv)], ref[key(ref)], rtol=0, atol=1e-10)
+
+
+@pytest.mark.slow
+def test_kh_growth_rate_l128_density_ratio_1():
+    """``hybrid run kelvin_helmholtz --set mode=vof`` at L/128: rate within 10%."""
+    import hybrid.scenes as S
+    from hybrid.run import run
+
+    sc = S.make("kelvin_helmholtz", {"mode": "vof", "resolution": 384, "t_end": 1.25,
+                                     "output_dt": 10.0})
+    res = run(sc, out=None, quiet=True)
+    assert res.summary["stable"]
+    assert res.summary["growth_rate"] == pytest.approx(3.5327, rel=0.10)
+    assert res.summary["M0"] == pytest.approx(0.00646, rel=0.03)
