@@ -1,10 +1,14 @@
 r"""Cell-linked-list neighbour search with periodic wrap, and a Verlet list on top.
 
-The domain (extended by the wall layers on non-periodic sides) is cut into square
-cells of size ``>= H + skin``; particles are counting-sorted into cells; each particle
-gathers the candidates of the 3x3 surrounding cells (wrapped on periodic axes) and
-keeps those within ``H + skin`` (minimum-image distance on periodic axes) in a CSR
-list ``start[i]:start[i+1]`` of ``nbr``.  The list is reused while no particle has moved
+The domain (extended by the wall layers on non-periodic sides) is cut into cells of
+size ``>= H + skin`` (the cell size ``H`` of a plain cell list, widened by the Verlet
+skin; on periodic axes the cells tile the period exactly); particles are
+counting-sorted into cells; each particle gathers the candidates of the 3x3
+surrounding cells (wrapped on periodic axes) and keeps those within ``H + skin``
+(minimum-image distance on periodic axes) in its row ``nbr[start[i]:end[i]]`` (fixed
+stride ``start[i] = i * stride``, one parallel pass; the stride grows when a row
+overflows). Particles outside the cell box on a wall axis are clamped into the edge
+cells, which keeps the search correct.  The list is reused while no particle has moved
 more than ``skin/2`` since it was built (Verlet 1967), so two stages and several steps
 share one search.  Deactivated particles are never neighbours; the particle itself is
 not listed.

@@ -107,3 +107,18 @@ def test_multi_rank_rejected():
 
     with pytest.raises(ConfigError, match="one rank"):
         build(box_scene(n=12), Comm())
+
+
+@pytest.mark.parametrize("ratio", [1.0, 2.0])
+def test_kelvin_helmholtz_sph_two_fluids_periodic(ratio):
+    sc = make("kelvin_helmholtz", {"mode": "sph", "resolution": 30, "density_ratio": ratio})
+    s = build(sc)
+    assert s.terms.multi and s.terms.viscous and not s.has_walls
+    assert s.counts()["n_particles"] == 30 * 60
+    m0 = s.mass()
+    assert abs(m0["inner"] - ratio * 1.0) < 1e-12 and abs(m0["outer"] - 1.0) < 1e-12
+    for _ in range(20):
+        s.advance(s.stable_dt())
+    smp = s.sample()
+    assert np.all((smp.x[:, 1] >= -1.0) & (smp.x[:, 1] < 1.0))
+    assert s.mass() == m0
