@@ -2,17 +2,20 @@ r"""Geometric advection of the volume fraction (unsplit, flux-polygon, PLIC).
 
 For a face ``f`` with end points ``a, b`` (normal ``n = rot(b - a)`` from owner ``o`` to
 neighbour ``q``) the region swept through it in one step is the polygon
-``a, b, b', a'`` with ``a' = a - dt u(a)`` (the end points traced back). It is split by
-the face's line; the part on each side is clipped against that cell's PLIC half-plane
-``n_c . (x - x_c) <= s_c`` (full cells: all of it, empty: none). The signed fluid area
-is the fluid volume that crosses the face (positive from ``o`` to ``q``); the
-difference between the exact volume flux ``Phi dt`` and the swept polygon's area is
-carried with the upwind cell's ``alpha``, so that a full (empty) neighbourhood moves
-exactly ``Phi dt`` (``0``):
+``Q = a, b, b', m', a'`` with ``a' = a - dt u(a)`` (end points and midpoint traced
+back; ``m'`` moved along the normal of ``b'a'`` until ``A(Q) = Phi dt`` exactly).
+Neighbouring faces share their traced vertices, so the swept polygons tile the
+Lagrangian pre-image of every cell. ``Q`` is intersected with every cell ``d`` around
+the face's end points and, in mixed cells, with the PLIC half-plane
+``H_d = {n_d . (x - x_d) <= s_d}`` (full cells: all of it, empty: none); the signed
+fluid area is the fluid volume crossing the face (positive from ``o`` to ``q``). What
+of ``Q`` lies outside those cells (never at Courant <= 0.5) is carried with the upwind
+cell's ``alpha``:
 
 .. math::
 
-    F_f = A(Q_o \cap H_o) + A(Q_q \cap H_q) + (\Phi_f \delta t - A(Q))\,\alpha_{up}.
+    F_f = \sum_d A(Q \cap C_d \cap H_d)
+          + \Big(\Phi_f \delta t - \sum_d A(Q \cap C_d)\Big)\,\alpha_{up}.
 
 Update of the owned cells, with the compressible source (``s = 0`` for a
 divergence-free flux, where the solver builds no source term):
@@ -25,8 +28,9 @@ divergence-free flux, where the solver builds no source term):
 Conservative bounding: values outside ``[0, 1]`` are repaired by face-local transfers
 of the excess (deficit) to neighbours with room (content), each face moving at most
 ``1/n_faces`` of either cell's excess and room, so the exchange is antisymmetric and
-conserves volume exactly; what is left beyond ``[-1e-12, 1 + 1e-12]`` is clipped and
-counted.
+conserves volume exactly; what is left beyond ``[-1e-12, 1 + 1e-12]`` (up to
+``CLIP_MAX``) is clipped and counted; larger violations are left for the solver's check,
+which stops the run.
 """
 
 from __future__ import annotations
@@ -66,12 +70,13 @@ def _clip_to_cell(px, py, m, cvx, cvy, nv, d, bx, by, cx_, cy_):
 
 
 @njit(cache=True)
-def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, vflux, alpha, plic,
-                cvx, cvy, nvert, cx, cy, out):
+def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, m_back, vflux, alpha,
+                plic, cvx, cvy, nvert, cx, cy, out):
     """Fluid-0 volume ``out[f]`` crossing each interior face in one step.
 
-    The swept polygon ``a, b, b', c', a'`` (``c'`` moved off the midpoint of
-    ``b' a'`` so that the polygon's area is exactly ``Phi dt``) is intersected with every cell around the face's
+    The swept polygon ``a, b, b', m', a'`` (``m'`` the traced-back face midpoint,
+    moved along the normal of ``b' a'`` so that the polygon's area is exactly
+    ``Phi dt``) is intersected with every cell around the face's
     end points (``cand``) and, in mixed cells, with the PLIC half-plane; ``a_back,
     b_back`` (nf, 2) are the traced-back end points, ``vflux`` the exact ``Phi dt``.
     """
@@ -101,17 +106,20 @@ def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, vflux, alpha, pl
         py[2] = b_back[f, 1]
         px[4] = a_back[f, 0]
         py[4] = a_back[f, 1]
-        # fifth vertex on the traced-back edge, moved so that the area is exactly Phi dt
+        # fifth vertex: the traced-back midpoint, moved so that the area is exactly Phi dt
         ex = px[4] - px[2]
         ey = py[4] - py[2]
         el = np.sqrt(ex * ex + ey * ey)
-        px[3] = 0.5 * (px[2] + px[4])
-        py[3] = 0.5 * (py[2] + py[4])
+        px[3] = m_back[f, 0]
+        py[3] = m_back[f, 1]
         if el > 0.0:
-            quad = 0.5 * ((px[0] * py[1] - px[1] * py[0]) + (px[1] * py[2] - px[2] * py[1])
-                          + (px[2] * py[4] - px[4] * py[2]) + (px[4] * py[0] - px[0] * py[4]))
-            # the triangle (b', c', a') adds lam * el / 2 with c' = mid + lam * rot(e)/el
-            lam = 2.0 * (vflux[f] - quad) / el
+            area = 0.0
+            for i in range(5):
+                j = i + 1 if i < 4 else 0
+                area += px[i] * py[j] - px[j] * py[i]
+            area *= 0.5
+            # moving m' by lam * rot(e)/el changes the area by lam * el / 2
+            lam = 2.0 * (vflux[f] - area) / el
             px[3] += lam * ey / el
             py[3] -= lam * ex / el
         covered = 0.0
@@ -229,18 +237,18 @@ def clip_alpha(alpha, vol, n_own, tol, tmax):
 
 
 # ----------------------------------------------------------------- NumPy references
-def face_fluxes_reference(fv, a_back, b_back, vflux, alpha, plic) -> np.ndarray:
+def face_fluxes_reference(fv, a_back, b_back, m_back, vflux, alpha, plic) -> np.ndarray:
     """Slow reference of :func:`face_fluxes` built on the NumPy polygon clipper."""
     from hybrid.vof_fem.polygon import area_reference, clip_reference
 
     out = np.zeros(len(fv.fo))
     for f in range(len(fv.fo)):
-        quad = area_reference(np.array([fv.fa[f], fv.fb[f], b_back[f], a_back[f]]))
+        five = np.array([fv.fa[f], fv.fb[f], b_back[f], m_back[f], a_back[f]])
         e = a_back[f] - b_back[f]
         el = float(np.linalg.norm(e))
-        c = 0.5 * (a_back[f] + b_back[f])
+        c = m_back[f].copy()
         if el > 0:
-            c = c + 2.0 * (vflux[f] - quad) / el * np.array([e[1], -e[0]]) / el
+            c = c + 2.0 * (vflux[f] - area_reference(five)) / el * np.array([e[1], -e[0]]) / el
         poly = np.array([fv.fa[f], fv.fb[f], b_back[f], c, a_back[f]])
         covered = fluid = 0.0
         for d in fv.cand[fv.cand_ptr[f]:fv.cand_ptr[f + 1]]:

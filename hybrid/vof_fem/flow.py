@@ -81,6 +81,8 @@ class Flow:
         self._pconv = np.zeros(n_own)
         self._va = np.zeros((nf, 2))
         self._vb = np.zeros((nf, 2))
+        self._vm = np.zeros((nf, 2))
+        self._fm = np.column_stack([fv.fmx, fv.fmy])
 
     # -------------------------------------------------------------- properties
     def _eos(self) -> None:
@@ -245,6 +247,8 @@ class Flow:
         mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fvb, self._vb)
         a_back = fv.fa - dt * self._va
         b_back = fv.fb - dt * self._vb
+        mo.face_interp_vector(S.u, fv.fo, fv.fn, fv.fw, self._vm)
+        m_back = self._fm - dt * self._vm
         vflux = self.phi * dt
         beta = self._beta()
         bflux = bvflux = None
@@ -252,7 +256,7 @@ class Flow:
             bvflux = self.bphi * dt
             ab = np.where(self.bphi < 0.0, bd.alpha, S.alpha[fv.bc])
             bflux = ab * bvflux
-        S.advect(vflux, a_back, b_back, beta, bflux, bvflux)
+        S.advect(vflux, a_back, b_back, m_back, beta, bflux, bvflux)
 
     def _beta(self) -> np.ndarray:
         """``(psi_0/rho_0) / sum_k alpha_k psi_k/rho_k``: the ``alpha div(u)`` factor."""

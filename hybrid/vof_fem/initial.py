@@ -3,7 +3,8 @@
 ``alpha`` is the volume fraction of each fluid, from the scene's ``Initial.fluid``
 sampled on a sub-grid of every cell: a coarse ``4 x 4`` sample decides whether the cell
 is pure; mixed cells are sampled on ``SUB x SUB`` points (midpoint rule in the cell's
-reference coordinates, area-weighted for quadrilaterals). Velocity and pressure are
+reference coordinates, area-weighted for quadrilaterals), so a fraction is good to
+about ``1 / (2 SUB)`` of the cell per interface crossing. Velocity and pressure are
 point values at the centroid.
 """
 
@@ -11,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-SUB = 32
+SUB = 128
 
 
 def _ref_points(nv: int, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -67,7 +68,7 @@ def cell_fractions(initial, fluid_names: list[str], cvx: np.ndarray, cvy: np.nda
         mixed = np.flatnonzero(~pure)
         if len(mixed):
             ref, w = _ref_points(int(nv), SUB)
-            for chunk in np.array_split(mixed, max(1, len(mixed) // 256)):
+            for chunk in np.array_split(mixed, max(1, len(mixed) // 64)):
                 x, jac = _map(poly[chunk], int(nv), ref)
                 ids = _ids(initial, index, x)
                 wj = jac * w[None, :]
@@ -79,4 +80,6 @@ def cell_fractions(initial, fluid_names: list[str], cvx: np.ndarray, cvy: np.nda
 
 def _ids(initial, index: dict, x: np.ndarray) -> np.ndarray:
     names = initial.fluid_names(x.reshape(-1, 2))
-    return np.array([index[str(n)] for n in names], dtype=np.int64).reshape(x.shape[:2])
+    uniq, inv = np.unique(names.astype(str), return_inverse=True)
+    lut = np.array([index[str(u)] for u in uniq], dtype=np.int64)
+    return lut[inv].reshape(x.shape[:2])

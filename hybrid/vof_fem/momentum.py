@@ -188,6 +188,15 @@ def face_interp_normal(u, fo, fn, fw, fnx, fny, flen, out):
 
 
 @njit(cache=True)
+def face_interp_vector(u, fo, fn, fw, out):
+    """Linear interpolation of a cell vector field to the faces."""
+    for f in range(fo.shape[0]):
+        w = fw[f]
+        out[f, 0] = w * u[fo[f], 0] + (1.0 - w) * u[fn[f], 0]
+        out[f, 1] = w * u[fo[f], 1] + (1.0 - w) * u[fn[f], 1]
+
+
+@njit(cache=True)
 def face_interp(q, fo, fn, fw, out):
     """Linear interpolation of a cell scalar to the faces."""
     for f in range(fo.shape[0]):

@@ -61,6 +61,23 @@ def fill_values(vals, diag_slot, off_o, off_n, fo, fn, coef, n_own, cdiag, bc_ce
         vals[diag_slot[bc_cell[k]]] += bcoef[k]
 
 
+def limit_openmp_threads() -> int | None:
+    """Debian's hypre is built with OpenMP: with one MPI rank per core its default of one
+    thread per core oversubscribes the machine (measured: the KSP solve several times
+    slower on 2 ranks). Unless ``OMP_NUM_THREADS`` is set, use one thread per rank.
+    Returns the thread count set (None when left to the environment)."""
+    import ctypes
+    import os
+
+    if "OMP_NUM_THREADS" in os.environ:
+        return None
+    try:
+        ctypes.CDLL("libgomp.so.1").omp_set_num_threads(1)
+    except OSError:
+        return None
+    return 1
+
+
 class PressureSystem:
     """Matrix, vectors and KSP of the pressure equation, built once.
 
@@ -76,6 +93,7 @@ class PressureSystem:
                  ksp_type: str = "cg", pc_type: str = "hypre") -> None:
         from petsc4py import PETSc
 
+        self.omp_threads = limit_openmp_threads()
         self.PETSc = PETSc
         self.fv = fv
         n_own = fv.n_own

@@ -86,6 +86,7 @@ class VoFSolver:
             self._psi_a = pf.stream(fv.fa)
             self._psi_b = pf.stream(fv.fb)
             self._vflux = np.zeros(len(fv.fo))
+            self._fm = np.column_stack([fv.fmx, fv.fmy])
             # |Phi| summed per owned cell at g = g_max (convective Courant number)
             self._co_sum = _abs_flux_sum(fv, np.abs(self._psi_a - self._psi_b) * pf.g_max)
             self.u = pf.velocity(x) * pf.g(0.0)
@@ -115,8 +116,8 @@ class VoFSolver:
         if self.flow is not None:
             self.flow.advance(dt)
         else:
-            vflux, a_back, b_back = self._prescribed_geometry(dt)
-            self.advect(vflux, a_back, b_back, None)
+            vflux, a_back, b_back, m_back = self._prescribed_geometry(dt)
+            self.advect(vflux, a_back, b_back, m_back, None)
             pf = self.prescribed
             x = np.column_stack([self.fv.cx, self.fv.cy])
             self.u = pf.velocity(x) * pf.g(self.t + dt)
@@ -204,10 +205,11 @@ class VoFSolver:
         np.multiply(self._psi_a - self._psi_b, dG, out=self._vflux)
         a_back = trace_back(fv.fa, pf, self.t, dt)
         b_back = trace_back(fv.fb, pf, self.t, dt)
-        return self._vflux, a_back, b_back
+        m_back = trace_back(self._fm, pf, self.t, dt)
+        return self._vflux, a_back, b_back, m_back
 
     def advect(self, vflux: np.ndarray, a_back: np.ndarray, b_back: np.ndarray,
-               beta: np.ndarray | None, bflux: np.ndarray | None = None,
+               m_back: np.ndarray, beta: np.ndarray | None, bflux: np.ndarray | None = None,
                bvflux: np.ndarray | None = None) -> None:
         """One geometric advection step of ``alpha`` with face volumes ``vflux``.
 
@@ -220,7 +222,7 @@ class VoFSolver:
         plic = self.recon(self.alpha)
         t1 = time.perf_counter()
         adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, a_back, b_back,
-                        vflux, self.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy,
+                        m_back, vflux, self.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy,
                         self.flux)
         new = self._work
         adv.apply_fluxes(self.alpha, fv.vol, fv.fo, fv.fn, self.flux, fv.n_own, new)

@@ -56,13 +56,13 @@ def test_face_fluxes_match_reference():
     s = _solver(S.make("single_vortex", {"n": 24}), 24, "tri", MPI.COMM_SELF)
     for _ in range(5):
         s.advance(s.stable_dt())
-    vflux, ab, bb = s._prescribed_geometry(s.stable_dt())
+    vflux, ab, bb, mb = s._prescribed_geometry(s.stable_dt())
     plic = s.recon(s.alpha)
     fv = s.fv
     out = np.zeros(len(fv.fo))
-    adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, ab, bb, vflux, s.alpha,
-                    plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy, out)
-    ref = adv.face_fluxes_reference(fv, ab, bb, vflux, s.alpha, plic)
+    adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, ab, bb, mb, vflux,
+                    s.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy, out)
+    ref = adv.face_fluxes_reference(fv, ab, bb, mb, vflux, s.alpha, plic)
     assert np.count_nonzero((out != 0) & (out != vflux)) > 50  # geometry was exercised
     np.testing.assert_allclose(out, ref, rtol=0, atol=1e-15)
 
