@@ -18,9 +18,9 @@ Rules (documented reasoning):
    interface normal pointing into ``chi`` (the direction along the boundary in which
    ``alpha_chi`` grows), with ``alpha_chi >= 0.5``. Without any such segment it stays.
 2. *Target*: the eligible particles of fluid ``chi`` — active, in the first row of the
-   segment (largest overlap). Inflow fills them, lightest first, up to the nominal mass
-   ``m_max = m_0 = rho_0 dx^d``; outflow drains them, heaviest first, down to
-   ``m_min``. Keeping every particle at most ``m_0`` keeps the resolution uniform: in a
+   segment (largest overlap), nearest to the segment first. Inflow fills them up to the
+   nominal mass ``m_max = m_0 = rho_0 dx^d``; outflow drains them, and a particle
+   drained below ``m_min`` is removed. Keeping every particle at most ``m_0`` keeps the resolution uniform: in a
    uniform inflow a boundary particle grows from nothing to ``m_0`` while it travels
    ``dx``, so the created rows are ``dx`` apart, like the lattice.
 3. *Creation*: what a full first row cannot take creates a particle of fluid ``chi`` on
@@ -93,63 +93,109 @@ def redistribute(imbalance, alpha_s, r_s, t_s, neighbours_radius):
 
 
 @njit(cache=True)
-def place_increments(imbalance, pending, cand, seg_of, fluid, active, m, m_min, m_max,
-                     m_create, create_seg, create_fluid, create_mass):
-    r"""Rules 2–4: put ``imbalance + pending`` on targets; return the number created.
+def columns(xc, r_s, n_s, t_s, area_s, reach):
+    """Column of each candidate: the segment whose strip ``|xi| <= A_s/2`` along the
+    tangent holds it (nearest midpoint among those), with its depth ``(r_s - x) . n``
+    (``n`` out of the SPH region); -1 when none within ``[-reach, reach]``."""
+    C = xc.shape[0]
+    S = r_s.shape[0]
+    col = np.full(C, -1, dtype=np.int64)
+    depth = np.full(C, np.inf)
+    for c in range(C):
+        best = np.inf
+        for s in range(S):
+            dx_ = xc[c, 0] - r_s[s, 0]
+            dy_ = xc[c, 1] - r_s[s, 1]
+            xi = dx_ * t_s[s, 0] + dy_ * t_s[s, 1]
+            if abs(xi) > 0.5 * area_s[s]:
+                continue
+            dep = -(dx_ * n_s[s, 0] + dy_ * n_s[s, 1])
+            if dep > reach or dep < -reach:
+                continue
+            d2 = dx_ * dx_ + dy_ * dy_
+            if d2 < best:
+                best = d2
+                col[c] = s
+                depth[c] = dep
+    return col, depth
 
-    A positive increment fills the eligible particles of the segment (same fluid,
-    active, associated with it), lightest first, up to ``m_max``; what remains creates
-    a particle when it reaches ``m_create`` and waits in ``pending`` otherwise. A
-    negative increment is taken from the heaviest eligible particles down to ``m_min``;
-    what remains waits. ``m`` is updated in place; particles to create are written to
-    ``create_seg``, ``create_fluid``, ``create_mass`` (capacity ``S * F``).
+
+@njit(cache=True)
+def place_increments(imbalance, pending, cand, col, depth, fluid, m, m_min, m_max, m_create,
+                     min_depth, create_seg, create_fluid, create_mass, drained):
+    r"""Rules 2–4 per segment ``s`` and fluid ``k``; return the number of particles to create.
+
+    The *front* of ``(s, k)`` is the candidate of fluid ``k`` in the segment's column
+    nearest to the boundary (smallest depth). ``dm = imbalance + pending``:
+
+    - ``dm > 0``: the front fills up to ``m_max``; the rest creates a new particle when
+      there is no front or the front is at least ``min_depth`` deep (else the front takes
+      it too, and hands its excess over once it is deep enough: :func:`split_excess`),
+      provided the rest reaches ``m_create`` (else it waits in ``pending``);
+    - ``dm < 0``: the front is drained; a front drained below ``m_min`` is flagged in
+      ``drained`` (the caller removes it and puts its mass in ``pending``); without a
+      front the increment waits.
+
+    ``m`` is updated in place; creations go to ``create_seg/fluid/mass``.
     """
     S, F = imbalance.shape
-    n_new = 0
     C = cand.shape[0]
-    taken = np.zeros(C, dtype=np.bool_)
+    n_new = 0
     for s in range(S):
         for k in range(F):
             dm = imbalance[s, k] + pending[s, k]
             pending[s, k] = 0.0
+            if dm == 0.0:
+                continue
+            f = -1
             for c in range(C):
-                taken[c] = False
-            while dm != 0.0:
-                best = -1
-                for c in range(C):
-                    if taken[c] or seg_of[c] != s:
-                        continue
-                    i = cand[c]
-                    if fluid[i] != k or not active[i]:
-                        continue
-                    if dm > 0.0 and m[i] >= m_max[k]:
-                        continue
-                    if dm < 0.0 and m[i] <= m_min[k]:
-                        continue
-                    if best < 0:
-                        best = c
-                    elif dm > 0.0 and m[i] < m[cand[best]]:
-                        best = c
-                    elif dm < 0.0 and m[i] > m[cand[best]]:
-                        best = c
-                if best < 0:
-                    break
-                taken[best] = True
-                i = cand[best]
+                if col[c] == s and fluid[cand[c]] == k and not drained[c]:
+                    if f < 0 or depth[c] < depth[f]:
+                        f = c
+            if dm > 0.0:
+                if f >= 0:
+                    i = cand[f]
+                    put = min(dm, max(m_max[k] - m[i], 0.0))
+                    m[i] += put
+                    dm -= put
                 if dm > 0.0:
-                    put = min(dm, m_max[k] - m[i])
-                else:
-                    put = max(dm, m_min[k] - m[i])
-                m[i] += put
-                dm -= put
-            if dm >= m_create[k]:
-                create_seg[n_new] = s
-                create_fluid[n_new] = k
-                create_mass[n_new] = dm
-                n_new += 1
+                    if f >= 0 and depth[f] < min_depth:
+                        m[cand[f]] += dm
+                    elif dm >= m_create[k]:
+                        create_seg[n_new] = s
+                        create_fluid[n_new] = k
+                        create_mass[n_new] = dm
+                        n_new += 1
+                    else:
+                        pending[s, k] = dm
             else:
-                pending[s, k] = dm
+                if f >= 0:
+                    i = cand[f]
+                    put = max(dm, -m[i])
+                    m[i] += put
+                    dm -= put
+                    if m[i] < m_min[k]:
+                        drained[f] = True
+                pending[s, k] += dm
     return n_new
+
+
+@njit(cache=True)
+def split_excess(cand, col, depth, fluid, m, m_max, min_depth, excess_seg, excess_fluid,
+                 excess_mass):
+    """Fronts heavier than ``m_max`` and at least ``min_depth`` deep keep ``m_max``; the
+    excess becomes a new particle on their segment. Returns the number of splits."""
+    n = 0
+    for c in range(cand.shape[0]):
+        i = cand[c]
+        k = fluid[i]
+        if col[c] >= 0 and depth[c] >= min_depth and m[i] > m_max[k] * (1.0 + 1e-12):
+            excess_seg[n] = col[c]
+            excess_fluid[n] = k
+            excess_mass[n] = m[i] - m_max[k]
+            m[i] = m_max[k]
+            n += 1
+    return n
 
 
 def pending_mass(pending: np.ndarray) -> np.ndarray:

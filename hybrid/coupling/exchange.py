@@ -23,7 +23,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from hybrid.coupling.correction import pending_mass, place_increments, redistribute
+from hybrid.coupling.correction import (columns, pending_mass, place_increments, redistribute,
+                                        split_excess)
 from hybrid.coupling.mass_flux import boundary_exchange, prescribed_mass
 
 
@@ -71,7 +72,8 @@ class InterfaceExchange:
     d: int = 2
     m_min_frac: float = 0.01
     m_max_frac: float = 1.0
-    m_create_frac: float = 0.01
+    m_create_frac: float = 0.1
+    min_depth_frac: float = 0.6
     pending: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -104,8 +106,10 @@ class InterfaceExchange:
         dm_star = np.zeros(len(cand))
         share = np.zeros((S, F))
         seg_of = np.full(len(cand), -1, dtype=np.int64)
+        depth_of = np.full(len(cand), np.inf)
         boundary_exchange(cand, x_old, ut, rho, vol, fluid, self.rho0, self.r, self.n,
-                          self.t, self.area, dt, float(self.d), reach, dm_star, share, seg_of)
+                          self.t, self.area, dt, float(self.d), reach, dm_star, share, seg_of,
+                          depth_of)
         m[cand] += dm_star
         imbalance -= share
         # removals: shrunk below m_min, or more than dx outside the SPH region
@@ -119,31 +123,43 @@ class InterfaceExchange:
         for i, s in zip(cand[gone], np.atleast_1d(nearest)):
             imbalance[s, fluid[i]] += m[i]
             remove[i] = True
-        # III.B: increments off segments of the wrong fluid; then delta m**
+        # III.B: increments off segments of the wrong fluid; then delta m** on the fronts
         if F > 1:
             redistribute(imbalance, alpha_s, self.r, self.t, 3.0 * self.area.max())
-        active_after = active & ~remove
+        keep = ~remove[cand]
+        cand_k = cand[keep]
+        col, depth = columns(np.ascontiguousarray(x_new[cand_k]), self.r, self.n, self.t,
+                             self.area, reach)
+        min_depth = self.min_depth_frac * self.dx
         cap = S * F
         cs = np.zeros(cap, dtype=np.int64)
         cf = np.zeros(cap, dtype=np.int64)
         cm = np.zeros(cap)
-        cand_keep = cand.copy()
-        seg_keep = np.where(remove[cand], -1, seg_of)
-        n_new = place_increments(imbalance, self.pending, cand_keep, seg_keep, fluid,
-                                 active_after, m, self.m_min, self.m_max, self.m_create,
-                                 cs, cf, cm)
-        new_seg, new_fluid, new_mass = cs[:n_new].tolist(), cf[:n_new].tolist(), cm[:n_new].tolist()
-        # a first-row particle that eq. (8) grew past m_max hands the excess to a new one
-        over = np.flatnonzero(~remove[cand] & (seg_of >= 0)
-                              & (m[cand] > self.m_max[fluid[cand]] * (1 + 1e-12)))
-        for c in over:
-            i = cand[c]
-            k = fluid[i]
-            new_seg.append(seg_of[c])
-            new_fluid.append(k)
-            new_mass.append(m[i] - self.m_max[k])
-            m[i] = self.m_max[k]
-        n_split = len(over)
+        drained = np.zeros(len(cand_k), dtype=np.bool_)
+        n_new = place_increments(imbalance, self.pending, cand_k, col, depth, fluid, m,
+                                 self.m_min, self.m_max, self.m_create, min_depth, cs, cf, cm,
+                                 drained)
+        # drained fronts are removed; their mass waits on their segment
+        for c in np.flatnonzero(drained):
+            i = cand_k[c]
+            self.pending[col[c], fluid[i]] += m[i]
+            remove[i] = True
+        live = ~drained
+        xs = np.zeros(cap, dtype=np.int64)
+        xf = np.zeros(cap, dtype=np.int64)
+        xm = np.zeros(cap)
+        n_split = split_excess(cand_k[live], col[live], depth[live], fluid, m, self.m_max,
+                               min_depth, xs, xf, xm)
+        # one new particle per segment and fluid
+        new: dict[tuple[int, int], float] = {}
+        for s_i, k, mass in zip(np.concatenate([cs[:n_new], xs[:n_split]]),
+                                np.concatenate([cf[:n_new], xf[:n_split]]),
+                                np.concatenate([cm[:n_new], xm[:n_split]])):
+            key = (int(s_i), int(k))
+            new[key] = new.get(key, 0.0) + float(mass)
+        new_seg = [key[0] for key in new]
+        new_fluid = [key[1] for key in new]
+        new_mass = list(new.values())
         new_seg_a = np.asarray(new_seg, dtype=np.int64)
         new_fluid_a = np.asarray(new_fluid, dtype=np.int64)
         new_mass_a = np.asarray(new_mass, dtype=float)
@@ -154,5 +170,5 @@ class InterfaceExchange:
         new_u = u_s[new_seg_a]
         return ExchangeResult(m=m, remove=remove, new_x=new_x, new_u=new_u, new_rho=new_rho,
                               new_m=new_mass_a, new_fluid=new_fluid_a, prescribed=prescribed,
-                              n_removed=int(remove.sum()), n_created=int(n_new),
+                              n_removed=int(remove.sum()), n_created=len(new_mass),
                               n_split=n_split)

@@ -1,0 +1,286 @@
+"""Coupled stepping of the SPH region and the outer domain (seed III.C).
+
+One step ``t_n -> t_n+1`` with one ``dt`` for both domains:
+
+1. ghost particles take the outer domain's state at ``t_n`` (``u``; ``rho`` from ``p`` by
+   their fluid's EOS; fluid where ``alpha >= 0.5``);
+2. the SPH advances (ghosts static, part of every sum);
+3. Shepard interpolation of ``p, u, alpha`` at the segments from the SPH state at
+   ``t_n+1`` (fluid particles and ghosts) gives the segment states ``X_s^{n+1}``;
+4. the mass exchange (III.A–B, :class:`~hybrid.coupling.exchange.InterfaceExchange`)
+   changes masses, removes and creates boundary particles so that the SPH gains exactly
+   the prescribed ``sum_s Delta m_s``;
+5. per facet, the mean of its segments' states is the outer domain's Dirichlet data and
+   the sum of their ``Delta m`` the mass it gives up; the outer domain advances.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hybrid.coupling.exchange import InterfaceExchange
+from hybrid.coupling.shepard import shepard
+from hybrid.eos import density
+from hybrid.errors import SolverFailure
+from hybrid.solver import Sample
+from hybrid.sph.particles import FLUID, GHOST
+
+
+def compact(P: Any, remove: np.ndarray) -> None:
+    """Delete the live particles flagged in ``remove`` (order of the rest kept)."""
+    n = P.n
+    keep = ~remove[:n]
+    k = int(keep.sum())
+    for name in ("x", "u", "rho", "m", "p", "V", "fluid", "kind"):
+        a = getattr(P, name)
+        a[:k] = a[:n][keep]
+    P.kind[k:n] = 3  # DEACTIVATED beyond n, as Particles.reserve leaves spare rows
+    P.n = k
+
+
+def _merge(P: Any, i: int, j: int) -> None:
+    """Merge particle ``i`` into ``j``: masses add, position and velocity become
+    mass-weighted means (mass and momentum conserved exactly), density is ``j``'s."""
+    mi, mj = P.m[i], P.m[j]
+    M = mi + mj
+    P.x[j] = (mi * P.x[i] + mj * P.x[j]) / M
+    P.u[j] = (mi * P.u[i] + mj * P.u[j]) / M
+    P.m[j] = M
+
+
+def merge_light(P: Any, seg_tree: Any, m0: np.ndarray, reach: float,
+                light: float = 0.5) -> int:
+    """Merge light fluid particles that are no longer at the interface.
+
+    Rule (documented reasoning): particles created at the interface start light and
+    grow while they are the front of their segment's column. An oblique flow can carry
+    one out of the column before it is full; once farther than ``reach`` from every
+    segment, a particle lighter than ``light m0`` merges into its nearest particle of the
+    same fluid, or such particles would accumulate and lower the resolution. Merging
+    conserves mass and momentum exactly (:func:`_merge`). Returns the number of merges.
+    """
+    from scipy.spatial import cKDTree
+
+    n = P.n
+    rows = np.flatnonzero(P.kind[:n] == FLUID)
+    if len(rows) < 2:
+        return 0
+    fl = P.fluid[rows]
+    lt = P.m[rows] < light * m0[fl]
+    if not lt.any():
+        return 0
+    d_seg, _ = seg_tree.query(P.x[rows[lt]], k=1)
+    away = rows[lt][d_seg > reach]
+    if len(away) == 0:
+        return 0
+    remove = np.zeros(n, dtype=bool)
+    tree = cKDTree(P.x[rows])
+    merged = 0
+    for i in away:
+        _, near = tree.query(P.x[i], k=8)
+        for j in rows[np.atleast_1d(near)]:
+            if j != i and not remove[j] and P.fluid[j] == P.fluid[i]:
+                _merge(P, i, j)
+                remove[i] = True
+                merged += 1
+                break
+    if merged:
+        compact(P, remove)
+    return merged
+
+
+class CoupledStepper:
+    """SPH region + outer domain, exchanging Dirichlet data and mass every step.
+
+    Parameters
+    ----------
+    sph : the SPH solver of the region (its particles get the ghosts appended).
+    outer : the outer domain (:class:`~hybrid.coupling.outer.Outer`).
+    segments : midpoints, normals *into* the SPH region, tangents, areas, and the facet
+        index of each segment (``facet``, 0..F-1 in the outer domain's facet order).
+    ghost_x : (G, 2) ghost positions.
+    inside : ``f(x) -> bool`` for the SPH region.
+    box, period : the SPH domain box and periods (for Shepard).
+    """
+
+    mode = "coupled"
+
+    def __init__(self, sph: Any, outer: Any, seg_x: np.ndarray, seg_n_in: np.ndarray,
+                 seg_t: np.ndarray, seg_area: np.ndarray, seg_facet: np.ndarray,
+                 n_facets: int, ghost_x: np.ndarray, inside: Any, box: tuple,
+                 period: tuple[float, float], fluid_names: tuple[str, ...]) -> None:
+        self.sph = sph
+        self.outer = outer
+        self.fluid_names = fluid_names
+        P = sph.particles
+        self.F = len(fluid_names)
+        self.seg_x = np.ascontiguousarray(seg_x, float)
+        self.seg_facet = np.asarray(seg_facet, np.int64)
+        self.n_facets = int(n_facets)
+        self.per_facet = np.bincount(self.seg_facet, minlength=self.n_facets).astype(float)
+        self.exchange = InterfaceExchange(self.seg_x, -np.asarray(seg_n_in, float),
+                                          np.asarray(seg_t, float), np.asarray(seg_area, float),
+                                          sph.rho0_f, sph.dx, inside)
+        self.box = box
+        self.period = period
+        self.H = sph.kernel.H
+        self.w = sph.kernel.w_shape if hasattr(sph.kernel, "w_shape") else None
+        # ghosts go first, so that removing and appending fluid particles never moves
+        # them: their rows stay [0, G)
+        G = len(ghost_x)
+        p_g, u_g, a_g = outer.ghost_states(ghost_x)
+        fl_g = self._ghost_fluid(a_g)
+        rho_g = self._rho(p_g, fl_g)
+        n = P.n
+        saved = [getattr(P, k)[:n].copy() for k in ("x", "u", "rho", "m", "fluid", "kind")]
+        P.n = 0
+        self.ghosts = P.append(ghost_x, u_g, rho_g, rho_g * sph.dx**2, fl_g, GHOST)
+        P.append(*saved)
+        sph.invalidate_neighbours()
+        sph.refresh()
+        self.t = 0.0
+        self.step_index = 0
+        self.stats = {"created": 0, "removed": 0, "merged": 0, "exchanged": np.zeros(self.F)}
+        self._x_old = np.zeros((0, 2))
+
+    # ------------------------------------------------------------------ helpers
+    def _ghost_fluid(self, alpha: np.ndarray) -> np.ndarray:
+        return np.argmax(alpha, axis=1).astype(np.int32)
+
+    def _rho(self, p: np.ndarray, fl: np.ndarray) -> np.ndarray:
+        s = self.sph
+        return np.asarray(density(p, s.rho0_f[fl], s.c_f[fl], s.gamma_f[fl], s.p_b), float)
+
+    def segment_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Shepard ``p, u, alpha`` at the segments (fluid particles and ghosts)."""
+        s = self.sph
+        P = s.particles
+        n = P.n
+        use = (P.kind[:n] == FLUID) | (P.kind[:n] == GHOST)
+        x = P.x[:n][use]
+        fl = P.fluid[:n][use]
+        onehot = np.zeros((len(x), self.F))
+        onehot[np.arange(len(x)), fl] = 1.0
+        vals = np.column_stack([P.p[:n][use], P.u[:n][use], onehot])
+        out, wsum = shepard(self.seg_x, x, vals, P.m[:n][use] / P.rho[:n][use], self.H,
+                            box=self.box, period=self.period)
+        if np.any(wsum <= 0):
+            bad = int(np.flatnonzero(wsum <= 0)[0])
+            raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t:.6g}: segment "
+                                f"{bad} at {tuple(self.seg_x[bad])} has no SPH neighbour",
+                                self.step_index + 1, self.t)
+        p_s, u_s, a_s = out[:, 0], out[:, 1:3], out[:, 3:]
+        rho_s = np.column_stack([density(p_s, s.rho0_f[k], s.c_f[k], s.gamma_f[k], s.p_b)
+                                 for k in range(self.F)])
+        return p_s, u_s, a_s, rho_s
+
+    # --------------------------------------------------------------- stepping
+    def stable_dt(self) -> float:
+        return min(self.sph.stable_dt(), self.outer.stable_dt())
+
+    def advance(self, dt: float) -> None:
+        s = self.sph
+        P = s.particles
+        g = self.ghosts
+        # 1. ghosts at t_n
+        p_g, u_g, a_g = self.outer.ghost_states(P.x[g])
+        fl_g = self._ghost_fluid(a_g)
+        P.u[g] = u_g
+        P.fluid[g] = fl_g
+        P.rho[g] = self._rho(p_g, fl_g)
+        n = P.n
+        x_old = P.x[:n].copy()
+        # 2. SPH step
+        s.advance(dt)
+        # transport velocity over the step, minimum image across periodic sides
+        disp = P.x[:n] - x_old
+        for a in range(2):
+            L = self.period[a]
+            if L > 0:
+                disp[:, a] -= L * np.round(disp[:, a] / L)
+        ut = disp / dt
+        s.refresh()
+        # 3. segment states at t_n+1
+        p_s, u_s, a_s, rho_s = self.segment_states()
+        # 4. mass exchange
+        active = P.kind[:n] == FLUID
+        res = self.exchange.step(x_old, P.x[:n], ut, P.rho[:n], P.m[:n], P.fluid[:n].astype(np.int64),
+                                 active, a_s, rho_s, u_s, dt)
+        P.m[:n] = res.m
+        if res.n_removed:
+            compact(P, res.remove)
+        if len(res.new_m):
+            P.append(res.new_x, res.new_u, res.new_rho, res.new_m,
+                     res.new_fluid.astype(np.int32), FLUID)
+        merged = merge_light(P, self.exchange._tree, self.exchange.m0, 1.5 * s.dx)
+        if res.n_removed or len(res.new_m) or merged:
+            s.invalidate_neighbours()
+        self.stats["merged"] += merged
+        negative = np.flatnonzero(P.m[: P.n] < 0)
+        if len(negative):
+            i = int(negative[0])
+            raise SolverFailure(f"coupled step {self.step_index + 1}: particle {i} at "
+                                f"{tuple(P.x[i])} has negative mass {P.m[i]!r}",
+                                self.step_index + 1, self.t + dt)
+        self.stats["created"] += len(res.new_m)
+        self.stats["removed"] += res.n_removed
+        self.stats["exchanged"] += res.prescribed
+        # 5. the outer domain: facet Dirichlet data and the mass it gives up
+        dm = np.zeros((self.n_facets, self.F))
+        np.add.at(dm, self.seg_facet, self.exchange._dm)
+        pf = np.bincount(self.seg_facet, weights=p_s, minlength=self.n_facets) / self.per_facet
+        uf = np.column_stack([np.bincount(self.seg_facet, weights=u_s[:, a],
+                                          minlength=self.n_facets) for a in range(2)]) / self.per_facet[:, None]
+        af = np.column_stack([np.bincount(self.seg_facet, weights=a_s[:, k],
+                                          minlength=self.n_facets) for k in range(self.F)]) / self.per_facet[:, None]
+        self.outer.set_interface(pf, uf, af, dm)
+        self.outer.advance(dt)
+        self.t += dt
+        self.step_index += 1
+
+    # --------------------------------------------------------------- bookkeeping
+    def sph_mass(self) -> np.ndarray:
+        """SPH mass per fluid including the mass pending on segments."""
+        P = self.sph.particles
+        n = P.n
+        own = P.kind[:n] == FLUID
+        m = np.bincount(P.fluid[:n][own], weights=P.m[:n][own], minlength=self.F)
+        return m + self.exchange.pending_mass()
+
+    def mass(self) -> dict[str, float]:
+        total = self.sph_mass() + self.outer.mass()
+        return {name: float(total[k]) for k, name in enumerate(self.fluid_names)}
+
+    def restore_last_good(self) -> None:
+        self.sph.restore_last_good()
+
+    def sample(self) -> Sample:
+        parts = [self.sph.sample()]
+        if hasattr(self.outer, "sample"):
+            parts.append(self.outer.sample())
+        return Sample.concatenate(parts)
+
+    def counts(self) -> dict[str, int]:
+        c = self.sph.counts()
+        if hasattr(self.outer, "counts"):
+            c["n_cells"] = self.outer.counts()["n_cells"]
+        return c
+
+    def write_fields(self, directory: Path, index: int) -> None:
+        self.sph.write_fields(directory, index)
+        if hasattr(self.outer, "write_fields"):
+            self.outer.write_fields(directory, index)
+
+
+def min_spacing(x: np.ndarray) -> float:
+    """Smallest distance between two points (KD-tree)."""
+    from scipy.spatial import cKDTree
+
+    if len(x) < 2:
+        return math.inf
+    d, _ = cKDTree(x).query(x, k=2)
+    return float(d[:, 1].min())
