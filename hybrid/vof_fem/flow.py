@@ -252,9 +252,15 @@ class Flow:
         vflux = self.phi * dt
         beta = self._beta()
         bflux = bvflux = None
-        if np.any(self.bphi != 0.0):
-            bvflux = self.bphi * dt
-            ab = np.where(self.bphi < 0.0, bd.alpha, S.alpha[fv.bc])
+        # open faces: the step's imposed velocity where given (the coupling's data for
+        # this step), else the last corrected boundary flux
+        bphi = self.bphi.copy()
+        if len(fv.bc):
+            fix = (bd.kind == DIRICHLET) & bd.has_u
+            bphi[fix] = fv.blen[fix] * (fv.bnx[fix] * bd.u[fix, 0] + fv.bny[fix] * bd.u[fix, 1])
+        if np.any(bphi != 0.0):
+            bvflux = bphi * dt
+            ab = np.where(bphi < 0.0, bd.alpha, S.alpha[fv.bc])
             bflux = ab * bvflux
         S.advect(vflux, a_back, b_back, m_back, beta, bflux, bvflux)
 

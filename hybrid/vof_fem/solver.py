@@ -63,6 +63,7 @@ class VoFSolver:
         self.fv: FVMesh = build_fv_mesh(mesh, facet_tags, groups, kinds, periods_of(scene),
                                         comm)
         fv = self.fv
+        self._check_coupled_lengths(kinds)
         self.timers = {"reconstruction": 0.0, "advection": 0.0, "assembly": 0.0,
                        "solve": 0.0, "momentum": 0.0}
         self.ksp_iterations = 0
@@ -165,6 +166,26 @@ class VoFSolver:
         arrays ordered as :meth:`boundary_facets`; used from the next step on."""
         self._need_flow("set_dirichlet")
         self.flow.bd.set(name, p=p, u=u, alpha=alpha)
+
+    def _check_coupled_lengths(self, kinds: dict[str, str]) -> None:
+        """Coupled facets must be ``Δx = resolution.cell`` long (k SPH segments each)."""
+        dx = float(self.scene.resolution.cell)
+        fv = self.fv
+        msg = None
+        for name, kind in kinds.items():
+            if kind != "coupled":
+                continue
+            idx = fv.boundary_faces(name)
+            bad = idx[np.abs(fv.blen[idx] - dx) > 1e-9 * dx]
+            if len(bad):
+                j = int(bad[0])
+                msg = (f"regions.boundaries[{name!r}] (coupled): the facet at "
+                       f"({fv.bmx[j]:.6g}, {fv.bmy[j]:.6g}) is {fv.blen[j]:.6g} long, not "
+                       f"Δx = resolution.cell = {dx:.6g}")
+                break
+        first = next((m for m in self.comm.allgather(msg) if m is not None), None)
+        if first is not None:
+            raise ConfigError(first)
 
     def _need_flow(self, what: str) -> None:
         if self.flow is None:

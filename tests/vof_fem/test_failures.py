@@ -95,3 +95,21 @@ def test_set_dirichlet_rejects_wrong_kind_and_shape():
     s = _kh()
     with pytest.raises(ConfigError, match="no Dirichlet/wall faces"):
         s.set_dirichlet("left", p=0.0)
+
+
+def test_coupled_facet_of_wrong_length_is_rejected():
+    from hybrid.scene import Domain, Fluid, Initial, MeshSpec, Regions, Resolution, Scene, Time
+    from vof_meshes import SIDES, rectangle, zero_velocity
+
+    sc = Scene(name="coupled_check", domain=Domain((0, 0), (1, 1)),
+               fluids=(Fluid("w", 1.0, 10.0),),
+               initial=Initial(fluid="w", velocity=zero_velocity),
+               regions=Regions(mesh=MeshSpec("unit_square", {}),
+                               boundaries={**{k: "wall" for k in SIDES}, "top": "coupled"}),
+               resolution=Resolution(dx=1 / 24, h_over_dx=3.0), time=Time(t_end=1.0))
+    mesh, tags, groups = rectangle(8, comm=COMM)  # facets 1/8 = 3 dx: accepted
+    VoFSolver(sc, COMM, mesh, tags, groups)
+    mesh, tags, groups = rectangle(10, comm=COMM)  # facets 1/10: rejected
+    with pytest.raises(ConfigError, match=r"'top'.*\(coupled\): the facet at \(.*, 1\) is 0\.1 "
+                                          r"long, not Δx"):
+        VoFSolver(sc, COMM, mesh, tags, groups)

@@ -201,3 +201,33 @@ def test_kh_growth_rate_l128_density_ratio_1():
     assert res.summary["stable"]
     assert res.summary["growth_rate"] == pytest.approx(3.5327, rel=0.10)
     assert res.summary["M0"] == pytest.approx(0.00646, rel=0.03)
+
+
+@pytest.mark.mpi
+def test_dirichlet_inflow_fills_channel_at_the_imposed_rate():
+    """Coupling entry point: u and alpha imposed on the left, p on the right."""
+    from vof_meshes import zero_velocity
+
+    from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, Regions, Resolution, Scene,
+                              Time)
+
+    sc = Scene(name="channel", domain=Domain((0, 0), (1, 1)),
+               fluids=(Fluid("in", 1.0, 10.0, 1.0), Fluid("old", 1.0, 10.0, 1.0)),
+               initial=Initial(fluid="old", velocity=lambda x: np.tile([1.0, 0.0], (len(x), 1))),
+               regions=Regions(mesh=MeshSpec("unit_square", {}),
+                               boundaries={"left": "coupled", "right": "dirichlet",
+                                           "bottom": "slip", "top": "slip"}),
+               resolution=Resolution(dx=1 / 16, h_over_dx=1.0),
+               time=Time(t_end=0.3, courant=0.5))
+    s = _solver(sc, 16)
+    k = len(s.boundary_facets("left"))
+    s.set_dirichlet("left", u=np.tile([1.0, 0.0], (k, 1)), alpha=np.ones(k))
+    s.set_dirichlet("right", p=np.zeros(len(s.boundary_facets("right"))))
+    while s.t < 0.3 - 1e-12:
+        s.advance(min(s.stable_dt(), 0.3 - s.t))
+    n = s.fv.n_own
+    du = COMM.allreduce(float(np.abs(s.u[:n] - [1.0, 0.0]).max()) if n else 0.0, op=MPI.MAX)
+    assert du < 1e-8
+    assert s.volume() == pytest.approx(0.3, rel=1e-10)
+    m = s.mass()
+    assert m["in"] == pytest.approx(0.3, rel=1e-6) and m["old"] == pytest.approx(0.7, rel=1e-6)
