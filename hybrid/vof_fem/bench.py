@@ -1,4 +1,4 @@
-"""``hybrid bench vof``: throughput and time split of the VoF solver.
+"""``hybrid bench vof``: throughput and time split of the VoF solver (a flat dict).
 
 ``bench(n, steps, case)`` builds the scene through the normal path (gmsh mesh,
 dolfinx distribution), runs two warm-up steps (Numba and PETSc set-up), then ``steps``
@@ -56,7 +56,7 @@ def bench(n: int = 128, steps: int = 20, case: str = "kh", comm: Any = None) -> 
     split = {k: comm.allreduce(v, op=MPI.MAX) for k, v in solver.timers.items()}
     n_cells = solver.counts()["n_cells"]
     its = solver.ksp_iterations - its0
-    return {
+    out = {
         "case": case,
         "n": n,
         "n_cells": n_cells,
@@ -66,13 +66,14 @@ def bench(n: int = 128, steps: int = 20, case: str = "kh", comm: Any = None) -> 
         "wall_s": wall,
         "s_per_step": wall / steps,
         "cell_steps_per_s": n_cells * steps / wall,
-        "time_split_s": split,
+        **{f"{k}_s": v for k, v in split.items()},
         "other_s": max(0.0, wall - sum(split.values())),
         "ksp_iterations": its,
         "ksp_iterations_per_step": its / steps,
         "mixed_cells_per_step": comm.allreduce(mixed) / steps,
         "dt": dt,
     }
+    return out
 
 
 def main() -> None:  # pragma: no cover - thin CLI for quick checks
