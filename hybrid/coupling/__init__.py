@@ -1,1 +1,54 @@
-"""coupling"""
+"""Coupling of an SPH region and a VoF mesh through a patched interface (seed III).
+
+``build(scene, comm) -> CoupledStepper``; modules: ``segments`` and ``ghosts``
+(geometry of the interface), ``shepard`` (SPH -> segments), ``mass_flux`` (eqs.
+(5)–(8)), ``correction`` (delta m**, III.B), ``exchange`` (one step of it), ``outer``
+and ``vof_outer`` (the domain outside the SPH region), ``stepper`` (III.C).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def build(scene: Any, comm: Any = None) -> Any:
+    """The coupled solver of ``scene``: SPH in ``regions.sph``, VoF on ``regions.mesh``,
+    exchanging data through the ``regions.coupled`` curve."""
+    import numpy as np
+    from mpi4py import MPI
+
+    from hybrid.coupling.ghosts import ghosts_for_scene
+    from hybrid.coupling.segments import build_segments
+    from hybrid.coupling.stepper import CoupledStepper
+    from hybrid.coupling.vof_outer import VoFOuter
+    from hybrid.errors import ConfigError
+    from hybrid.sph import build as build_sph
+    from hybrid.vof_fem.mesh import load_mesh
+    from hybrid.vof_fem.solver import VoFSolver
+
+    comm = MPI.COMM_WORLD if comm is None else comm
+    if comm.size > 1:
+        raise ConfigError(f"ranks = {comm.size} is not allowed: coupled runs are serial for "
+                          "now (the SPH has no slab decomposition yet)")
+    group = scene.regions.coupled
+    md = load_mesh(scene.regions.mesh, comm)
+    seg = build_segments(md, scene.resolution.dx, scene.regions.sph, group)
+    ghosts = ghosts_for_scene(md, scene)
+    vof = VoFSolver(scene, comm, md.mesh, md.facet_tags, md.groups)
+    sph = build_sph(scene, None)
+    # coupling facets numbered 0..F-1 in the segments' facet order
+    facets, seg_facet = np.unique(seg.facet, return_inverse=True)
+    per = np.bincount(seg_facet)
+    mid = np.column_stack([np.bincount(seg_facet, weights=seg.midpoint[:, a]) / per
+                           for a in range(2)])
+    outer = VoFOuter(vof, group, mid)
+    shape = scene.regions.sph
+    d = scene.domain
+    period = tuple(d.size[a] if d.periodic[a] else 0.0 for a in range(2))
+    return CoupledStepper(sph, outer, seg.midpoint, seg.normal, seg.tangent, seg.area,
+                          seg_facet, len(facets), ghosts.x,
+                          lambda p: shape.signed_distance(p) <= 0.0, (d.lo, d.hi), period,
+                          tuple(f.name for f in scene.fluids))
+
+
+__all__ = ["build"]

@@ -257,6 +257,8 @@ class CoupledStepper:
 
     def restore_last_good(self) -> None:
         self.sph.restore_last_good()
+        if hasattr(self.outer, "restore_last_good"):
+            self.outer.restore_last_good()
 
     def sample(self) -> Sample:
         parts = [self.sph.sample()]

@@ -58,6 +58,11 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
         raise ConfigError(
             f"resolution = {resolution!r} is not allowed: L/dx must be a positive multiple "
             f"of 3 (VoF cells are H = 3 dx)")
+    if mode == "coupled" and resolution % 12:
+        raise ConfigError(
+            f"resolution = {resolution!r} is not allowed in mode 'coupled': L/dx must be a "
+            f"multiple of 12, so that the VoF cells (3 dx) tile the bands between the "
+            f"coupled boundaries at y = L/4, 3L/4 and y = -L")
     dx = L / resolution
     c = U / ma
     nu = 2.0 * U * L / re

@@ -1,0 +1,113 @@
+"""The VoF solver as the outer domain of the coupled stepping.
+
+- Ghost states: ``p, u, alpha`` at a ghost from the VoF cell that holds it, with a
+  linear reconstruction ``f_c + grad f_c . (x - x_c)`` (least-squares cell gradients of
+  the VoF's own operator), not the bare cell value (DESIGN.md, "Coupling").
+- Interface data: each coupled facet gets the mean of its segments' Shepard states as
+  Dirichlet ``p, u, alpha`` (``VoFSolver.set_dirichlet``).
+
+Mass bookkeeping: the VoF's phase masses ``sum alpha_k rho_k(p) V`` are reported as
+they are. Its boundary flux is computed by the VoF from the Dirichlet data, so the
+exchange is exact on the SPH side (the SPH gains ``sum Delta m``) and as close on the
+VoF side as the VoF's own discretisation of that flux and of its phase masses.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from hybrid.solver import Sample
+
+
+class VoFOuter:
+    """Adapter of a :class:`~hybrid.vof_fem.solver.VoFSolver` to the coupled stepping.
+
+    Parameters
+    ----------
+    vof : the VoF solver (pressure-coupled).
+    group : the coupled boundary's name.
+    facet_midpoints : (F, 2) midpoints of the coupled facets in the coupling's facet
+        order; matched to the VoF's boundary faces by position.
+    """
+
+    def __init__(self, vof: Any, group: str, facet_midpoints: np.ndarray) -> None:
+        from hybrid.vof_fem import momentum as mo
+
+        self.vof = vof
+        self.group = group
+        self._mo = mo
+        fv = vof.fv
+        n = fv.n_own
+        self.n_fluids = len(vof.fluid_names)
+        faces = vof.boundary_facets(group)
+        if len(faces) != len(facet_midpoints):
+            raise ValueError(f"coupled boundary {group!r}: {len(faces)} VoF faces but "
+                             f"{len(facet_midpoints)} facets of segments")
+        d, order = cKDTree(faces).query(facet_midpoints)
+        if len(d) and d.max() > 1e-9 * max(1.0, np.abs(faces).max()):
+            j = int(np.argmax(d))
+            raise ValueError(f"coupled facet at {tuple(facet_midpoints[j])} matches no VoF "
+                             f"face of {group!r}")
+        self.order = order  # coupling facet f -> VoF face order[f]
+        self.centroids = np.column_stack([fv.cx[:n], fv.cy[:n]])
+        self._tree = cKDTree(self.centroids)
+        self._grad = np.zeros((fv.n_ext, 2, 2))
+        self._pa = np.zeros((fv.n_ext, 2))
+        self._minv = vof.flow.ls_minv
+
+    # ------------------------------------------------------------------ states
+    def _gradients(self, field: np.ndarray) -> np.ndarray:
+        fv = self.vof.fv
+        self._mo.ls_gradient(field, fv.fo, fv.fn, fv.cx, fv.cy, self._minv, fv.n_own,
+                             self._grad)
+        return self._grad[: fv.n_own].copy()
+
+    def ghost_states(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Linear reconstruction of ``p, u, alpha`` at ``x`` from the nearest cell."""
+        vof = self.vof
+        _, c = self._tree.query(x)
+        r = x - self.centroids[c]
+        gu = self._gradients(np.ascontiguousarray(vof.u))
+        self._pa[:, 0] = vof.p
+        self._pa[:, 1] = vof.alpha
+        gpa = self._gradients(self._pa)
+        u = vof.u[c] + np.einsum("gij,gj->gi", gu[c], r)
+        p = vof.p[c] + np.einsum("gj,gj->g", gpa[c, 0], r)
+        a0 = np.clip(vof.alpha[c] + np.einsum("gj,gj->g", gpa[c, 1], r), 0.0, 1.0)
+        alpha = np.column_stack([a0, 1.0 - a0]) if self.n_fluids == 2 else np.ones((len(x), 1))
+        return p, u, alpha
+
+    def set_interface(self, p: np.ndarray, u: np.ndarray, alpha: np.ndarray,
+                      mass_out: np.ndarray) -> None:
+        nf = len(self.order)
+        pp, uu, aa = np.empty(nf), np.empty((nf, 2)), np.empty(nf)
+        pp[self.order], uu[self.order], aa[self.order] = p, u, alpha[:, 0]
+        self.vof.set_dirichlet(self.group, p=pp, u=uu,
+                               alpha=aa if self.n_fluids == 2 else None)
+
+    # ------------------------------------------------------------------ protocol
+    def stable_dt(self) -> float:
+        return self.vof.stable_dt()
+
+    def advance(self, dt: float) -> None:
+        self.vof.advance(dt)
+
+    def mass(self) -> np.ndarray:
+        m = self.vof.mass()
+        return np.array([m[k] for k in self.vof.fluid_names])
+
+    def sample(self) -> Sample:
+        return self.vof.sample()
+
+    def counts(self) -> dict[str, int]:
+        return self.vof.counts()
+
+    def write_fields(self, directory: Path, index: int) -> None:
+        self.vof.write_fields(directory, index)
+
+    def restore_last_good(self) -> None:
+        self.vof.restore_last_good()
