@@ -186,6 +186,7 @@ class CoupledStepper:
         s = self.sph
         P = s.particles
         g = self.ghosts
+        self._check_mass(0.0)
         # 1. ghosts at t_n
         p_g, u_g, a_g = self.outer.ghost_states(P.x[g])
         fl_g = self._ghost_fluid(a_g)
@@ -220,12 +221,8 @@ class CoupledStepper:
         if res.n_removed or len(res.new_m) or merged:
             s.invalidate_neighbours()
         self.stats["merged"] += merged
-        negative = np.flatnonzero(P.m[: P.n] < 0)
-        if len(negative):
-            i = int(negative[0])
-            raise SolverFailure(f"coupled step {self.step_index + 1}: particle {i} at "
-                                f"{tuple(P.x[i])} has negative mass {P.m[i]!r}",
-                                self.step_index + 1, self.t + dt)
+        self._check_outside()
+        self._check_mass(dt)
         self.stats["created"] += len(res.new_m)
         self.stats["removed"] += res.n_removed
         self.stats["exchanged"] += res.prescribed
@@ -241,6 +238,35 @@ class CoupledStepper:
         self.outer.advance(dt)
         self.t += dt
         self.step_index += 1
+
+    def _check_mass(self, dt: float) -> None:
+        """Stop on a particle of negative mass (a bookkeeping error, never physics)."""
+        P = self.sph.particles
+        negative = np.flatnonzero(P.m[: P.n] < 0)
+        if len(negative):
+            i = int(negative[0])
+            raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t + dt:.6g}: "
+                                f"particle {i} at {tuple(P.x[i])} has negative mass "
+                                f"{P.m[i]!r}", self.step_index + 1, self.t + dt)
+
+    def _check_outside(self) -> None:
+        """A fluid particle outside the SPH region and farther than ``H`` from every
+        segment is stuck there (the exchange removes those within reach): stop."""
+        P = self.sph.particles
+        n = P.n
+        rows = np.flatnonzero(P.kind[:n] == FLUID)
+        out = rows[~np.asarray(self.exchange.inside(P.x[rows]), dtype=bool)]
+        if len(out) == 0:
+            return
+        d, _ = self.exchange._tree.query(P.x[out], k=1)
+        far = out[d > self.H]
+        if len(far):
+            i = int(far[0])
+            raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t:.6g}: particle "
+                                f"{i} (fluid {self.fluid_names[P.fluid[i]]!r}) at "
+                                f"{tuple(np.round(P.x[i], 9))} is outside the SPH region, "
+                                f"farther than H from the coupled interface",
+                                self.step_index + 1, self.t)
 
     # --------------------------------------------------------------- bookkeeping
     def sph_mass(self) -> np.ndarray:

@@ -1,0 +1,98 @@
+"""The coupled SPH–VoF solver on the seed's Kelvin–Helmholtz set-up, and its failure
+paths."""
+
+import json
+
+import numpy as np
+import pytest
+
+from hybrid.errors import SolverFailure
+from hybrid.run import run
+from hybrid.scenes import make
+from hybrid.sph.particles import FLUID
+
+
+@pytest.fixture(scope="module")
+def short_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("kh_coupled")
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.05,
+                                      "output_dt": 0.05, "series_dt": 0.025})
+    return run(scene, out=out, quiet=True), out
+
+
+def test_coupled_kh_runs_and_writes_both_domains(short_run):
+    result, out = short_run
+    s = json.loads((out / "summary.json").read_text())
+    assert s["mode"] == "coupled" and s["stable"], s["failure"]
+    assert s["n_particles"] > 0 and s["n_cells"] > 0
+    # the initial mode amplitude over SPH particles (upper interface) and VoF cells
+    assert s["M0"] == pytest.approx(0.00646, rel=0.03)
+    files = {p.name for p in (out / "fields").iterdir()}
+    assert "particles_00000.vtu" in files and "vof_00000.xdmf" in files
+
+
+def test_coupled_kh_mass_drift_is_small(short_run):
+    result, _ = short_run
+    # measured: 7.7e-8 after 320 steps (t = 0.2) at L/dx = 36; the SPH side is exact, the
+    # rest is the VoF's phase-mass discretisation of the same boundary flux
+    for rel in result.summary["mass"]["relative_error"].values():
+        assert rel < 1e-6
+
+
+def test_coupled_state_shapes(short_run):
+    result, _ = short_run
+    st = result.solver
+    P = st.sph.particles
+    ghosts = P.kind[: P.n] != FLUID
+    assert ghosts[: st.ghosts.stop].all() and not ghosts[st.ghosts.stop:].any()
+    smp = st.sample()
+    assert smp.x.shape[0] == result.summary["n_particles"] + result.summary["n_cells"]
+
+
+# ------------------------------------------------------------------ failure paths
+def channel_stepper():
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "ts", Path(__file__).with_name("test_stepper.py"))
+    ts = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ts)
+    from hybrid.coupling.outer import uniform_outer
+    from hybrid.scene import Box, Fluid
+
+    nx = 20
+    dx = 1.0 / nx
+    scene = ts.make_scene(Box((0.0, 0.25), (1.0, 0.75)), dx,
+                          (Fluid("water", 1.0, 10.0, 7.0, 0.01),),
+                          lambda x: np.tile([0.0, 0.5], (len(x), 1)))
+    r, n, t = ts.straight_segments(nx, dx, [(0.25, 1.0), (0.75, -1.0)])
+    return ts.stepper(scene, uniform_outer(0.0, (0.0, 0.5), (1.0,), m0=np.array([1.0])),
+                      r, n, t)
+
+
+def test_particle_stuck_outside_stops_the_run():
+    st = channel_stepper()
+    P = st.sph.particles
+    i = int(np.flatnonzero(P.kind[: P.n] == FLUID)[0])
+    P.x[i] = (0.5, 0.95)
+    with pytest.raises(SolverFailure, match="outside the SPH region"):
+        st.advance(st.stable_dt())
+
+
+def test_negative_mass_stops_the_run():
+    st = channel_stepper()
+    P = st.sph.particles
+    rows = np.flatnonzero(P.kind[: P.n] == FLUID)
+    i = int(rows[np.argmin(np.abs(P.x[rows, 1] - 0.5))])  # an interior particle
+    P.m[i] = -P.m[i]
+    with pytest.raises(SolverFailure, match="negative mass"):
+        st.advance(st.stable_dt())
+
+
+def test_segment_without_neighbours_stops_the_run():
+    st = channel_stepper()
+    P = st.sph.particles
+    P.x[: P.n, 1] = 0.5  # every particle on one line, far from both interfaces
+    with pytest.raises(SolverFailure, match="no SPH neighbour"):
+        st.segment_states()
