@@ -79,6 +79,11 @@ class TermSet:
 
 _CACHE: dict[TermSet, Callable] = {}
 
+#: LLVM fast-math flags of the rate loop: fused multiply-add, reassociation and
+#: reciprocal approximations are allowed; ``nnan``/``ninf`` are *not*, so a NaN or an
+#: infinity still propagates to the stability check.
+FASTMATH = {"contract", "arcp", "reassoc", "nsz", "afn"}
+
 
 def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
     """Return the njit-parallel rate kernel for ``terms`` (compiled on first call).
@@ -103,7 +108,7 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
     GRAV = terms.gravity
     fk = f_shape
 
-    @njit(parallel=True, fastmath=False)
+    @njit(parallel=True, fastmath=FASTMATH)
     def rates(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, inv_H, f_scale,
               mu_f, diff_f, shift_coef, eps_rif, shift_umax, gx, gy, drho, du, ds):
         lx = box[0]
