@@ -6,10 +6,10 @@ from typing import Any
 
 
 def run_bench(what: str, n: int | None = None, steps: int | None = None) -> dict[str, Any]:
-    """Run benchmark ``what`` (``sph``, ``vof`` or ``skip``) and return its figures.
+    """Run benchmark ``what`` (``sph``, ``vof``, ``coupled`` or ``skip``).
 
-    ``n`` is the particle count (sph) or cells per side (vof); None takes the
-    benchmark's default.
+    ``n`` is the particle count (sph, skip), cells per side (vof) or ``L/dx`` (coupled);
+    None takes the benchmark's default.
     """
     kwargs: dict[str, Any] = {}
     if steps is not None:
@@ -26,6 +26,12 @@ def run_bench(what: str, n: int | None = None, steps: int | None = None) -> dict
         if n is not None:
             kwargs["n"] = n
         return bench(**kwargs)
+    if what == "coupled":
+        from hybrid.coupling.bench import bench as coupled_bench
+
+        if n is not None:
+            kwargs["resolution"] = n
+        return coupled_bench(**kwargs)
     if what == "skip":
         from hybrid.sph.bench import skip_bench
 

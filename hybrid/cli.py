@@ -105,8 +105,9 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("--quiet", action="store_true", help="no progress bar")
     q.set_defaults(func=cmd_run)
     q = sub.add_parser("bench", help="performance benchmarks")
-    q.add_argument("what", choices=["sph", "vof", "skip"])
-    q.add_argument("-n", type=int, default=None, help="particles (sph) or cells per side (vof)")
+    q.add_argument("what", choices=["sph", "vof", "coupled", "skip"])
+    q.add_argument("-n", type=int, default=None,
+                   help="particles (sph, skip), cells per side (vof), L/dx (coupled)")
     q.add_argument("--steps", type=int, default=None)
     q.add_argument("--json", action="store_true", help="one JSON object on stdout")
     q.set_defaults(func=cmd_bench)

@@ -37,7 +37,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="results/kelvin_helmholtz")
     p.add_argument("--modes", nargs="+", default=list(ALL_MODES), choices=ALL_MODES)
-    p.add_argument("--resolution", type=int, default=60, help="L/dx (multiple of 3; paper: 600)")
+    p.add_argument("--resolution", type=int, default=36,
+                   help="L/dx (multiple of 12 for the coupled run; paper: 600)")
     p.add_argument("--density-ratio", type=float, default=1.0)
     p.add_argument("--t-end", type=float, default=4.0)
     p.add_argument("--quiet", action="store_true")

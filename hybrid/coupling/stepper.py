@@ -17,6 +17,7 @@ One step ``t_n -> t_n+1`` with one ``dt`` for both domains:
 from __future__ import annotations
 
 import math
+import time as _time
 from pathlib import Path
 from typing import Any
 
@@ -145,6 +146,9 @@ class CoupledStepper:
         self.t = 0.0
         self.step_index = 0
         self.stats = {"created": 0, "removed": 0, "merged": 0, "exchanged": np.zeros(self.F)}
+        #: wall seconds per part of a step: the SPH, the coupling (ghosts, Shepard,
+        #: exchange, merging, facet data) and the outer domain
+        self.timers = {"sph": 0.0, "coupling": 0.0, "outer": 0.0}
         self._x_old = np.zeros((0, 2))
 
     # ------------------------------------------------------------------ helpers
@@ -187,6 +191,7 @@ class CoupledStepper:
         P = s.particles
         g = self.ghosts
         self._check_mass(0.0)
+        t0 = _time.perf_counter()
         # 1. ghosts at t_n
         p_g, u_g, a_g = self.outer.ghost_states(P.x[g])
         fl_g = self._ghost_fluid(a_g)
@@ -196,7 +201,9 @@ class CoupledStepper:
         n = P.n
         x_old = P.x[:n].copy()
         # 2. SPH step
+        t1 = _time.perf_counter()
         s.advance(dt)
+        t2 = _time.perf_counter()
         # transport velocity over the step, minimum image across periodic sides
         disp = P.x[:n] - x_old
         for a in range(2):
@@ -235,7 +242,12 @@ class CoupledStepper:
         af = np.column_stack([np.bincount(self.seg_facet, weights=a_s[:, k],
                                           minlength=self.n_facets) for k in range(self.F)]) / self.per_facet[:, None]
         self.outer.set_interface(pf, uf, af, dm)
+        t3 = _time.perf_counter()
         self.outer.advance(dt)
+        tm = self.timers
+        tm["sph"] += t2 - t1
+        tm["coupling"] += (t1 - t0) + (t3 - t2)
+        tm["outer"] += _time.perf_counter() - t3
         self.t += dt
         self.step_index += 1
 

@@ -1,0 +1,48 @@
+"""Benchmark of the coupled Kelvin–Helmholtz case: cost split and speed-up over SPH-only."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+
+def bench(resolution: int = 120, steps: int = 100) -> dict[str, Any]:
+    """Run ``steps`` coupled steps and as many SPH-only steps of the seed's KH case at
+    ``L/dx = resolution``; report the split of a coupled step (SPH, coupling, VoF), the
+    coupling overhead, and the cost per unit simulated time of both runs (the coupled
+    run's ``dt`` is the SPH's, so the ratio of cost per step and of ``dt`` both enter).
+    """
+    import numba
+
+    from hybrid.run import build_solver
+    from hybrid.scenes import make
+
+    out: dict[str, Any] = {"resolution": resolution, "steps": steps,
+                           "threads": numba.get_num_threads()}
+    per_time = {}
+    for mode in ("coupled", "sph"):
+        scene = make("kelvin_helmholtz", {"mode": mode, "resolution": resolution})
+        solver = build_solver(scene)
+        solver.advance(solver.stable_dt())  # compile and warm up
+        if mode == "coupled":
+            for k in solver.timers:
+                solver.timers[k] = 0.0
+        t_sim0 = solver.t
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            solver.advance(solver.stable_dt())
+        wall = time.perf_counter() - t0
+        per_time[mode] = wall / (solver.t - t_sim0)
+        out[f"{mode}_wall_s"] = wall
+        out[f"{mode}_s_per_step"] = wall / steps
+        out[f"{mode}_n_particles"] = solver.counts()["n_particles"]
+        if mode == "coupled":
+            tm = dict(solver.timers)
+            total = sum(tm.values())
+            out["coupled_split_s"] = tm
+            out["coupling_overhead"] = tm["coupling"] / total
+            out["n_cells"] = solver.counts()["n_cells"]
+    out["coupled_wall_per_sim_time"] = per_time["coupled"]
+    out["sph_wall_per_sim_time"] = per_time["sph"]
+    out["speedup_coupled_over_sph"] = per_time["sph"] / per_time["coupled"]
+    return out

@@ -1,0 +1,62 @@
+"""Plane-wave diagnostics: the x-averaged pressure profile ``p(y)`` and its extrema."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from hybrid.diagnostics.registry import analysis
+
+
+def profile(sample: Any, edges: np.ndarray, comm: Any = None) -> np.ndarray:
+    """Volume-weighted mean pressure in bins of ``y`` (reduced over ranks)."""
+    y = sample.x[:, 1]
+    w = np.histogram(y, bins=edges, weights=sample.volume)[0]
+    pv = np.histogram(y, bins=edges, weights=sample.volume * sample.p)[0]
+    if comm is not None and comm.size > 1:
+        w, pv = comm.allreduce(w), comm.allreduce(pv)
+    with np.errstate(invalid="ignore"):
+        return pv / w
+
+
+@analysis("pressure_profile")
+class PressureProfile:
+    """Records the peak of ``p(y)`` and its position, and the largest ``|p|`` below the
+    lower coupled boundary behind the peak (the reflected wave) once the peak is past it.
+    """
+
+    def __init__(self, scene: Any, comm: Any) -> None:
+        self.comm = comm
+        lo, hi = scene.domain.lo[1], scene.domain.hi[1]
+        n = int(round((hi - lo) / scene.resolution.cell))
+        self.edges = np.linspace(lo, hi, n + 1)
+        self.mid = 0.5 * (self.edges[1:] + self.edges[:-1])
+        self.y_if = scene.regions.sph.lo[1] if scene.regions.sph is not None else 0.25
+        self.profiles: list[np.ndarray] = []
+
+    def record(self, solver: Any) -> dict[str, float]:
+        p = profile(solver.sample(), self.edges, self.comm)
+        self.profiles.append(p)
+        i = int(np.nanargmax(p))
+        behind = self.mid < min(self.mid[i] - 0.25, self.y_if - 0.05)
+        refl = float(np.nanmax(np.abs(p[behind]))) if behind.any() else 0.0
+        return {"p_peak": float(p[i]), "y_peak": float(self.mid[i]), "p_behind": refl}
+
+    def finish(self, solver: Any, series: dict[str, list[float]]) -> dict[str, Any]:
+        y = np.asarray(series["y_peak"])
+        peak = np.asarray(series["p_peak"])
+        behind = np.asarray(series["p_behind"])
+        t = np.asarray(series["t"])
+        inc = peak[y < self.y_if - 0.1]
+        past = y > self.y_if + 0.2  # peak well inside the SPH band
+        out = {"profile_y": self.mid.tolist(),
+               "profiles": [p.tolist() for p in self.profiles],
+               "incident_peak": float(inc.max()) if len(inc) else None,
+               "reflected_peak": float(behind[past].max()) if past.any() else None}
+        if out["incident_peak"] and out["reflected_peak"] is not None:
+            out["reflection_ratio"] = out["reflected_peak"] / out["incident_peak"]
+        sel = (y > -0.1) & (y < 0.6)
+        if sel.sum() >= 3:
+            out["wave_speed"] = float(np.polyfit(t[sel], y[sel], 1)[0])
+        return out
