@@ -16,27 +16,43 @@ from hybrid.vof_fem.plic import classify, lvira_normals, plane_constants, youngs
 PURE_TOL = 1e-12
 #: normal schemes: Youngs alone, or LVIRA started from Youngs
 NORMALS = ("youngs", "lvira")
+#: LVIRA stencils: the face neighbours, or all cells sharing a vertex
+STENCILS = ("face", "vertex")
 
 
 class Reconstruction:
     """Work arrays built once; :meth:`__call__` fills and returns ``plic``."""
 
     def __init__(self, fv: FVMesh, normals: str = "lvira", width: float = 0.35,
-                 xtol: float = 1e-9) -> None:
-        if normals not in NORMALS:
-            from hybrid.errors import ConfigError
+                 xtol: float = 1e-9, stencil: str = "face") -> None:
+        from hybrid.errors import ConfigError
 
+        if normals not in NORMALS:
             raise ConfigError(f"normals = {normals!r} is not allowed: one of {NORMALS}")
+        if stencil not in STENCILS:
+            raise ConfigError(f"stencil = {stencil!r} is not allowed: one of {STENCILS}")
         self.fv = fv
         self.lvira = normals == "lvira"
         self.width = width
         self.xtol = xtol
-        # LVIRA stencil: the cells sharing a vertex with each owned cell (not itself)
+        # LVIRA stencil: the face neighbours of each owned cell (default; measured on the
+        # single vortex: E1 6.8e-3 / 8.5e-4 at 64 / 128 quads against 1.05e-2 / 1.53e-3
+        # with all vertex neighbours), or every cell sharing a vertex (not itself)
         sptr = [0]
         scells: list[int] = []
         mx = fv.cvx.shape[1]
+        if stencil == "face":
+            nbr: list[set] = [set() for _ in range(fv.n_own)]
+            for o, q in zip(fv.fo.tolist(), fv.fn.tolist()):
+                if o < fv.n_own:
+                    nbr[o].add(q)
+                if q < fv.n_own:
+                    nbr[q].add(o)
         for c in range(fv.n_own):
-            cells = set(fv.vcells[fv.vptr[c * mx]:fv.vptr[(c + 1) * mx]].tolist())
+            if stencil == "face":
+                cells = nbr[c]
+            else:
+                cells = set(fv.vcells[fv.vptr[c * mx]:fv.vptr[(c + 1) * mx]].tolist())
             cells.discard(c)
             scells.extend(sorted(cells))
             sptr.append(len(scells))

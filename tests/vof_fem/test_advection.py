@@ -147,8 +147,8 @@ def test_single_vortex_32_conserves_and_stays_bounded():
     hi = COMM.allreduce(float(s.alpha[: s.fv.n_own].max()), op=MPI.MAX)
     assert lo >= -1e-10 and hi <= 1 + 1e-10
     assert s.clip_count == 0
-    # measured 0.0650 serially, 0.0660 on 2 ranks (see test below and VALIDATION_VOF.md)
-    assert 0.055 < e1 < 0.068
+    # measured 0.0529 serially (see the test below and VALIDATION_VOF.md)
+    assert 0.045 < e1 < 0.060
 
 
 @pytest.mark.mpi
@@ -157,7 +157,7 @@ def test_single_vortex_steps_match_serial():
 
     LVIRA's minimiser ends anywhere in flat misfit valleys of cells holding ~1e-8 of
     fluid, so round-off (different summation order on 2 ranks) moves alpha by ~1e-8;
-    over a whole period such differences can flip a minimum (E1 0.0650 vs 0.0660).
+    over a whole period such differences can flip a minimum (E1 differs by ~1%).
     """
     import hybrid.scenes as S
 
@@ -189,9 +189,9 @@ def test_single_vortex_64_quads_error_and_order():
         a0 = s.alpha[: s.fv.n_own].copy()
         _run(s, sc.time.t_end)
         errs[n] = _e1(s, a0)
-    # measured 1.019e-2 at 64 (isoAdvector's 8.8e-3 is NOT reached; see VALIDATION_VOF.md)
-    assert errs[64] < 1.05e-2
-    assert np.log2(errs[32] / errs[64]) > 2.4
+    # issue target (isoAdvector's figure) 8.8e-3 at 64x64; measured 6.78e-3
+    assert errs[64] <= 8.8e-3
+    assert np.log2(errs[32] / errs[64]) > 2.5
 
 
 @pytest.mark.slow
@@ -206,9 +206,9 @@ def test_single_vortex_128_and_256_quads():
         _run(s, sc.time.t_end)
         errs[n] = _e1(s, a0)
         assert s.clip_count == 0
-    assert errs[128] < 1.8e-3  # measured 1.75e-3; isoAdvector 1.5e-3 not reached
+    assert errs[128] <= 1.5e-3  # issue target; measured 8.5e-4
     assert np.log2(errs[64] / errs[128]) > 2.0
-    assert errs[256] < errs[128] / 3
+    assert errs[256] < errs[128] / 2.5
 
 
 @pytest.mark.slow
