@@ -255,3 +255,20 @@ def test_run_single_vortex_writes_summary_and_xdmf(tmp_path):
     assert summ["E1"] == pytest.approx(res.summary["E1"])
     xdmf = sorted((tmp_path / "fields").glob("*.xdmf"))
     assert xdmf and "alpha" in xdmf[-1].read_text()
+    # the DG-0 values are written in dolfinx's cell order: the first moment of alpha
+    # from the file's own topology and geometry is the solver's (a wrong dof map fails)
+    import h5py
+
+    with h5py.File(xdmf[-1].with_suffix(".h5"), "r") as h5:
+        top = h5["/Mesh/mesh/topology"][()]
+        geo = h5["/Mesh/mesh/geometry"][()]
+        alpha = np.ravel(list(h5["/Function/alpha"].values())[-1][()])
+    poly = geo[top]  # XDMF quadrilaterals are in perimeter (VTK) order
+    x, y = poly[..., 0], poly[..., 1]
+    area = 0.5 * np.abs(np.sum(x * np.roll(y, -1, 1) - np.roll(x, -1, 1) * y, axis=1))
+    xc = poly.mean(axis=1)
+    sv = res.solver
+    n = sv.fv.n_own
+    mom = np.sum((sv.alpha[:n] * sv.fv.vol[:n])[:, None]
+                 * np.column_stack([sv.fv.cx[:n], sv.fv.cy[:n]]), axis=0)
+    np.testing.assert_allclose(np.sum((alpha * area)[:, None] * xc, axis=0), mom, rtol=1e-12)
