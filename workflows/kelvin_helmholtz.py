@@ -101,18 +101,22 @@ def figures_and_report(args: argparse.Namespace, results: dict) -> None:
     fig.savefig(out / "fig2_fluid_distribution.png")
     plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(6.5, 4.2), dpi=130)
-    for mode in modes:
-        s = results[mode].series
-        ax.semilogy(s["t"], s["M"], color=COLOURS[mode], lw=1.8, label=mode)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), dpi=130, sharey=True)
     t = np.linspace(0.0, 1.6, 50)
     M0 = results[modes[0]].series["M"][0]
-    ax.semilogy(t, M0 * np.exp(RAYLEIGH_RATE * t), "k:", lw=1, label=f"exp({RAYLEIGH_RATE} t)")
-    ax.set_xlabel("t")
-    ax.set_ylabel("M")
-    ax.set_title(f"KH mode amplitude, k = 2π/L, dx = L/{args.resolution}")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend()
+    for ax, key, where in ((axes[0], "M_upper", "upper interface y = L/2 (SPH band when coupled)"),
+                           (axes[1], "M_lower", "lower interface y = -L/2 (VoF when coupled)")):
+        for mode in modes:
+            s = results[mode].series
+            ax.semilogy(s["t"], s[key], color=COLOURS[mode], lw=1.8, label=mode)
+        ax.semilogy(t, M0 * np.exp(RAYLEIGH_RATE * t), "k:", lw=1,
+                    label=f"exp({RAYLEIGH_RATE} t)")
+        ax.set_xlabel("t")
+        ax.set_title(where, fontsize=10)
+        ax.grid(alpha=0.3, which="both")
+    axes[0].set_ylabel("M (k = 2π/L)")
+    axes[0].legend()
+    fig.suptitle(f"Kelvin–Helmholtz mode amplitude, dx = L/{args.resolution}")
     fig.tight_layout()
     fig.savefig(out / "fig3_mode_amplitude.png")
     plt.close(fig)
@@ -139,8 +143,11 @@ def figures_and_report(args: argparse.Namespace, results: dict) -> None:
     for a, b in (("coupled", "sph"), ("coupled", "vof"), ("sph", "vof")):
         if a in results and b in results:
             sa, sb = results[a].series, results[b].series
-            lines.append(f"- RMS difference of M, {a} vs {b}: "
-                         f"{100 * rms_difference(sa['t'], sa['M'], sb['t'], sb['M']):.2f} %")
+            parts = [f"{key} {100 * rms_difference(sa['t'], sa[key], sb['t'], sb[key]):.2f} %"
+                     for key in ("M", "M_upper", "M_lower")]
+            lines.append(f"- RMS difference, {a} vs {b}: " + ", ".join(parts))
+    lines += ["", "M is the mean of the two interfaces' amplitudes; in the coupled run the "
+              "upper interface lies in the SPH band and the lower one in the VoF."]
     (out / "report.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
