@@ -51,13 +51,18 @@ def _kh_scene(n_particles: int):
     return make("kelvin_helmholtz", {"mode": "sph", "resolution": r, "t_end": 1.0})
 
 
-def _time_steps(s: Any, steps: int) -> float:
+def _time_steps(s: Any, steps: int, cpu: list | None = None) -> float:
+    """Wall seconds of ``steps`` steps; appends the process CPU seconds to ``cpu``."""
     for k in s.timers:
         s.timers[k] = 0.0
+    c0 = time.process_time()
     t0 = time.perf_counter()
     for _ in range(steps):
         s.advance(s.stable_dt())
-    return time.perf_counter() - t0
+    wall = time.perf_counter() - t0
+    if cpu is not None:
+        cpu.append(time.process_time() - c0)
+    return wall
 
 
 def _pairs_within_H(s: Any) -> float:
@@ -131,7 +136,9 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
           term_split_on: bool = True) -> dict[str, Any]:
     """Time ``steps`` steps of the ``case`` box with about ``n_particles`` particles.
 
-    Returns ``particle_steps_per_s``, ``n_particles``, ``steps``, ``wall_s``,
+    Returns ``particle_steps_per_s``, ``n_particles``, ``steps``, ``wall_s``, ``cpu_s``
+    and ``particle_steps_per_cpu_s`` (process CPU time, all threads: on a machine shared
+    with other jobs the wall-clock rate understates what the cores deliver),
     ``neighbour_pairs_per_particle`` (within ``H``) and ``verlet_entries_per_particle``
     (within ``H + skin``), ``threads``, ``time_split_s`` (per part of the step) and,
     with ``term_split_on``, ``term_split_s`` (per physics term of the rate loop).
@@ -151,7 +158,8 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
     s = build(sc)
     n = s.counts()["n_particles"]
     _time_steps(s, 2)  # JIT and first neighbour build
-    wall = _time_steps(s, steps)
+    cpu: list[float] = []
+    wall = _time_steps(s, steps, cpu)
     out: dict[str, Any] = {
         "case": case,
         "scene": sc.name,
@@ -160,6 +168,8 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
         "steps": steps,
         "wall_s": wall,
         "particle_steps_per_s": n * steps / wall,
+        "cpu_s": cpu[0],
+        "particle_steps_per_cpu_s": n * steps / cpu[0],
         "neighbour_pairs_per_particle": _pairs_within_H(s),
         "verlet_entries_per_particle": s.nl.pairs_per_particle(s.particles.n),
         "neighbour_builds": s.nl.builds,
@@ -179,18 +189,24 @@ def skip_bench(n_particles: int = 40000, steps: int = 20) -> dict[str, Any]:
     """Single-fluid inviscid vs two-fluid viscous on the same periodic particles."""
     from hybrid.sph import build
 
-    res: dict[str, Any] = {"n_particles": None, "steps": steps}
+    res: dict[str, Any] = {"n_particles": None, "steps": steps,
+                           "load_average": list(os.getloadavg())}
     for label, two in (("single_fluid_inviscid", False), ("two_fluid_viscous", True)):
         s = build(_tg_scene(n_particles, two_fluid_viscous=two))
         n = s.counts()["n_particles"]
         _time_steps(s, 2)
-        wall = _time_steps(s, steps)
+        cpu: list[float] = []
+        wall = _time_steps(s, steps, cpu)
         res["n_particles"] = n
-        res[label] = {"terms": list(s.terms.names()), "wall_s": wall,
+        res[label] = {"terms": list(s.terms.names()), "wall_s": wall, "cpu_s": cpu[0],
                       "us_per_particle_step": 1e6 * wall / (n * steps),
+                      "cpu_us_per_particle_step": 1e6 * cpu[0] / (n * steps),
                       "particle_steps_per_s": n * steps / wall}
     a = res["single_fluid_inviscid"]["us_per_particle_step"]
     b = res["two_fluid_viscous"]["us_per_particle_step"]
     res["cost_ratio_two_fluid_viscous_over_single_inviscid"] = b / a
+    ca = res["single_fluid_inviscid"]["cpu_us_per_particle_step"]
+    cb = res["two_fluid_viscous"]["cpu_us_per_particle_step"]
+    res["cpu_cost_ratio_two_fluid_viscous_over_single_inviscid"] = cb / ca
     res["particle_steps_per_s"] = res["single_fluid_inviscid"]["particle_steps_per_s"]
     return res
