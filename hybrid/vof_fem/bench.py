@@ -53,7 +53,8 @@ def bench(n: int = 128, steps: int = 20, case: str = "kh", comm: Any = None) -> 
         mixed += solver.recon.n_mixed
     comm.Barrier()
     wall = comm.allreduce(time.perf_counter() - t0, op=MPI.MAX)
-    split = {k: comm.allreduce(v, op=MPI.MAX) for k, v in solver.timers.items()}
+    # per-part time averaged over ranks (the sum stays below the slowest rank's wall)
+    split = {k: comm.allreduce(v) / comm.size for k, v in solver.timers.items()}
     n_cells = solver.counts()["n_cells"]
     its = solver.ksp_iterations - its0
     out = {

@@ -64,6 +64,7 @@ class FVMesh:
     fmy: np.ndarray
     fdelta: np.ndarray
     fw: np.ndarray  # weight of the owner in the linear interpolation
+    fe: np.ndarray  # (nf, 2) centroid-to-centroid vector over its normal part, d / (d . n)
     # boundary faces of owned cells
     bc: np.ndarray
     ba: np.ndarray
@@ -74,6 +75,7 @@ class FVMesh:
     bmx: np.ndarray
     bmy: np.ndarray
     bdelta: np.ndarray
+    be: np.ndarray  # (nb, 2) centroid-to-midpoint vector over its normal part
     btag: np.ndarray
     # vertex neighbours of owned cells: CSR over c * MAXNV + j
     vptr: np.ndarray
@@ -457,6 +459,7 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
         raise ConfigError(f"face at ({fmx[bad]:.6g}, {fmy[bad]:.6g}): a cell centroid lies "
                           "on the wrong side of the face (degenerate or inverted cell)")
     fdelta = dP + dN
+    fe = np.column_stack([cx[fn] - cx[fo], cy[fn] - cy[fo]]) / fdelta[:, None]
     fw = dN / fdelta
 
     bc = np.array(B["bc"], dtype=np.int64)
@@ -469,6 +472,8 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
     bmx = 0.5 * (ba[:, 0] + bb[:, 0]) if len(bc) else np.zeros(0)
     bmy = 0.5 * (ba[:, 1] + bb[:, 1]) if len(bc) else np.zeros(0)
     bdelta = (bmx - cx[bc]) * bnx + (bmy - cy[bc]) * bny if len(bc) else np.zeros(0)
+    be = (np.column_stack([bmx - cx[bc], bmy - cy[bc]]) / bdelta[:, None] if len(bc)
+          else np.zeros((0, 2)))
 
     halo_cells = gid[n_own:]
     halo = Halo(comm, n_own, owner_rank[halo_cells].astype(np.int64),
@@ -477,9 +482,9 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
         comm=comm, n_own=n_own, n_ext=n_ext, n_global=n_global, gid=gid,
         nvert=env.astype(np.int64), cvx=cvx, cvy=cvy, cx=cx, cy=cy, vol=vol,
         fo=fo, fn=fn, fa=fa, fb=fb, fnx=fnx, fny=fny, flen=flen, fmx=fmx, fmy=fmy,
-        fdelta=fdelta, fw=fw,
+        fdelta=fdelta, fw=fw, fe=fe,
         bc=bc, ba=ba, bb=bb, bnx=bnx, bny=bny, blen=blen, bmx=bmx, bmy=bmy,
-        bdelta=bdelta, btag=np.array(B["tag"], dtype=np.int64),
+        bdelta=bdelta, be=be, btag=np.array(B["tag"], dtype=np.int64),
         vptr=vp, vcells=vc,
         fva=np.array(F["va"], dtype=np.int64), fvb=np.array(F["vb"], dtype=np.int64),
         cand_ptr=np.array(cand_ptr, dtype=np.int64), cand=np.array(cand, dtype=np.int64),

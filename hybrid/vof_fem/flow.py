@@ -60,14 +60,19 @@ class Flow:
         mo.face_interp_normal(solver.u, fv.fo, fv.fn, fv.fw, fv.fnx, fv.fny, fv.flen, self.phi)
         self.bphi = np.zeros(nb)
         self.acc = np.zeros((n_own, 2))  # R(a) of the last step
-        self.gn = (fv.fnx * self.g[0] + fv.fny * self.g[1]) if self.has_gravity else np.zeros(nf)
-        self.bgn = (fv.bnx * self.g[0] + fv.bny * self.g[1]) if self.has_gravity else np.zeros(nb)
+        # gravity along e = d / (d . n): balances the pressure difference exactly
+        self.gn = (fv.fe @ self.g) if self.has_gravity else np.zeros(nf)
+        self.bgn = (fv.be @ self.g) if self.has_gravity and nb else np.zeros(nb)
         # operators built once
         self.ls_minv = np.zeros((n_own, 2, 2))
         mo.ls_matrices(fv.fo, fv.fn, fv.cx, fv.cy, n_own, self.ls_minv)
         self.r_minv = np.zeros((n_own, 2, 2))
-        mo.recon_matrices(fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
-                          fv.blen, n_own, self.r_minv)
+        be_recon = fv.be.copy()
+        if nb:  # walls: the acceleration is the normal one that stops the flux
+            wall = self.bd.kind != DIRICHLET
+            be_recon[wall] = np.column_stack([fv.bnx[wall], fv.bny[wall]])
+        mo.recon_matrices(fv.fo, fv.fn, fv.fnx, fv.fny, fv.fe, fv.flen, fv.bc, fv.bnx,
+                          fv.bny, be_recon, fv.blen, n_own, self.r_minv)
         self.pressure = PressureSystem(fv)
         # work arrays
         self._grad = np.zeros((n_ext, 2, 2))

@@ -14,9 +14,12 @@ discretised as
   ``div(u u) - u div(u)``;
 - viscosity (only when a fluid has ``mu > 0``): ``(1 / (rho_P V)) sum_f mu_f L_f
   (u_N - u_P) / delta_f``, no-slip walls with ``u_b = 0``, Dirichlet faces with ``u_b``;
-- pressure and gravity act on faces (``a_f``) and reach the cells through the
-  reconstruction ``R(a)_P = (sum_f L n n^T)^{-1} sum_f L n a_f`` (exact for uniform
-  fields), which keeps hydrostatic states at rest to round-off.
+- pressure and gravity act on faces together,
+  ``a_f = -[(p_N - p_P) - rho_f g . d_f] / (rho_f d_f . n_f)`` with ``d_f`` the
+  centroid-to-centroid vector: a discretely hydrostatic pressure gives ``a_f = 0`` on
+  any mesh, non-orthogonal triangles included; ``a_f`` approximates
+  ``(-grad p / rho + g) . e_f`` with ``e_f = d_f / (d_f . n_f)``, and reaches the cells
+  through ``R(a)_P = (sum_f L n e^T)^{-1} sum_f L n a_f`` (exact for uniform fields).
 """
 
 from __future__ import annotations
@@ -132,26 +135,28 @@ def viscosity(u, mu_f, rho, fo, fn, flen, fdelta, vol, n_own, bc, bmu, blen, bde
 
 
 @njit(cache=True)
-def recon_matrices(fo, fn, fnx, fny, flen, bc, bnx, bny, blen, n_own, out):
-    """Inverses of ``sum_f L n n^T`` over all faces of each owned cell."""
-    m = np.zeros((n_own, 3))
+def recon_matrices(fo, fn, fnx, fny, fe, flen, bc, bnx, bny, be, blen, n_own, out):
+    """Inverses of ``sum_f L n e^T`` over all faces of each owned cell."""
+    m = np.zeros((n_own, 4))
     for f in range(fo.shape[0]):
         for c in (fo[f], fn[f]):
             if c < n_own:
-                m[c, 0] += flen[f] * fnx[f] * fnx[f]
-                m[c, 1] += flen[f] * fnx[f] * fny[f]
-                m[c, 2] += flen[f] * fny[f] * fny[f]
+                m[c, 0] += flen[f] * fnx[f] * fe[f, 0]
+                m[c, 1] += flen[f] * fnx[f] * fe[f, 1]
+                m[c, 2] += flen[f] * fny[f] * fe[f, 0]
+                m[c, 3] += flen[f] * fny[f] * fe[f, 1]
     for j in range(bc.shape[0]):
         c = bc[j]
-        m[c, 0] += blen[j] * bnx[j] * bnx[j]
-        m[c, 1] += blen[j] * bnx[j] * bny[j]
-        m[c, 2] += blen[j] * bny[j] * bny[j]
+        m[c, 0] += blen[j] * bnx[j] * be[j, 0]
+        m[c, 1] += blen[j] * bnx[j] * be[j, 1]
+        m[c, 2] += blen[j] * bny[j] * be[j, 0]
+        m[c, 3] += blen[j] * bny[j] * be[j, 1]
     for c in range(n_own):
-        a, b, d = m[c, 0], m[c, 1], m[c, 2]
-        det = a * d - b * b
+        a, b, cc, d = m[c, 0], m[c, 1], m[c, 2], m[c, 3]
+        det = a * d - b * cc
         out[c, 0, 0] = d / det
         out[c, 0, 1] = -b / det
-        out[c, 1, 0] = -b / det
+        out[c, 1, 0] = -cc / det
         out[c, 1, 1] = a / det
 
 
@@ -205,7 +210,7 @@ def face_interp(q, fo, fn, fw, out):
 
 @njit(cache=True)
 def face_acceleration(p, rho_f, fo, fn, fdelta, gn, out):
-    """``a_f = g . n - (p_N - p_P) / (rho_f delta_f)``."""
+    """``a_f = g . e_f - (p_N - p_P) / (rho_f delta_f)`` (``gn`` holds ``g . e_f``)."""
     for f in range(fo.shape[0]):
         out[f] = gn[f] - (p[fn[f]] - p[fo[f]]) / (rho_f[f] * fdelta[f])
 

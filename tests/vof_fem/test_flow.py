@@ -82,9 +82,9 @@ def test_momentum_kernels_match_references():
             vref[q] -= d / (rho[q] * fv.vol[q])
     np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-14)
     np.testing.assert_allclose(vis, vref, rtol=1e-12, atol=1e-12)
-    # reconstruction is exact for uniform fields
+    # reconstruction is exact for uniform fields (a_f = A . e_f on these triangles)
     A = np.array([0.7, -1.3])
-    acc_f = fv.fnx * A[0] + fv.fny * A[1]
+    acc_f = fv.fe @ A
     racc = np.zeros((n, 2))
     mo.reconstruct(acc_f, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
                    fv.blen, fv.bnx * A[0] + fv.bny * A[1], fl.r_minv, n, racc)
@@ -126,12 +126,14 @@ def test_pressure_matrix_matches_dense_reference():
 
 
 @pytest.mark.mpi
-def test_still_layers_density_ratio_1000_stay_at_rest():
+@pytest.mark.parametrize("cell", ["quad", "tri"])
+def test_still_layers_density_ratio_1000_stay_at_rest(cell):
+    """Non-orthogonal triangles too (gravity enters along d / (d . n))."""
     from vof_meshes import layers_scene
 
     steps, dt = 1000, 1e-3
     sc, p0 = layers_scene(24, dt, steps)
-    s = _solver(sc, 24)
+    s = _solver(sc, 24, cell)
     for _ in range(steps):
         s.advance(dt)
     n = s.fv.n_own
