@@ -71,11 +71,13 @@ def rms_difference(t_a, m_a, t_b, m_b) -> float:
 def fluid_distribution(ax, result, title: str) -> None:
     """Filled contour of the ``inner`` fluid's volume fraction over ``x, y in [0, L]``."""
     smp = result.solver.sample()
-    sel = (smp.x[:, 1] >= -0.05) & (smp.x[:, 1] <= 1.05)
-    x, y, a = smp.x[sel, 0], smp.x[sel, 1], smp.alpha[sel, -1]
-    # periodic copies in x so the contour closes at x = 0 and x = L
-    x = np.concatenate([x - 1.0, x, x + 1.0])
-    y, a = np.tile(y, 3), np.tile(a, 3)
+    x, y, a = smp.x[:, 0], smp.x[:, 1], smp.alpha[:, -1]
+    # periodic copies (x period L, y period 2L) so the contour closes at the box edges
+    x = np.concatenate([x + sx for sx in (-1.0, 0.0, 1.0) for _ in (0, 1)])
+    y = np.concatenate([y + sy for _ in (0, 1, 2) for sy in (0.0, 2.0)])
+    a = np.tile(a, 6)
+    sel = (y >= -0.1) & (y <= 1.1) & (x >= -0.1) & (x <= 1.1)
+    x, y, a = x[sel], y[sel], a[sel]
     ax.tricontourf(x, y, a, levels=[-0.01, 0.5, 1.01], colors=["#a6cee3", "#1f4e99"])
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1)
