@@ -20,11 +20,11 @@ from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
 from hybrid.sph.integrator import Heun
 from hybrid.sph.kernels import Kernel
-from hybrid.sph.neighbours import NeighbourList
-from hybrid.sph.particles import DEACTIVATED, FLUID, KIND_NAMES, Particles
+from hybrid.sph.neighbours import NeighbourList, max_displacement
+from hybrid.sph.particles import DEACTIVATED, FLUID, GHOST, KIND_NAMES, Particles
 from hybrid.sph.rates import TermSet
 from hybrid.sph.shifting import SHIFT_CAP
-from hybrid.sph.state import check, eos_pass, max_speed_terms
+from hybrid.sph.state import check, eos_pass, eos_pass_kind, max_speed_terms
 from hybrid.sph.walls import wall_states
 
 _QUANTITY = {1: "position", 2: "velocity", 3: "density", 4: "density ratio rho/rho0"}
@@ -99,12 +99,22 @@ class SPHSolver:
         """Neighbours, EOS and walls for the current state (no time advance).
 
         Call after changing particle arrays from outside (ghost states, masses, kinds,
-        positions, count): it also invalidates the step-limit reductions.
+        positions, count): it also invalidates the step-limit reductions. The neighbour
+        list is rebuilt only when it is invalid (:meth:`invalidate_neighbours`, a new
+        particle count) or a particle moved more than half the skin.
         """
         P = self.particles
         t0 = _time.perf_counter()
-        self.nl.build(P.x, P.kind, P.n)
-        self.integrator.moved2 = 0.0
+        nl = self.nl
+        if not nl.valid or nl.n != P.n:
+            nl.build(P.x, P.kind, P.n)
+            moved = 0.0
+        else:
+            moved = max_displacement(P.x, nl.xref, P.n, nl.box)
+            if moved > 0.5 * nl.skin:
+                nl.build(P.x, P.kind, P.n)
+                moved = 0.0
+        self.integrator.moved2 = moved * moved
         self.integrator.vmax = 0.0
         t1 = _time.perf_counter()
         eos_pass(P.n, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f, self.c_f,
@@ -187,6 +197,10 @@ class SPHSolver:
                                 self.step_index + 1, self.t)
         t0 = _time.perf_counter()
         tm = self.timers
+        P = self.particles
+        # ghost densities may have been set from outside since the last refresh
+        eos_pass_kind(P.n, GHOST, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f,
+                      self.c_f, self.gamma_f, self.p_b)
         before = tm["neighbours"] + tm["walls"] + tm["rates"]
         self.integrator.step(dt)
         t1 = _time.perf_counter()

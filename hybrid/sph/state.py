@@ -29,6 +29,18 @@ def eos_pass(n, rho, m, p, V, fluid, kind, rho0_f, c_f, gamma_f, p_b):
         V[i] = m[i] / rho[i]
 
 
+@njit(cache=True)
+def eos_pass_kind(n, sel, rho, m, p, V, fluid, kind, rho0_f, c_f, gamma_f, p_b):
+    """:func:`eos_pass` for the particles of kind ``sel`` only (ghost states set from
+    outside between steps)."""
+    for i in range(n):
+        if kind[i] != sel:
+            continue
+        f = fluid[i]
+        p[i] = pressure(rho[i], rho0_f[f], c_f[f], gamma_f[f], p_b)
+        V[i] = m[i] / rho[i]
+
+
 @njit(cache=True, inline="always")
 def _wrap(v, lo, length):
     """Wrap ``v`` into ``[lo, lo + length)`` on a periodic axis (``length > 0``)."""

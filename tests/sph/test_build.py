@@ -122,3 +122,20 @@ def test_kelvin_helmholtz_sph_two_fluids_periodic(ratio):
     smp = s.sample()
     assert np.all((smp.x[:, 1] >= -1.0) & (smp.x[:, 1] < 1.0))
     assert s.mass() == m0
+
+
+def test_ghost_density_set_from_outside_enters_the_next_step():
+    """The coupling sets ghost densities between steps without calling refresh():
+    the step must use the new ghost pressure."""
+    s = build(box_scene(n=12, fluids=1))
+    P = s.particles
+    n0 = P.n
+    P.append(np.array([[0.5, 0.51]]), np.zeros((1, 2)), np.array([1.0]),
+             np.array([s.dx**2]), np.array([0], np.int32), GHOST)
+    s.invalidate_neighbours()
+    s.refresh()
+    P.rho[n0] = 1.05  # from outside, no refresh
+    s.advance(1e-4)
+    from hybrid.eos import pressure
+
+    assert P.p[n0] == pressure(1.05, 1.0, 10.0, 7.0)
