@@ -26,6 +26,7 @@ import numpy as np
 from hybrid.coupling.exchange import InterfaceExchange
 from hybrid.coupling.shepard import shepard
 from hybrid.eos import density
+from hybrid.eos import pressure as density_to_pressure
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
 from hybrid.sph.particles import FLUID, GHOST
@@ -169,8 +170,11 @@ class CoupledStepper:
         fl = P.fluid[:n][use]
         onehot = np.zeros((len(x), self.F))
         onehot[np.arange(len(x)), fl] = 1.0
-        vals = np.column_stack([P.p[:n][use], P.u[:n][use], onehot])
-        out, wsum = shepard(self.seg_x, x, vals, P.m[:n][use] / P.rho[:n][use], self.H,
+        rho = P.rho[:n][use]
+        # pressure of the state after the step (the solver's p is that of its last stage)
+        p = density_to_pressure(rho, s.rho0_f[fl], s.c_f[fl], s.gamma_f[fl], s.p_b)
+        vals = np.column_stack([p, P.u[:n][use], onehot])
+        out, wsum = shepard(self.seg_x, x, vals, P.m[:n][use] / rho, self.H,
                             box=self.box, period=self.period)
         if np.any(wsum <= 0):
             bad = int(np.flatnonzero(wsum <= 0)[0])
@@ -211,7 +215,6 @@ class CoupledStepper:
             if L > 0:
                 disp[:, a] -= L * np.round(disp[:, a] / L)
         ut = disp / dt
-        s.refresh()
         # 3. segment states at t_n+1
         p_s, u_s, a_s, rho_s = self.segment_states()
         # 4. mass exchange
