@@ -44,10 +44,23 @@ def cmd_run(args: argparse.Namespace) -> int:
     from hybrid.run import run
     from hybrid.scenes import make
 
-    overrides = _parse_sets(args.scene, args.set or [])
-    scene = make(args.scene, overrides)
-    out = Path(args.out) if args.out else Path("results") / f"{args.scene}-{scene.hash()}"
-    result = run(scene, out=out, quiet=args.quiet)
+    if args.resume:
+        from hybrid.io.checkpoint import read_meta
+
+        if args.scene or args.set:
+            raise ConfigError("--resume DIR takes the scene and its parameters from the "
+                              "checkpoint: give no SCENE or --set")
+        meta = read_meta(Path(args.resume))
+        scene = make(meta["scene"], meta["params"])
+        out = Path(args.resume)
+    else:
+        if not args.scene:
+            raise ConfigError("run: name a scene (hybrid list shows them) or --resume DIR")
+        overrides = _parse_sets(args.scene, args.set or [])
+        scene = make(args.scene, overrides)
+        out = Path(args.out) if args.out else Path("results") / f"{args.scene}-{scene.hash()}"
+    result = run(scene, out=out, quiet=args.quiet, checkpoint_every=args.checkpoint_every,
+                 resume=bool(args.resume))
     s = result.summary
     if _rank() == 0:
         print(f"{scene.name} [{s['mode']}]: {s['steps']} steps to t={s['t_end']:.4g} in "
@@ -99,8 +112,11 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("-v", "--verbose", action="store_true", help="show --set keys")
     q.set_defaults(func=cmd_list)
     q = sub.add_parser("run", help="run a named scene")
-    q.add_argument("scene")
+    q.add_argument("scene", nargs="?")
     q.add_argument("--set", action="append", metavar="KEY=VALUE", help="scene parameter")
+    q.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
+                   help="write the full state every N steps (DIR/checkpoint)")
+    q.add_argument("--resume", metavar="DIR", help="continue the run in DIR from its checkpoint")
     q.add_argument("--out", help="results folder (default results/SCENE-HASH)")
     q.add_argument("--quiet", action="store_true", help="no progress bar")
     q.set_defaults(func=cmd_run)

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from hybrid import __version__
-from hybrid.errors import SolverFailure
+from hybrid.errors import ConfigError, SolverFailure
 from hybrid.scene import Scene
 
 
@@ -75,6 +75,13 @@ def health(sample: Any, rho0: np.ndarray, comm: Any) -> dict[str, float]:
     return {"rho_dev": dev, "alpha_lo": a_lo, "alpha_hi": a_hi}
 
 
+def _jsonable(d: dict[str, Any]) -> Any:
+    """``d`` as it comes back from JSON (tuples become lists)."""
+    import json
+
+    return json.loads(json.dumps(d))
+
+
 def _default_comm(comm: Any) -> Any:
     if comm is not None:
         return comm
@@ -86,7 +93,8 @@ def _default_comm(comm: Any) -> Any:
 
 
 def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
-        quiet: bool = False, max_steps: int | None = None) -> Result:
+        quiet: bool = False, max_steps: int | None = None,
+        checkpoint_every: int | None = None, resume: bool = False) -> Result:
     """Validate ``scene``, run it to ``t_end`` and write the results to ``out``.
 
     Parameters
@@ -96,6 +104,9 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
     comm : MPI communicator (default ``COMM_WORLD``).
     quiet : no progress bar.
     max_steps : stop after this many steps (smoke tests and benchmarks).
+    checkpoint_every : write the full state to ``out/checkpoint`` every this many steps
+        (atomically; :mod:`hybrid.io.checkpoint`).
+    resume : continue from the checkpoint in ``out`` instead of the initial condition.
     """
     from hybrid import diagnostics
     from hybrid.diagnostics.mass import mass_report
@@ -133,16 +144,54 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
         solver.write_fields(d, field_index)
         field_index += 1
 
-    mass0 = solver.mass()
-    record()
-    if fields_on:
-        write_fields()
-    next_out = out_every if out_every > 0 else math.inf
-    next_ser = ser_every if ser_every > 0 else math.inf
+    from hybrid.io import checkpoint
+
+    if checkpoint_every is not None and (out is None or checkpoint_every < 1):
+        raise ConfigError(f"--checkpoint-every {checkpoint_every!r}: needs a results folder "
+                          "and a positive number of steps")
+    wall_before = 0.0
+    if resume:
+        if out is None:
+            raise ConfigError("--resume needs the results folder of the run")
+        meta, arrays = checkpoint.read(out, rank)
+        if meta["scene"] != scene.name or meta["params"] != _jsonable(dict(scene.params)):
+            raise ConfigError(f"--resume {out}: the checkpoint is of scene {meta['scene']!r} "
+                              f"with {meta['params']}, not of {scene.name!r} with "
+                              f"{dict(scene.params)}")
+        for a in analyses:  # analyses that keep a reference to t = 0 take it first
+            a.record(solver)
+        checkpoint.restore(solver, arrays)
+        series = {k: list(v) for k, v in meta["series"].items()}
+        field_index, next_out, next_ser = meta["field_index"], meta["next_out"], meta["next_ser"]
+        mass0, dt_min, dt_max = meta["mass0"], meta["dt_min"], meta["dt_max"]
+        wall_before = meta["wall_s"]
+    else:
+        if out is not None and checkpoint_every and rank == 0:
+            checkpoint.clear(out)  # a fresh run never resumes an older run's state
+        mass0 = solver.mass()
+        record()
+        if fields_on:
+            write_fields()
+        next_out = out_every if out_every > 0 else math.inf
+        next_ser = ser_every if ser_every > 0 else math.inf
+        dt_min, dt_max = math.inf, 0.0
+    last_checkpoint: str | None = None
+
+    def save_checkpoint() -> None:
+        nonlocal last_checkpoint
+        meta = {"scene": scene.name, "params": dict(scene.params), "t": solver.t,
+                "step": solver.step_index, "series": series, "field_index": field_index,
+                "next_out": next_out, "next_ser": next_ser, "mass0": mass0,
+                "dt_min": dt_min, "dt_max": dt_max,
+                "wall_s": wall_before + _time.perf_counter() - wall0,
+                "code_version": code_version()}
+        d = checkpoint.write(out, solver, meta, rank)  # type: ignore[arg-type]
+        last_checkpoint = f"{d} (step {solver.step_index}, t = {solver.t:.6g})"
+
     failure: str | None = None
     progress = Progress(t_end, f"{scene.name} [{scene.mode}]", enabled=not quiet and rank == 0)
+    progress.update(solver.t)
     eps = 1e-12 * t_end
-    dt_min, dt_max = math.inf, 0.0
     try:
         while solver.t < t_end - eps:
             if max_steps is not None and solver.step_index >= max_steps:
@@ -163,8 +212,12 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
                 if fields_on:
                     write_fields()
                 next_out += out_every
+            if checkpoint_every and solver.step_index % checkpoint_every == 0:
+                save_checkpoint()
     except SolverFailure as exc:
         failure = str(exc)
+        if last_checkpoint is not None:
+            failure += f"; last good checkpoint: {last_checkpoint}"
         solver.restore_last_good()
         if out is not None:
             write_fields("last_good")
@@ -196,7 +249,7 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
     summary["alpha_bounds"] = [min(series["alpha_lo"]), max(series["alpha_hi"])]
     for a in analyses:
         summary.update(a.finish(solver, series))
-    summary["wall_s"] = _time.perf_counter() - wall0
+    summary["wall_s"] = wall_before + _time.perf_counter() - wall0
     if out is not None and rank == 0:
         from hybrid.io.figures import plot_series
         from hybrid.io.series import write_series

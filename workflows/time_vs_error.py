@@ -33,8 +33,8 @@ from hybrid.scenes import make
 
 LADDERS = {
     "full": {"taylor_green": [25, 50, 100], "single_vortex": [32, 64, 128],
-             "kh": [30, 60, 120]},
-    "quick": {"taylor_green": [12, 24], "single_vortex": [16, 32], "kh": [15, 30]},
+             "kh": [24, 48, 96]},
+    "quick": {"taylor_green": [12, 24], "single_vortex": [16, 32], "kh": [12, 24]},
 }
 KH_T_END = {"full": 1.6, "quick": 0.6}
 TG_T_END = {"full": 1.0, "quick": 0.2}
