@@ -195,12 +195,17 @@ class Physics:
 
 @dataclass(frozen=True)
 class Resolution:
-    """Particle spacing ``dx``, kernel support ``H = h_over_dx dx``, VoF ``Δx = cell_over_h H``."""
+    """Particle spacing ``dx``, kernel support ``H = h_over_dx dx``, VoF ``Δx = cell_over_h H``.
+
+    ``disorder`` displaces the initial SPH lattice by up to ``disorder dx`` per axis
+    (uniform, fixed seed): a stress test of the scheme's robustness.
+    """
 
     dx: float
     h_over_dx: float = 3.0
     cell_over_h: float = 1.0
     kernel: str = "quintic"
+    disorder: float = 0.0
 
     @property
     def H(self) -> float:
@@ -367,6 +372,8 @@ def _validate(s: Scene, check_mesh: bool) -> None:
     _positive("resolution.dx", r.dx)
     _positive("resolution.h_over_dx", r.h_over_dx)
     _positive("resolution.cell_over_h", r.cell_over_h)
+    if not isinstance(r.disorder, (int, float)) or not (0.0 <= r.disorder < 0.5):
+        _fail("resolution.disorder", r.disorder, "must lie in [0, 0.5)")
     if r.kernel not in KERNELS:
         _fail("resolution.kernel", r.kernel, f"one of {KERNELS}")
     if s.regions.sph is not None:

@@ -51,6 +51,8 @@ def fluid(**kw):
         (dict(resolution=Resolution(dx=-0.1)), "resolution.dx"),
         (dict(resolution=Resolution(dx=0.03)), "resolution.dx"),  # 1/0.03 not an integer
         (dict(resolution=Resolution(dx=0.05, kernel="gauss")), "resolution.kernel"),
+        (dict(resolution=Resolution(dx=0.05, disorder=0.5)), "resolution.disorder"),
+        (dict(resolution=Resolution(dx=0.05, disorder=-0.1)), "resolution.disorder"),
         (dict(regions=Regions(sph=Box((0.5, 0.5), (1.5, 1.0)))), "regions.sph"),
         (dict(regions=Regions(sph=Box((0.5, 0.5), (0.5, 1.0)))), "regions.sph"),
         (dict(regions=Regions(sph=Disc((0.5, 0.5), 0.0))), "regions.sph"),

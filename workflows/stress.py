@@ -2,7 +2,7 @@
 
 Sweeps (one parameter at a time around the seed's set-up, and pairs for the maps):
 density ratio (1, 2, 10, 100, 1000), Reynolds number (1e2 ... 1e6), Mach number
-(0.05 ... 0.3), CFL factor (0.1 ... 1.0), initial particle disorder, and a long run.
+(0.05 ... 0.3), CFL factor (0.1 ... 1.0), initial particle disorder (SPH and coupled), and a long run.
 Each run ends stable or with the solver's clean failure message; the workflow records
 which, the time of failure, mass drift, largest density deviation and volume-fraction
 bounds, and draws one stability map per parameter pair and method (PNG) plus a table.
@@ -34,10 +34,13 @@ FULL = {
     "re": [1e2, 1e3, 1e4, 1e5, 1e6],
     "ma": [0.05, 0.1, 0.2, 0.3],
     "cfl": [0.1, 0.25, 0.5, 1.0],
+    "disorder": [0.0, 0.1, 0.2, 0.4],
 }
 QUICK = {"density_ratio": [1.0, 10.0, 1000.0], "re": [1e2, 1e6], "ma": [0.05, 0.3],
-         "cfl": [0.25, 1.0]}
-PAIRS = [("density_ratio", "cfl"), ("re", "ma")]
+         "cfl": [0.25, 1.0], "disorder": [0.0, 0.4]}
+PAIRS = [("density_ratio", "cfl"), ("re", "ma"), ("disorder", "cfl")]
+#: pairs that only make sense with particles
+PARTICLE_PAIRS = {("disorder", "cfl")}
 #: the CFL knob of each method: SPH acoustic CFL, VoF convective Courant number
 CFL_KEY = {"sph": "cfl", "vof": "courant", "coupled": "cfl"}
 
@@ -77,6 +80,8 @@ def sweeps(args: argparse.Namespace) -> list[dict]:
     rows = []
     for method in args.methods:
         for a, b in PAIRS:
+            if method == "vof" and (a, b) in PARTICLE_PAIRS:
+                continue
             for va, vb in itertools.product(grid[a], grid[b]):
                 rows.append({**one(method, {a: va, b: vb}, args, res, t_end), "sweep": f"{a}×{b}"})
                 print(f"[stress] {method} {a}={va} {b}={vb}: "
@@ -96,8 +101,9 @@ def stability_maps(args: argparse.Namespace, rows: list[dict]) -> None:
     grid = QUICK if args.quick else FULL
     out = Path(args.out)
     for method in args.methods:
-        fig, axes = plt.subplots(1, len(PAIRS), figsize=(5.5 * len(PAIRS), 4.5), dpi=130)
-        for ax, (a, b) in zip(np.atleast_1d(axes), PAIRS):
+        pairs = [pq for pq in PAIRS if not (method == "vof" and pq in PARTICLE_PAIRS)]
+        fig, axes = plt.subplots(1, len(pairs), figsize=(5.5 * len(pairs), 4.5), dpi=130)
+        for ax, (a, b) in zip(np.atleast_1d(axes), pairs):
             va, vb = grid[a], grid[b]
             img = np.full((len(vb), len(va)), np.nan)
             for r in rows:
@@ -121,7 +127,8 @@ def stability_maps(args: argparse.Namespace, rows: list[dict]) -> None:
 
 
 def table(args: argparse.Namespace, rows: list[dict]) -> None:
-    keys = ["method", "sweep", "density_ratio", "re", "ma", "cfl", "stable", "t_reached",
+    keys = ["method", "sweep", "density_ratio", "re", "ma", "cfl", "disorder", "stable",
+            "t_reached",
             "mass_drift", "rho_dev_max", "alpha_lo", "alpha_hi", "wall_s", "failure"]
     out = Path(args.out)
     with open(out / "stress.csv", "w") as fh:

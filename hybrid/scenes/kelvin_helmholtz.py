@@ -47,7 +47,7 @@ def kh_fluid(x: np.ndarray) -> np.ndarray:
 def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio: float = 1.0,
                      t_end: float = 4.0, re: float = 1e4, ma: float = 0.1,
                      gamma: float = 7.0, kernel: str = "quintic", cfl: float = 0.25,
-                     courant: float = 0.5, series_dt: float = 0.05,
+                     courant: float = 0.5, disorder: float = 0.0, series_dt: float = 0.05,
                      output_dt: float = 1.0) -> Scene:
     """Seed's Kelvin–Helmholtz benchmark (Re=1e4, Ma=0.1), mode coupled|sph|vof."""
     from hybrid.errors import ConfigError
@@ -88,7 +88,7 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
         fluids=fluids,
         initial=Initial(fluid=kh_fluid, velocity=kh_velocity),
         regions=regions,
-        resolution=Resolution(dx=dx, kernel=kernel),
+        resolution=Resolution(dx=dx, kernel=kernel, disorder=disorder),
         time=Time(t_end=t_end, cfl=cfl, courant=courant),
         physics=Physics(),
         output=Output(every=output_dt, series_every=series_dt),

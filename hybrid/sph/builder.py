@@ -39,6 +39,22 @@ def lattice(scene: Scene) -> np.ndarray:
     return pts[inside]
 
 
+def disorder(x: np.ndarray, scene: Scene, seed: int = 20261213) -> np.ndarray:
+    """Lattice points displaced by up to ``resolution.disorder dx`` per axis (uniform,
+    fixed seed), wrapped across periodic sides; points pushed out of the SPH region or
+    the domain keep their lattice position."""
+    d = scene.domain
+    dx = scene.resolution.dx
+    rng = np.random.default_rng(seed)
+    y = x + rng.uniform(-1.0, 1.0, size=x.shape) * scene.resolution.disorder * dx
+    lo, hi = np.asarray(d.lo, float), np.asarray(d.hi, float)
+    for a in range(2):
+        if d.periodic[a]:
+            y[:, a] = lo[a] + np.mod(y[:, a] - lo[a], hi[a] - lo[a])
+    ok = (scene.regions.sph.signed_distance(y) < 0.0) & np.all((y >= lo) & (y <= hi), axis=1)
+    return np.where(ok[:, None], y, x)
+
+
 def terms_for(scene: Scene) -> TermSet:
     """Only the terms the scene needs (see DESIGN.md, "build only what is needed")."""
     ph = scene.physics
@@ -86,6 +102,8 @@ def build(scene: Scene, comm: Any = None) -> SPHSolver:
     p_b = float(ph.background_pressure)
 
     x = lattice(scene)
+    if res.disorder > 0:
+        x = disorder(x, scene)
     if len(x) == 0:
         raise ConfigError(f"regions.sph = {scene.regions.sph!r} is not allowed: it holds no "
                           f"lattice point at dx = {dx}")
