@@ -51,7 +51,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--methods", nargs="+", default=["sph", "vof", "coupled"])
     p.add_argument("--quick", action="store_true")
     p.add_argument("--force", action="store_true")
-    p.add_argument("--resolution", type=int, default=None, help="L/dx (default 30, quick 15)")
+    p.add_argument("--resolution", type=int, default=None,
+                   help="L/dx, a multiple of 12 (default 36, quick 24)")
     p.add_argument("--t-end", type=float, default=None, help="default 2 (quick 0.2)")
     p.add_argument("--long", type=float, default=20.0, help="t_end of the long run")
     return p.parse_args(argv)
@@ -75,7 +76,7 @@ def one(method: str, params: dict, args: argparse.Namespace, res: int, t_end: fl
 
 def sweeps(args: argparse.Namespace) -> list[dict]:
     grid = QUICK if args.quick else FULL
-    res = args.resolution or (15 if args.quick else 30)
+    res = args.resolution or (24 if args.quick else 36)
     t_end = args.t_end or (0.2 if args.quick else 2.0)
     rows = []
     for method in args.methods:
