@@ -117,7 +117,9 @@ class VoFSolver:
         if self.flow is not None:
             self.flow.advance(dt)
         else:
+            t0 = time.perf_counter()
             vflux, a_back, b_back, m_back = self._prescribed_geometry(dt)
+            self.timers["advection"] += time.perf_counter() - t0
             self.advect(vflux, a_back, b_back, m_back, None)
             pf = self.prescribed
             x = np.column_stack([self.fv.cx, self.fv.cy])
