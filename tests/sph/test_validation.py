@@ -1,6 +1,6 @@
 """Validation runs: Taylor–Green decay (Re = 100) and the hydrostatic column.
 
-Tolerances come from the convergence study in docs/VALIDATION_SPH.md (measured decay
+Tolerances come from the convergence study in docs/VALIDATION.md (SPH) (measured decay
 rate errors through ``hybrid run taylor_green``: see that file for the table).
 """
 

@@ -147,7 +147,7 @@ def test_single_vortex_32_conserves_and_stays_bounded():
     hi = COMM.allreduce(float(s.alpha[: s.fv.n_own].max()), op=MPI.MAX)
     assert lo >= -1e-10 and hi <= 1 + 1e-10
     assert s.clip_count == 0
-    # measured 0.0529 serially (see the test below and VALIDATION_VOF.md)
+    # measured 0.0529 serially (see the test below and VALIDATION.md (VoF))
     assert 0.045 < e1 < 0.060
 
 
