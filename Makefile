@@ -8,7 +8,7 @@ DEB_PKGS := python3-dolfinx python3-petsc4py python3-mpi4py python3-numba python
             python3-meshio python3-pytest python3-matplotlib python3-tqdm python3-h5py \
             openmpi-bin python3-venv python3-pip python3-setuptools make gcc
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
-MPIRUN := mpirun --allow-run-as-root --oversubscribe -n 2 -x NUMBA_NUM_THREADS=1 \
+MPIRUN := mpirun --allow-run-as-root --oversubscribe -n 2 -x NUMBA_NUM_THREADS=1 -x OMP_NUM_THREADS=1 \
           -x OMPI_MCA_rmaps_base_oversubscribe=1
 export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
