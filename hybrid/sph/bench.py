@@ -44,6 +44,32 @@ def _tg_scene(n_particles: int, two_fluid_viscous: bool = False):
     return sc.replace(fluids=fl, initial=ini)
 
 
+def _variant_scene(n_particles: int, two_fluid: bool, viscous: bool, gravity: bool):
+    """The Taylor–Green particles with each optional term switched on or off."""
+    from hybrid.scene import Fluid, Initial
+
+    sc = _tg_scene(n_particles, two_fluid_viscous=False)
+    f = dataclasses.replace(sc.fluids[0], mu=0.01 if viscous else 0.0)
+    changes: dict[str, Any] = {
+        "physics": dataclasses.replace(sc.physics, viscosity=viscous,
+                                       gravity=(0.0, -1.0) if gravity else (0.0, 0.0)),
+        "fluids": (f,)}
+    if two_fluid:
+        changes["fluids"] = (f, Fluid("heavy", 2.0 * f.rho0, f.c, f.gamma, 2.0 * f.mu))
+
+        def fluid(x: np.ndarray) -> np.ndarray:
+            return np.where(np.abs(x[:, 1] - 0.5) < 0.25, "heavy", f.name)
+
+        changes["initial"] = Initial(fluid=fluid, velocity=sc.initial.velocity)
+    return sc.replace(**changes)
+
+
+#: (label, two fluids, viscous, gravity) of ``skip_bench``'s per-term variants
+VARIANTS = (("minimal", False, False, False), ("+viscous", False, True, False),
+            ("+second_fluid", True, False, False), ("+gravity", False, False, True),
+            ("all", True, True, True))
+
+
 def _kh_scene(n_particles: int):
     from hybrid.scenes import make
 
@@ -209,4 +235,19 @@ def skip_bench(n_particles: int = 40000, steps: int = 20) -> dict[str, Any]:
     cb = res["two_fluid_viscous"]["cpu_us_per_particle_step"]
     res["cpu_cost_ratio_two_fluid_viscous_over_single_inviscid"] = cb / ca
     res["particle_steps_per_s"] = res["single_fluid_inviscid"]["particle_steps_per_s"]
+    # each optional term on its own, against the minimal set, on the same particles
+    variants: dict[str, Any] = {}
+    for label, two, visc, grav in VARIANTS:
+        s = build(_variant_scene(n_particles, two, visc, grav))
+        n = s.counts()["n_particles"]
+        _time_steps(s, 2)
+        cpu = []
+        wall = _time_steps(s, steps, cpu)
+        variants[label] = {"terms": list(s.terms.names()),
+                           "us_per_particle_step": 1e6 * wall / (n * steps),
+                           "cpu_us_per_particle_step": 1e6 * cpu[0] / (n * steps)}
+    base = variants["minimal"]["cpu_us_per_particle_step"]
+    for v in variants.values():
+        v["cpu_cost_over_minimal"] = v["cpu_us_per_particle_step"] / base
+    res["variants"] = variants
     return res
