@@ -17,22 +17,26 @@ Rules (documented reasoning):
    discrete interface, so it is moved to the closest segment, in the direction of the
    interface normal pointing into ``chi`` (the direction along the boundary in which
    ``alpha_chi`` grows), with ``alpha_chi >= 0.5``. Without any such segment it stays.
-2. *Target*: the eligible particles of fluid ``chi`` — active, in the first row of the
-   segment (largest overlap), nearest to the segment first. Inflow fills them up to the
-   nominal mass ``m_max = m_0 = rho_0 dx^d``; outflow drains them, and a particle
-   drained below ``m_min`` is removed. Keeping every particle at most ``m_0`` keeps the resolution uniform: in a
-   uniform inflow a boundary particle grows from nothing to ``m_0`` while it travels
-   ``dx``, so the created rows are ``dx`` apart, like the lattice.
-3. *Creation*: what a full first row cannot take creates a particle of fluid ``chi`` on
-   the segment, half its cuboid height inside the SPH region (its cuboid touches the
-   boundary, the state eq. (8) assumes), with the segment's velocity and phase density.
-   It is created once the remainder reaches ``m_create`` (a small fraction of ``m_0``);
-   smaller remainders wait on the segment (``pending``) and are counted as SPH mass in
-   the bookkeeping (:func:`pending_mass`), so the balance is exact at every step.
+2. *Target*: the *front* of the segment's column — the particle of fluid ``chi`` whose
+   projection on the interface falls on the segment and that is nearest to the boundary
+   (the seed's "nearest eligible particle"). Inflow fills it up to the nominal mass
+   ``m_max = m_0 = rho_0 dx^d``; outflow drains it, and a front drained below ``m_min``
+   is removed (its rest waits in ``pending``). Keeping every particle at most ``m_0``
+   keeps the resolution uniform: in a uniform inflow a front grows from nearly nothing to
+   ``m_0`` while it travels about ``dx``, so the created rows are ``dx`` apart, like the
+   lattice.
+3. *Creation*: what a full front cannot take creates a particle of fluid ``chi`` on the
+   segment, half its cuboid height inside the SPH region (its cuboid touches the
+   boundary, the state eq. (8) assumes), with the segment's velocity and phase density —
+   once the front is at least ``min_depth`` (0.6 dx) deep, so that the new particle does
+   not crowd it, and the remainder at least ``m_create`` (0.1 m_0). Until then the front
+   takes the mass (and hands its excess over later, :func:`split_excess`) or it waits on
+   the segment (``pending``), counted as SPH mass in the bookkeeping
+   (:func:`pending_mass`), so the balance is exact at every step.
 4. *Removal*: an outflowing boundary particle shrinks by what crosses (eq. (8)); it is
    removed once its mass is below ``m_min`` (its rest enters the imbalance), or when it
    is more than ``dx`` outside the region (then the next row takes its mass).
-   Negative remainders without an eligible particle wait in ``pending``.
+   Negative remainders without a front wait in ``pending``.
 """
 
 from __future__ import annotations

@@ -105,11 +105,8 @@ class InterfaceExchange:
         vol = m / rho
         dm_star = np.zeros(len(cand))
         share = np.zeros((S, F))
-        seg_of = np.full(len(cand), -1, dtype=np.int64)
-        depth_of = np.full(len(cand), np.inf)
         boundary_exchange(cand, x_old, ut, rho, vol, fluid, self.rho0, self.r, self.n,
-                          self.t, self.area, dt, float(self.d), reach, dm_star, share, seg_of,
-                          depth_of)
+                          self.t, self.area, dt, float(self.d), reach, dm_star, share)
         m[cand] += dm_star
         imbalance -= share
         # removals: shrunk below m_min, or more than dx outside the SPH region

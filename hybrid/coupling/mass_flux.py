@@ -85,7 +85,7 @@ def overlap(x_i, a_i, r_s, t_s, area_s):
 
 @njit(cache=True)
 def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s, dt, d,
-                      reach, dm_star, share, seg_of, depth_of):
+                      reach, dm_star, share):
     r"""Predicted advected mass of the first particle row, split over segments.
 
     A candidate ``i`` belongs to the first row of segment ``s`` when its base overlaps
@@ -93,8 +93,7 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
     overlapping particle's depth plus half that particle's height: a particle behind a
     boundary particle's cuboid is not a boundary particle of that segment. For each such
     pair ``dm_star[c] += (omega_is / A_i) delta m*_is`` (eq. (8)) and
-    ``share[s, fluid_i]`` gains the same part. ``seg_of[c]`` is the segment of largest
-    overlap among the pairs (-1: none) and ``depth_of[c]`` the depth below it.
+    ``share[s, fluid_i]`` gains the same part.
 
     Parameters
     ----------
@@ -104,7 +103,7 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
     rho0 : (F,) nominal densities.
     r_s, n_s, t_s : (S, 2) segment midpoints, outward normals, tangents; area_s : (S,).
     reach : largest depth of a boundary particle.
-    dm_star : (C,) out; share : (S, F) out (accumulated); seg_of, depth_of : (C,) out.
+    dm_star : (C,) out; share : (S, F) out (accumulated).
     """
     S = r_s.shape[0]
     C = cand.shape[0]
@@ -131,8 +130,6 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
         i = cand[c]
         k = fluid[i]
         total = 0.0
-        best = 0.0
-        seg_of[c] = -1
         for s in range(S):
             depth = (r_s[s, 0] - x[i, 0]) * n_s[s, 0] + (r_s[s, 1] - x[i, 1]) * n_s[s, 1]
             if depth > reach or depth < -reach or depth > front[s]:
@@ -144,10 +141,6 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
                                                n_s[s], dt)
             total += part
             share[s, k] += part
-            if w > best:
-                best = w
-                seg_of[c] = s
-                depth_of[c] = depth
         dm_star[c] = total
     return dm_star
 
