@@ -130,7 +130,6 @@ class CoupledStepper:
         self.box = box
         self.period = period
         self.H = sph.kernel.H
-        self.w = sph.kernel.w_shape if hasattr(sph.kernel, "w_shape") else None
         # ghosts go first, so that removing and appending fluid particles never moves
         # them: their rows stay [0, G)
         G = len(ghost_x)
@@ -150,7 +149,6 @@ class CoupledStepper:
         #: wall seconds per part of a step: the SPH, the coupling (ghosts, Shepard,
         #: exchange, merging, facet data) and the outer domain
         self.timers = {"sph": 0.0, "coupling": 0.0, "outer": 0.0}
-        self._x_old = np.zeros((0, 2))
 
     # ------------------------------------------------------------------ helpers
     def _ghost_fluid(self, alpha: np.ndarray) -> np.ndarray:
