@@ -22,7 +22,8 @@ Our run uses the same uniform ``dt = T / N``, ``N`` the even step count at or ab
 Courant number of both is at most 0.5 (OpenFOAM's definition, printed in its log).
 
 Outputs in ``--out``: ``vs_interisofoam.json`` (all numbers, the load, the commands),
-``vs_interisofoam.png`` (the interfaces at ``T / 2`` and ``T``, cost and ``E1`` bars),
+``vs_interisofoam.png`` (the interfaces at ``T / 2`` and ``T``, the cost bars),
+``alpha.npz`` (both codes' ``alpha`` at ``0``, ``T / 2``, ``T`` on the ``(j, i)`` grid),
 the OpenFOAM case folders and logs.
 
 Usage::
@@ -622,15 +623,22 @@ def figure(path: Path, n: int, ours: dict, foam: dict, reps: list[dict]) -> None
             a.plot([], [], color="k", lw=0.7, label="exact")
         a.legend(loc="lower left", fontsize=8)
     b = ax[2]
-    ms_ours = [1e3 * r["ours"]["s_per_step_wall"] for r in reps]
-    ms_foam = [1e3 * r["openfoam"]["s_per_step_cpu"] for r in reps]
-    bars = b.bar([0, 1], [np.mean(ms_ours), np.mean(ms_foam)], color=["C0", "C3"], width=0.6)
-    for k, (xs, vals) in enumerate(((0, ms_ours), (1, ms_foam))):
-        b.plot([xs] * len(vals), vals, "k.", ms=6)
-    b.bar_label(bars, fmt="%.2f ms", fontsize=9)
-    b.set_xticks([0, 1], ["hybrid VoF", "interIsoFoam"])
-    b.set_ylabel("ms per step (serial, dots: repeats)")
-    b.set_title(f"cost per step, {n * n} cells, {ours['steps']} steps")
+    width = 0.38
+    for k, (label, key_o, key_f) in enumerate((("CPU", "s_per_step_cpu", "s_per_step_cpu"),
+                                               ("wall", "s_per_step_wall",
+                                                "s_per_step_clock"))):
+        ms_o = [1e3 * r["ours"][key_o] for r in reps]
+        ms_f = [1e3 * r["openfoam"][key_f] for r in reps]
+        for dx, vals, c in ((-width / 2, ms_o, "C0"), (width / 2, ms_f, "C3")):
+            bar = b.bar(k + dx, min(vals), width, color=c, alpha=1.0 if k == 0 else 0.55)
+            b.bar_label(bar, fmt="%.1f", fontsize=8)
+            b.plot([k + dx] * len(vals), vals, "k.", ms=5)
+    b.bar(0, 0, color="C0", label="hybrid VoF")
+    b.bar(0, 0, color="C3", label="interIsoFoam")
+    b.legend(fontsize=8, loc="upper left")
+    b.set_xticks([0, 1], ["CPU time", "wall time"])
+    b.set_ylabel("ms per step (bar: best repeat, dots: all)")
+    b.set_title(f"serial cost per step, {n * n} cells, {ours['steps']} steps", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -668,9 +676,11 @@ def main(argv: list[str] | None = None) -> int:
         rep = {"load_before": load_before, "load_after": load_average(),
                "ours": _strip(ours), "openfoam": _strip(foam)}
         reps.append(rep)
-        print(f"repeat {r + 1}: ours {1e3 * ours['s_per_step_wall']:.3f} ms/step "
-              f"E1 {ours['E1']:.3e} | interIsoFoam {1e3 * foam['s_per_step_cpu']:.3f} "
-              f"ms/step (CPU) E1 {foam['E1']:.3e} | load {load_before}")
+        print(f"repeat {r + 1}: ours {1e3 * ours['s_per_step_cpu']:.2f} ms/step CPU "
+              f"({1e3 * ours['s_per_step_wall']:.2f} wall), E1 {ours['E1']:.3e} | "
+              f"interIsoFoam {1e3 * foam['s_per_step_cpu']:.2f} ms/step CPU "
+              f"({1e3 * foam['s_per_step_clock']:.2f} wall), E1 {foam['E1']:.3e} | "
+              f"load {load_before} -> {rep['load_after']}")
     assert ours is not None and foam is not None
     if not foam["ended"] or abs(foam["t_end"] - T_PERIOD) > 0.5 * dt:
         print(f"error: interIsoFoam stopped at t = {foam['t_end']} (see its log)",
@@ -682,9 +692,11 @@ def main(argv: list[str] | None = None) -> int:
         "dt": dt, "dt_ours_courant_0p5": dt0, "skip_steps": args.skip,
         "openfoam_velocity_scale": "mid-step" if args.midpoint else "start of step",
         "initial_alpha_difference": init_diff,
-        "cells_per_s": {
-            "ours_wall": n * n / np.mean([r["ours"]["s_per_step_wall"] for r in reps]),
-            "openfoam_cpu": n * n / np.mean([r["openfoam"]["s_per_step_cpu"] for r in reps]),
+        "cells_per_s_best": {
+            "ours_cpu": n * n / min(r["ours"]["s_per_step_cpu"] for r in reps),
+            "ours_wall": n * n / min(r["ours"]["s_per_step_wall"] for r in reps),
+            "openfoam_cpu": n * n / min(r["openfoam"]["s_per_step_cpu"] for r in reps),
+            "openfoam_wall": n * n / min(r["openfoam"]["s_per_step_clock"] for r in reps),
         },
         "repeats": reps,
         "uname": " ".join(os.uname()),
@@ -693,6 +705,9 @@ def main(argv: list[str] | None = None) -> int:
         "argv": sys.argv if argv is None else ["workflows/vs_interisofoam.py", *argv],
     }
     (out / "vs_interisofoam.json").write_text(json.dumps(result, indent=2))
+    np.savez_compressed(out / "alpha.npz", **{f"{code}_{k}": v for code, d in
+                                             (("ours", ours), ("openfoam", foam))
+                                             for k, v in d["alpha"].items()})
     if args.figure:
         figure(out / "vs_interisofoam.png", n, ours, foam, reps)
     print(f"wrote {out / 'vs_interisofoam.json'}")
