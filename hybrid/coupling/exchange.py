@@ -26,6 +26,7 @@ from scipy.spatial import cKDTree
 from hybrid.coupling.correction import (columns, pending_mass, place_increments, redistribute,
                                         split_excess)
 from hybrid.coupling.mass_flux import boundary_exchange, prescribed_mass
+from hybrid.coupling.proximity import PointGrid
 
 
 @dataclass
@@ -85,6 +86,9 @@ class InterfaceExchange:
         self.m_create = self.m_create_frac * self.m0
         self._tree = cKDTree(self.r)
         self._dm = np.zeros((S, F))
+        #: reach of the first particle row (boundary particles are at most this deep)
+        self.reach = 1.5 * self.dx
+        self._grid = PointGrid(self.r, self.reach + float(np.max(self.area)))
 
     def pending_mass(self) -> np.ndarray:
         return pending_mass(self.pending)
@@ -98,10 +102,12 @@ class InterfaceExchange:
         dm = prescribed_mass(alpha_s, rho_s, u_s, self.n, self.area, dt, self._dm)
         prescribed = dm.sum(axis=0)
         imbalance = dm.copy()
-        # candidates: active particles within reach of the interface (first row)
-        reach = 1.5 * self.dx
-        dist, _ = self._tree.query(x_old, k=1, distance_upper_bound=reach + self.area.max())
-        cand = np.flatnonzero(np.isfinite(dist) & active).astype(np.int64)
+        # candidates: active particles within reach of the interface (first row); the
+        # grid's d2 < bound^2 is the KD-tree query with distance_upper_bound = bound
+        reach = self.reach
+        bound = reach + self.area.max()
+        d2 = self._grid.d2(x_old)
+        cand = np.flatnonzero((d2 < bound * bound) & active).astype(np.int64)
         vol = m / rho
         dm_star = np.zeros(len(cand))
         share = np.zeros((S, F))

@@ -1,0 +1,116 @@
+r"""Distance from many points to the nearest of few fixed points (segment midpoints).
+
+The exchange asks every step which particles are within reach of the interface, i.e.
+the distance ``min_s |x_i - r_s|`` to the nearest segment midpoint, for every particle.
+A KD-tree query over all particles costs far more than the answer is worth (most
+particles are far from every segment); :class:`PointGrid` bins the midpoints once into a
+uniform grid of cells at least ``radius`` wide and :func:`nearest_d2` visits only the
+3x3 cells around each particle, in one ``prange`` pass.
+
+The squared distance ``d2 = (x_0 - r_0)^2 + (x_1 - r_1)^2`` is returned where it is
+below ``radius^2`` (``inf`` elsewhere): the same arithmetic as
+``scipy.spatial.cKDTree.query`` (which compares squared distances and returns their
+square root), so ``d2 < b^2`` for a bound ``b <= radius`` selects exactly the points that
+``query(x, k=1, distance_upper_bound=b)`` finds, and ``sqrt(d2)`` is its distance.
+Distances are Euclidean, not minimum-image (as the KD-tree's). The slow reference is
+:func:`nearest_d2_reference` (all pairs).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+
+@njit(cache=True)
+def _bin_points(r, lo, inv_h, nx, ny):
+    """Counting sort of ``r`` into ``nx x ny`` cells: ``(order, start)``, cell
+    ``c = ix * ny + iy`` holding ``order[start[c]:start[c+1]]``."""
+    S = r.shape[0]
+    cell = np.empty(S, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    for s in range(S):
+        ix = min(max(int(np.floor((r[s, 0] - lo[0]) * inv_h[0])), 0), nx - 1)
+        iy = min(max(int(np.floor((r[s, 1] - lo[1]) * inv_h[1])), 0), ny - 1)
+        cell[s] = ix * ny + iy
+        start[cell[s] + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(S, dtype=np.int64)
+    for s in range(S):
+        order[fill[cell[s]]] = s
+        fill[cell[s]] += 1
+    return order, start
+
+
+@njit(cache=True, parallel=True)
+def nearest_d2(x, n, r, lo, inv_h, nx, ny, order, start, r2max, out):
+    """``out[i] = min_s |x_i - r_s|^2`` if below ``r2max``, else ``inf`` (``i < n``).
+
+    ``r`` binned by :func:`_bin_points` into cells at least ``sqrt(r2max)`` wide, so the
+    3x3 cells around ``x_i`` hold every point within that radius.
+    """
+    for i in prange(n):
+        best = np.inf
+        cx = int(np.floor((x[i, 0] - lo[0]) * inv_h[0]))
+        cy = int(np.floor((x[i, 1] - lo[1]) * inv_h[1]))
+        if cx >= -1 and cx <= nx and cy >= -1 and cy <= ny:
+            for ix in range(max(cx - 1, 0), min(cx + 2, nx)):
+                for iy in range(max(cy - 1, 0), min(cy + 2, ny)):
+                    c = ix * ny + iy
+                    for a in range(start[c], start[c + 1]):
+                        s = order[a]
+                        d0 = x[i, 0] - r[s, 0]
+                        d1 = x[i, 1] - r[s, 1]
+                        d2 = d0 * d0 + d1 * d1
+                        if d2 < best:
+                            best = d2
+        out[i] = best if best < r2max else np.inf
+    return out
+
+
+class PointGrid:
+    """Fixed points ``r`` binned for nearest-distance queries within ``radius``.
+
+    Parameters
+    ----------
+    r : (S, 2) the fixed points (segment midpoints).
+    radius : the largest distance a query needs to resolve; farther points get ``inf``.
+    """
+
+    def __init__(self, r: np.ndarray, radius: float) -> None:
+        self.r = np.ascontiguousarray(r, dtype=float)
+        self.radius = float(radius)
+        if len(self.r) == 0:
+            raise ValueError("PointGrid: no points")
+        self.lo = self.r.min(axis=0)
+        size = self.r.max(axis=0) - self.lo
+        # cells strictly wider than radius (margin against rounding in the cell index)
+        wide = self.radius * (1.0 + 1e-9)
+        ncell = np.maximum(np.floor(size / wide).astype(np.int64), 1)
+        h = np.maximum(size / ncell, wide)
+        self.nx, self.ny = int(ncell[0]), int(ncell[1])
+        self.inv_h = 1.0 / h
+        self.order, self.start = _bin_points(self.r, self.lo, self.inv_h, self.nx, self.ny)
+        self._out = np.zeros(0)
+
+    def d2(self, x: np.ndarray, n: int | None = None) -> np.ndarray:
+        """Squared distance of ``x[:n]`` to the nearest point, ``inf`` beyond ``radius``.
+
+        The returned array is a view of a buffer reused by the next call.
+        """
+        n = len(x) if n is None else int(n)
+        if len(self._out) < n:
+            self._out = np.zeros(max(n, int(1.25 * len(self._out))))
+        x = np.ascontiguousarray(x, dtype=float) if not x.flags.c_contiguous else x
+        nearest_d2(x, n, self.r, self.lo, self.inv_h, self.nx, self.ny, self.order,
+                   self.start, self.radius**2, self._out)
+        return self._out[:n]
+
+
+def nearest_d2_reference(x: np.ndarray, r: np.ndarray, radius: float) -> np.ndarray:
+    """All-pairs NumPy reference of :func:`nearest_d2`."""
+    d = np.asarray(x, float)[:, None, :] - np.asarray(r, float)[None, :, :]
+    d2 = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)
+    return np.where(d2 < radius**2, d2, np.inf)
