@@ -294,7 +294,8 @@ PIMPLE
     pRefValue       0;
 }
 """
-    files["system/setAlphaFieldDict"] = _header("dictionary", "setAlphaFieldDict", "system") + f"""\
+    files["system/setAlphaFieldDict"] = _header("dictionary", "setAlphaFieldDict",
+                                                "system") + f"""\
 field       "alpha.water";
 type        cylinder;
 radius      {RADIUS!r};
@@ -378,7 +379,8 @@ def parse_log(text: str) -> dict[str, Any]:
         ``time`` (simulated time of each step), ``execution`` (cumulative CPU seconds
         after each step), ``clock`` (cumulative wall seconds, OpenFOAM rounds them to
         whole seconds), ``co_max`` (the largest Courant number printed), ``steps`` and
-        ``ended`` (the log's final ``End``).
+        ``ended`` (the log's final ``End``), ``isoadvection_share`` (the last printed
+        share of the run time spent in isoAdvector's advection).
     """
     times, execs, clocks = [], [], []
     # each step: "Time = t" ... "ExecutionTime = a s  ClockTime = b s"
@@ -390,8 +392,10 @@ def parse_log(text: str) -> dict[str, Any]:
         execs.append(float(me.group(1)))
         clocks.append(float(me.group(2)))
     co = [float(m.group(2)) for m in _CO.finditer(text)]
+    iso = re.findall(r"^isoAdvection: time consumption = (\S+)%", text, re.M)
     return {"time": times, "execution": execs, "clock": clocks, "steps": len(times),
             "co_max": max(co) if co else None,
+            "isoadvection_share": float(iso[-1]) / 100.0 if iso else None,
             "ended": re.search(r"^End\s*$", text, re.M) is not None}
 
 
@@ -515,6 +519,7 @@ def run_openfoam(case: Path, n: int, dt: float, n_steps: int, skip: int, midpoin
         "process_wall_s": wall,
         "steps": log["steps"], "t_end": log["time"][-1] if log["time"] else None,
         "co_max": log["co_max"], "ended": log["ended"],
+        "isoadvection_share": log["isoadvection_share"],
         "E1": shape_error(a_end, a0, area),
         "volume_error": abs(vol1 - vol0) / vol0,
         "alpha_min": float(a_end.min()), "alpha_max": float(a_end.max()),
@@ -577,6 +582,7 @@ def run_ours(n: int, dt: float, n_steps: int, skip: int) -> dict[str, Any]:
         "s_per_step_wall": cost_per_step(wall, skip),
         "s_per_step_cpu": cost_per_step(cpu, skip),
         "setup_s": setup, "loop_wall_s": wall[-1],
+        "timers_s": {k: v for k, v in solver.timers.items() if v > 0},
         "steps": n_steps, "t_end": solver.t,
         "E1": shape_error(a_end, a0, vol),
         "volume_error": abs(v1 - v0) / v0,

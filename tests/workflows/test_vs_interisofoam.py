@@ -32,6 +32,7 @@ Interface Courant Number mean: 0.01 max: 0.49
 Time = 0.01
 
 PIMPLE: iteration 1
+isoAdvection: time consumption = 0%
 Phase-1 volume fraction = 0.07  Min(alpha.water) = 0  Max(alpha.water) = 1
 ExecutionTime = 0.04 s  ClockTime = 0 s
 
@@ -51,6 +52,7 @@ ExecutionTime = 0.09 s  ClockTime = 1 s
 Courant Number mean: 0.24 max: 0.47
 Time = 0.04
 
+isoAdvection: time consumption = 62%
 ExecutionTime = 0.11 s  ClockTime = 2 s
 
 
@@ -64,7 +66,7 @@ def test_parse_log_steps_and_timings():
     assert r["time"] == [0.01, 0.02, 0.03, 0.04]
     assert r["execution"] == [0.04, 0.06, 0.09, 0.11]
     assert r["clock"] == [0.0, 1.0, 1.0, 2.0]
-    assert r["co_max"] == 0.5
+    assert r["co_max"] == 0.5 and r["isoadvection_share"] == 0.62
 
 
 def test_parse_log_unfinished_run():
