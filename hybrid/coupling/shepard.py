@@ -25,6 +25,8 @@ from typing import Callable
 import numpy as np
 from numba import njit, prange
 
+from hybrid.eos import pressure
+
 try:  # the SPH kernels are the single source of truth when present
     from hybrid.sph.kernels import quintic_w
 except ImportError:  # pragma: no cover - only before hybrid.sph.kernels exists
@@ -186,3 +188,56 @@ def shepard_reference(targets: np.ndarray, x: np.ndarray, values: np.ndarray,
     with np.errstate(invalid="ignore", divide="ignore"):
         out = np.where(s[:, None] > 0, weights @ vals / s[:, None], np.nan)
     return (out[:, 0] if scalar else out), s
+
+
+@njit(cache=True)
+def segment_values(n, x, u, rho, m, fluid, kind, kinds, rho0_f, c_f, gamma_f, p_b, F):
+    r"""The Shepard inputs of the segment states, in one pass over ``[0, n)``.
+
+    The particles whose kind is in ``kinds`` (the coupling: fluid and ghosts), in index
+    order: positions, values ``[p, u_x, u_y, alpha_0..alpha_{F-1}]`` with ``p`` from the
+    EOS of the particle's fluid (:func:`hybrid.eos.pressure`) and ``alpha`` one-hot in its
+    fluid, and volumes ``m / rho``. The slow reference is
+    :func:`segment_values_reference`.
+    """
+    k = 0
+    for i in range(n):
+        for q in range(kinds.shape[0]):
+            if kind[i] == kinds[q]:
+                k += 1
+                break
+    xs = np.empty((k, 2))
+    vals = np.zeros((k, 3 + F))
+    vol = np.empty(k)
+    a = 0
+    for i in range(n):
+        use = False
+        for q in range(kinds.shape[0]):
+            if kind[i] == kinds[q]:
+                use = True
+                break
+        if not use:
+            continue
+        f = fluid[i]
+        xs[a, 0] = x[i, 0]
+        xs[a, 1] = x[i, 1]
+        vals[a, 0] = pressure(rho[i], rho0_f[f], c_f[f], gamma_f[f], p_b)
+        vals[a, 1] = u[i, 0]
+        vals[a, 2] = u[i, 1]
+        vals[a, 3 + f] = 1.0
+        vol[a] = m[i] / rho[i]
+        a += 1
+    return xs, vals, vol
+
+
+def segment_values_reference(n, x, u, rho, m, fluid, kind, kinds, rho0_f, c_f, gamma_f, p_b,
+                             F):
+    """NumPy reference of :func:`segment_values` (masks, one-hot, array EOS)."""
+    use = np.isin(kind[:n], kinds)
+    fl = fluid[:n][use]
+    onehot = np.zeros((len(fl), F))
+    onehot[np.arange(len(fl)), fl] = 1.0
+    r = rho[:n][use]
+    p = pressure(r, rho0_f[fl], c_f[fl], gamma_f[fl], p_b)
+    vals = np.column_stack([p, u[:n][use], onehot])
+    return x[:n][use], vals, m[:n][use] / r

@@ -24,12 +24,14 @@ from typing import Any
 import numpy as np
 
 from hybrid.coupling.exchange import InterfaceExchange
-from hybrid.coupling.shepard import shepard
+from hybrid.coupling.shepard import segment_values, shepard
 from hybrid.eos import density
-from hybrid.eos import pressure as density_to_pressure
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
 from hybrid.sph.particles import FLUID, GHOST
+
+#: the particles the segment states are interpolated from
+_SHEPARD_KINDS = np.array([FLUID, GHOST], dtype=np.int32)
 
 
 def compact(P: Any, remove: np.ndarray) -> None:
@@ -162,18 +164,12 @@ class CoupledStepper:
         """Shepard ``p, u, alpha`` at the segments (fluid particles and ghosts)."""
         s = self.sph
         P = s.particles
-        n = P.n
-        use = (P.kind[:n] == FLUID) | (P.kind[:n] == GHOST)
-        x = P.x[:n][use]
-        fl = P.fluid[:n][use]
-        onehot = np.zeros((len(x), self.F))
-        onehot[np.arange(len(x)), fl] = 1.0
-        rho = P.rho[:n][use]
         # pressure of the state after the step (the solver's p is that of its last stage)
-        p = density_to_pressure(rho, s.rho0_f[fl], s.c_f[fl], s.gamma_f[fl], s.p_b)
-        vals = np.column_stack([p, P.u[:n][use], onehot])
-        out, wsum = shepard(self.seg_x, x, vals, P.m[:n][use] / rho, self.H,
-                            box=self.box, period=self.period)
+        x, vals, vol = segment_values(P.n, P.x, P.u, P.rho, P.m, P.fluid, P.kind,
+                                      _SHEPARD_KINDS, s.rho0_f, s.c_f, s.gamma_f, s.p_b,
+                                      self.F)
+        out, wsum = shepard(self.seg_x, x, vals, vol, self.H, box=self.box,
+                            period=self.period)
         if np.any(wsum <= 0):
             bad = int(np.flatnonzero(wsum <= 0)[0])
             raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t:.6g}: segment "

@@ -115,3 +115,26 @@ def test_no_neighbour_gives_nan_and_zero_weight():
 def test_periodic_needs_a_box():
     with pytest.raises(ValueError, match="box"):
         shepard(np.zeros((1, 2)), np.zeros((1, 2)), np.ones(1), np.ones(1), H, period=(1.0, 0))
+
+
+@pytest.mark.parametrize("F", [1, 2])
+def test_segment_values_match_reference(F):
+    """The fused njit pass equals the NumPy masks/one-hot/EOS path bit for bit."""
+    from hybrid.coupling.shepard import segment_values, segment_values_reference
+
+    rng = np.random.default_rng(5)
+    cap, n = 500, 420
+    x = rng.random((cap, 2))
+    u = rng.normal(size=(cap, 2))
+    rho = 1.0 + 0.05 * rng.normal(size=cap)
+    m = DX * DX * rho
+    fluid = rng.integers(0, F, cap).astype(np.int32)
+    kind = rng.integers(0, 4, cap).astype(np.int32)  # fluid, ghost, wall, deactivated
+    kinds = np.array([0, 1], dtype=np.int32)
+    eos = (np.array([1.0, 2.0])[:F], np.array([10.0, 12.0])[:F], np.array([7.0, 1.4])[:F], 0.3)
+    fast = segment_values(n, x, u, rho, m, fluid, kind, kinds, *eos, F)
+    ref = segment_values_reference(n, x, u, rho, m, fluid, kind, kinds, *eos, F)
+    assert len(fast[0]) == np.count_nonzero(kind[:n] <= 1) > 100
+    for a, b in zip(fast, ref):
+        assert np.array_equal(a, b)
+    assert np.all(fast[1][:, 3:].sum(axis=1) == 1.0)
