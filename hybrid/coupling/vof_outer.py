@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from hybrid.coupling.cell_gradient import CellSubset, ls_gradient_cells
 from hybrid.solver import Sample
 
 
@@ -35,11 +36,8 @@ class VoFOuter:
     """
 
     def __init__(self, vof: Any, group: str, facet_midpoints: np.ndarray) -> None:
-        from hybrid.vof_fem import momentum as mo
-
         self.vof = vof
         self.group = group
-        self._mo = mo
         fv = vof.fv
         n = fv.n_own
         self.n_fluids = len(vof.fluid_names)
@@ -55,29 +53,45 @@ class VoFOuter:
         self.order = order  # coupling facet f -> VoF face order[f]
         self.centroids = np.column_stack([fv.cx[:n], fv.cy[:n]])
         self._tree = cKDTree(self.centroids)
-        self._grad = np.zeros((fv.n_ext, 2, 2))
         self._pa = np.zeros((fv.n_ext, 2))
         self._minv = vof.flow.ls_minv
+        self._ghost_cache: tuple | None = None
 
     # ------------------------------------------------------------------ states
-    def _gradients(self, field: np.ndarray) -> np.ndarray:
+    def _ghost_cells(self, x: np.ndarray) -> tuple[np.ndarray, CellSubset, np.ndarray]:
+        """Nearest cell of each of ``x``, the subset of those cells and each point's row
+        in it. Ghosts are static, so this is computed once and reused while ``x`` is
+        the same."""
+        cache = self._ghost_cache
+        if cache is None or cache[0].shape != x.shape or not np.array_equal(cache[0], x):
+            fv = self.vof.fv
+            _, c = self._tree.query(x)
+            sub = CellSubset(c, fv.fo, fv.fn, fv.n_ext)
+            cache = self._ghost_cache = (np.array(x, dtype=float), c, sub, sub.where(c),
+                                         np.zeros((len(sub.cells), 2, 2)))
+        return cache[1], cache[2], cache[3]
+
+    def _gradients(self, field: np.ndarray, sub: CellSubset) -> np.ndarray:
+        """Least-squares gradients of the columns of ``field`` in the cells of ``sub``."""
         fv = self.vof.fv
-        self._mo.ls_gradient(field, fv.fo, fv.fn, fv.cx, fv.cy, self._minv, fv.n_own,
-                             self._grad)
-        return self._grad[: fv.n_own].copy()
+        out = self._ghost_cache[4]
+        ls_gradient_cells(field, fv.fo, fv.fn, fv.cx, fv.cy, self._minv, sub.cells,
+                          sub.faces, sub.slot, out)
+        return out.copy()
 
     def ghost_states(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Linear reconstruction of ``p, u, alpha`` at ``x`` from the nearest cell."""
+        """Linear reconstruction of ``p, u, alpha`` at ``x`` from the nearest cell
+        (gradients only in the cells that hold points of ``x``)."""
         vof = self.vof
-        _, c = self._tree.query(x)
+        c, sub, row = self._ghost_cells(x)
         r = x - self.centroids[c]
-        gu = self._gradients(np.ascontiguousarray(vof.u))
+        gu = self._gradients(np.ascontiguousarray(vof.u), sub)
         self._pa[:, 0] = vof.p
         self._pa[:, 1] = vof.alpha
-        gpa = self._gradients(self._pa)
-        u = vof.u[c] + np.einsum("gij,gj->gi", gu[c], r)
-        p = vof.p[c] + np.einsum("gj,gj->g", gpa[c, 0], r)
-        a0 = np.clip(vof.alpha[c] + np.einsum("gj,gj->g", gpa[c, 1], r), 0.0, 1.0)
+        gpa = self._gradients(self._pa, sub)
+        u = vof.u[c] + np.einsum("gij,gj->gi", gu[row], r)
+        p = vof.p[c] + np.einsum("gj,gj->g", gpa[row, 0], r)
+        a0 = np.clip(vof.alpha[c] + np.einsum("gj,gj->g", gpa[row, 1], r), 0.0, 1.0)
         alpha = np.column_stack([a0, 1.0 - a0]) if self.n_fluids == 2 else np.ones((len(x), 1))
         return p, u, alpha
 

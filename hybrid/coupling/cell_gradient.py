@@ -1,0 +1,77 @@
+r"""Least-squares cell gradients on a few cells (the VoF cells that hold ghosts).
+
+The VoF's operator (:func:`hybrid.vof_fem.momentum.ls_gradient`) gives every owned cell
+
+.. math:: \nabla q_c = M_c^{-1} \sum_{f \ni c} (\vec x_{n(f)} - \vec x_{o(f)})
+          (q_{n(f)} - q_{o(f)}),
+
+a loop over all faces. The ghosts' linear reconstruction needs it only in the cells
+holding ghosts (one row of cells along each coupled boundary): :class:`CellSubset` keeps
+those cells and the faces touching them, and :func:`ls_gradient_cells` sums over those
+faces only, in the same (ascending) face order, so its result equals the full operator's
+on those cells bit for bit (tested against it).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def ls_gradient_cells(q, fo, fn, cx, cy, minv, cells, faces, slot, out):
+    """``out[j, k, :]``: least-squares gradient of column ``k`` of ``q`` in ``cells[j]``.
+
+    ``faces`` are the faces with an owner or neighbour in ``cells`` (ascending), and
+    ``slot[c]`` is ``j`` for ``c = cells[j]`` and ``-1`` for every other cell.
+    """
+    K = q.shape[1]
+    for j in range(cells.shape[0]):
+        for k in range(K):
+            out[j, k, 0] = 0.0
+            out[j, k, 1] = 0.0
+    for a in range(faces.shape[0]):
+        f = faces[a]
+        o = fo[f]
+        s = fn[f]
+        dx = cx[s] - cx[o]
+        dy = cy[s] - cy[o]
+        jo = slot[o]
+        js = slot[s]
+        for k in range(K):
+            dq = q[s, k] - q[o, k]
+            if jo >= 0:
+                out[jo, k, 0] += dx * dq
+                out[jo, k, 1] += dy * dq
+            if js >= 0:
+                out[js, k, 0] += dx * dq
+                out[js, k, 1] += dy * dq
+    for j in range(cells.shape[0]):
+        c = cells[j]
+        for k in range(K):
+            bx = out[j, k, 0]
+            by = out[j, k, 1]
+            out[j, k, 0] = minv[c, 0, 0] * bx + minv[c, 0, 1] * by
+            out[j, k, 1] = minv[c, 1, 0] * bx + minv[c, 1, 1] * by
+
+
+class CellSubset:
+    """Owned cells ``cells`` of a face-based mesh and the faces touching them.
+
+    Parameters
+    ----------
+    cells : local indices of owned cells (< ``n_own``); duplicates are dropped.
+    fo, fn : (nf,) owner and neighbour cell of every face.
+    n_ext : number of local cells (owned and ghost), the length of ``slot``.
+    """
+
+    def __init__(self, cells: np.ndarray, fo: np.ndarray, fn: np.ndarray, n_ext: int) -> None:
+        self.cells = np.unique(np.asarray(cells, dtype=np.int64))
+        self.slot = np.full(n_ext, -1, dtype=np.int64)
+        self.slot[self.cells] = np.arange(len(self.cells))
+        touch = (self.slot[fo] >= 0) | (self.slot[fn] >= 0)
+        self.faces = np.flatnonzero(touch).astype(np.int64)
+
+    def where(self, cells: np.ndarray) -> np.ndarray:
+        """Row of each of ``cells`` (all in the subset) in the gradient array."""
+        return self.slot[np.asarray(cells, dtype=np.int64)]
