@@ -18,6 +18,7 @@ def build(scene: Any, comm: Any = None) -> Any:
     from mpi4py import MPI
 
     from hybrid.coupling.ghosts import ghosts_for_scene
+    from hybrid.coupling.region import inside_test
     from hybrid.coupling.segments import build_segments
     from hybrid.coupling.stepper import CoupledStepper
     from hybrid.coupling.vof_outer import VoFOuter
@@ -47,7 +48,7 @@ def build(scene: Any, comm: Any = None) -> Any:
     period = tuple(d.size[a] if d.periodic[a] else 0.0 for a in range(2))
     return CoupledStepper(sph, outer, seg.midpoint, seg.normal, seg.tangent, seg.area,
                           seg_facet, len(facets), ghosts.x,
-                          lambda p: shape.signed_distance(p) <= 0.0, (d.lo, d.hi), period,
+                          inside_test(shape), (d.lo, d.hi), period,
                           tuple(f.name for f in scene.fluids))
 
 

@@ -1,0 +1,52 @@
+"""``inside(x)``: is a point in the SPH region (``signed_distance(x) <= 0``)?
+
+The coupled stepping asks it for every fluid particle every step (a particle stuck
+outside stops the run). The shapes' ``signed_distance`` is exact but costly for many
+points; :func:`inside_test` answers most points with a cheaper test that cannot
+disagree, and asks ``signed_distance`` only for the rest, so the result equals
+``shape.signed_distance(x) <= 0`` for every point:
+
+- :class:`~hybrid.scene.Box`: a point with ``lo <= x <= hi`` on both axes has every
+  ``q = max(lo - x, x - hi) <= 0``, so its signed distance ``|max(q, 0)| + min(max q, 0)``
+  is ``<= 0``; only points failing the box test go to the exact formula.
+- :class:`~hybrid.scene.Disc`: a point with ``|x - c|^2 <= (1 - 1e-9) r^2`` is inside
+  with a margin far above round-off; the others go to the exact formula.
+- any other shape: the exact formula for every point.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+import numpy as np
+
+from hybrid.scene import Box, Disc
+
+
+def inside_test(shape: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """``f(x) -> bool array``, equal to ``shape.signed_distance(x) <= 0``."""
+    if isinstance(shape, Box):
+        lo, hi = np.asarray(shape.lo, float), np.asarray(shape.hi, float)
+
+        def surely(x: np.ndarray) -> np.ndarray:
+            return ((x[:, 0] >= lo[0]) & (x[:, 0] <= hi[0]) & (x[:, 1] >= lo[1])
+                    & (x[:, 1] <= hi[1]))
+    elif isinstance(shape, Disc):
+        c = np.asarray(shape.center, float)
+        r2 = (1.0 - 1e-9) * float(shape.radius) ** 2
+
+        def surely(x: np.ndarray) -> np.ndarray:
+            d0, d1 = x[:, 0] - c[0], x[:, 1] - c[1]
+            return d0 * d0 + d1 * d1 <= r2
+    else:
+        return lambda x: np.asarray(shape.signed_distance(x) <= 0.0, dtype=bool)
+
+    def inside(x: np.ndarray) -> np.ndarray:
+        x = np.asarray(x, dtype=float)
+        out = surely(x)
+        rest = np.flatnonzero(~out)
+        if len(rest):
+            out[rest] = shape.signed_distance(x[rest]) <= 0.0
+        return out
+
+    return inside
