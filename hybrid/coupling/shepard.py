@@ -114,6 +114,18 @@ def _shepard_binned(targets, x, values, volumes, H, w, lo, ncell, h_cell, period
             out[t, k] = acc[k] / s if s > 0.0 else np.nan
 
 
+def _grid(lo: np.ndarray, hi: np.ndarray, H: float,
+          per: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cells per direction and their size (``>= H``, so 3x3 cells cover the support)."""
+    size = hi - lo
+    ncell = np.maximum(np.floor(size / H).astype(np.int64), 1)
+    h_cell = size / ncell
+    # 3x3 cells must not double count when a periodic direction has < 3 cells
+    if np.any((per > 0) & (ncell < 3)):
+        raise ValueError("shepard: a periodic direction must be at least 3 H long")
+    return ncell, h_cell
+
+
 def shepard(targets: np.ndarray, x: np.ndarray, values: np.ndarray, volumes: np.ndarray,
             H: float, w: Shape = quintic_w, box: tuple | None = None,
             period: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
@@ -151,11 +163,7 @@ def shepard(targets: np.ndarray, x: np.ndarray, values: np.ndarray, volumes: np.
     else:
         lo, hi = np.asarray(box[0], float), np.asarray(box[1], float)
     size = hi - lo
-    ncell = np.maximum(np.floor(size / H).astype(np.int64), 1)
-    h_cell = size / ncell  # >= H, so 3x3 cells cover the support
-    # 3x3 cells must not double count when a periodic direction has < 3 cells
-    if np.any((per > 0) & (ncell < 3)):
-        raise ValueError("shepard: a periodic direction must be at least 3 H long")
+    ncell, h_cell = _grid(lo, hi, H, per)
     if len(x) and box is not None:
         inside = np.all((x >= lo - 1e-12 * size) & (x <= hi + 1e-12 * size))
         if not inside:
@@ -190,26 +198,16 @@ def shepard_reference(targets: np.ndarray, x: np.ndarray, values: np.ndarray,
     return (out[:, 0] if scalar else out), s
 
 
-@njit(cache=True)
-def segment_values(n, x, u, rho, m, fluid, kind, kinds, rho0_f, c_f, gamma_f, p_b, F):
-    r"""The Shepard inputs of the segment states, in one pass over ``[0, n)``.
 
-    The particles whose kind is in ``kinds`` (the coupling: fluid and ghosts), in index
-    order: positions, values ``[p, u_x, u_y, alpha_0..alpha_{F-1}]`` with ``p`` from the
-    EOS of the particle's fluid (:func:`hybrid.eos.pressure`) and ``alpha`` one-hot in its
-    fluid, and volumes ``m / rho``. The slow reference is
-    :func:`segment_values_reference`.
-    """
-    k = 0
-    for i in range(n):
-        for q in range(kinds.shape[0]):
-            if kind[i] == kinds[q]:
-                k += 1
-                break
-    xs = np.empty((k, 2))
-    vals = np.zeros((k, 3 + F))
-    vol = np.empty(k)
-    a = 0
+@njit(cache=True)
+def _bin_kinds(x, kind, n, kinds, lo, hi, tol, ncell, h_cell):
+    """:func:`_bin_particles` over the particles of ``[0, n)`` whose kind is in
+    ``kinds`` (in index order; ``order`` holds particle indices). Also returns the
+    number of those particles outside ``[lo - tol, hi + tol]``."""
+    nx, ny = ncell[0], ncell[1]
+    cell = np.full(n, -1, dtype=np.int64)
+    start = np.zeros(nx * ny + 1, dtype=np.int64)
+    outside = 0
     for i in range(n):
         use = False
         for q in range(kinds.shape[0]):
@@ -218,21 +216,110 @@ def segment_values(n, x, u, rho, m, fluid, kind, kinds, rho0_f, c_f, gamma_f, p_
                 break
         if not use:
             continue
-        f = fluid[i]
-        xs[a, 0] = x[i, 0]
-        xs[a, 1] = x[i, 1]
-        vals[a, 0] = pressure(rho[i], rho0_f[f], c_f[f], gamma_f[f], p_b)
-        vals[a, 1] = u[i, 0]
-        vals[a, 2] = u[i, 1]
-        vals[a, 3 + f] = 1.0
-        vol[a] = m[i] / rho[i]
-        a += 1
-    return xs, vals, vol
+        for a in range(2):
+            if x[i, a] < lo[a] - tol[a] or x[i, a] > hi[a] + tol[a]:
+                outside += 1
+                break
+        ix = min(max(int((x[i, 0] - lo[0]) / h_cell[0]), 0), nx - 1)
+        iy = min(max(int((x[i, 1] - lo[1]) / h_cell[1]), 0), ny - 1)
+        cell[i] = ix * ny + iy
+        start[cell[i] + 1] += 1
+    for c in range(nx * ny):
+        start[c + 1] += start[c]
+    fill = start[:-1].copy()
+    order = np.empty(start[nx * ny], dtype=np.int64)
+    for i in range(n):
+        if cell[i] >= 0:
+            order[fill[cell[i]]] = i
+            fill[cell[i]] += 1
+    return order, start, outside
+
+
+@njit(parallel=True)  # not cached: it takes the kernel shape as an argument
+def _shepard_states(targets, x, u, p, V, fluid, H, w, lo, ncell, h_cell, period, order, start,
+                    out, wsum):
+    """:func:`_shepard_binned` with the values ``[p, u_x, u_y, one-hot fluid]`` read from
+    the particle arrays (same sums, in the same order)."""
+    nx, ny = ncell[0], ncell[1]
+    nc = out.shape[1]
+    for t in prange(targets.shape[0]):
+        tx, ty = targets[t, 0], targets[t, 1]
+        cx = int(np.floor((tx - lo[0]) / h_cell[0]))
+        cy = int(np.floor((ty - lo[1]) / h_cell[1]))
+        for k in range(nc):
+            out[t, k] = 0.0
+        s = 0.0
+        for ox in range(-1, 2):
+            ix = cx + ox
+            if period[0] > 0.0:
+                ix = ix % nx
+            elif ix < 0 or ix >= nx:
+                continue
+            for oy in range(-1, 2):
+                iy = cy + oy
+                if period[1] > 0.0:
+                    iy = iy % ny
+                elif iy < 0 or iy >= ny:
+                    continue
+                c = ix * ny + iy
+                for a in range(start[c], start[c + 1]):
+                    j = order[a]
+                    dx = tx - x[j, 0]
+                    dy = ty - x[j, 1]
+                    if period[0] > 0.0:
+                        dx -= period[0] * np.rint(dx / period[0])
+                    if period[1] > 0.0:
+                        dy -= period[1] * np.rint(dy / period[1])
+                    q = np.sqrt(dx * dx + dy * dy) / H
+                    if q < 1.0:
+                        wv = V[j] * w(q)
+                        s += wv
+                        out[t, 0] += wv * p[j]
+                        out[t, 1] += wv * u[j, 0]
+                        out[t, 2] += wv * u[j, 1]
+                        out[t, 3 + fluid[j]] += wv
+        wsum[t] = s
+        for k in range(nc):
+            out[t, k] = out[t, k] / s if s > 0.0 else np.nan
+
+
+def shepard_particles(targets: np.ndarray, n: int, x: np.ndarray, u: np.ndarray,
+                      p: np.ndarray, V: np.ndarray, fluid: np.ndarray, kind: np.ndarray,
+                      kinds: np.ndarray, n_fluids: int, H: float, box: tuple,
+                      period: tuple[float, float] = (0.0, 0.0),
+                      w: Shape = quintic_w) -> tuple[np.ndarray, np.ndarray]:
+    """Shepard ``[p, u_x, u_y, alpha_0..alpha_{F-1}]`` at ``targets`` straight from
+    particle arrays: the particles of ``[0, n)`` whose kind is in ``kinds``, with their
+    pressure ``p`` and volume ``V`` and a one-hot ``alpha`` in their fluid.
+
+    The same sums in the same order as :func:`shepard` on those particles' values
+    (:func:`segment_values_reference`), without gathering them first.
+
+    Returns
+    -------
+    values : (T, 3 + F); NaN where a target has no neighbour.
+    weight : (T,) ``sum_j V_j w(q_ij)``.
+    """
+    targets = np.ascontiguousarray(targets, dtype=float)
+    per = np.asarray(period, dtype=float)
+    lo, hi = np.asarray(box[0], float), np.asarray(box[1], float)
+    ncell, h_cell = _grid(lo, hi, H, per)
+    order, start, outside = _bin_kinds(x, kind, int(n), np.asarray(kinds, dtype=kind.dtype),
+                                       lo, hi, 1e-12 * (hi - lo), ncell, h_cell)
+    if outside:
+        raise ValueError("shepard: particles outside box")
+    out = np.empty((len(targets), 3 + int(n_fluids)))
+    wsum = np.empty(len(targets))
+    _shepard_states(targets, x, u, p, V, fluid, float(H), w, lo, ncell, h_cell, per, order,
+                    start, out, wsum)
+    return out, wsum
 
 
 def segment_values_reference(n, x, u, rho, m, fluid, kind, kinds, rho0_f, c_f, gamma_f, p_b,
                              F):
-    """NumPy reference of :func:`segment_values` (masks, one-hot, array EOS)."""
+    """The particles of ``kinds`` in ``[0, n)`` as Shepard inputs, by NumPy masks:
+    positions, values ``[p, u_x, u_y, one-hot alpha]`` with ``p`` from the EOS of ``rho``,
+    and volumes ``m / rho`` (the slow reference of :func:`shepard_particles`'s inputs)."""
     use = np.isin(kind[:n], kinds)
     fl = fluid[:n][use]
     onehot = np.zeros((len(fl), F))

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from hybrid.coupling.exchange import InterfaceExchange
-from hybrid.coupling.shepard import segment_values, shepard
+from hybrid.coupling.shepard import shepard_particles
 from hybrid.eos import density
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
@@ -164,12 +164,10 @@ class CoupledStepper:
         """Shepard ``p, u, alpha`` at the segments (fluid particles and ghosts)."""
         s = self.sph
         P = s.particles
-        # pressure of the state after the step (the solver's p is that of its last stage)
-        x, vals, vol = segment_values(P.n, P.x, P.u, P.rho, P.m, P.fluid, P.kind,
-                                      _SHEPARD_KINDS, s.rho0_f, s.c_f, s.gamma_f, s.p_b,
-                                      self.F)
-        out, wsum = shepard(self.seg_x, x, vals, vol, self.H, box=self.box,
-                            period=self.period)
+        # the solver's p and V are those of the state after the step: its final update
+        # evaluates the EOS of every fluid particle, and the ghosts' at the step's start
+        out, wsum = shepard_particles(self.seg_x, P.n, P.x, P.u, P.p, P.V, P.fluid, P.kind,
+                                      _SHEPARD_KINDS, self.F, self.H, self.box, self.period)
         if np.any(wsum <= 0):
             bad = int(np.flatnonzero(wsum <= 0)[0])
             raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t:.6g}: segment "

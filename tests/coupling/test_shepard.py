@@ -117,24 +117,38 @@ def test_periodic_needs_a_box():
         shepard(np.zeros((1, 2)), np.zeros((1, 2)), np.ones(1), np.ones(1), H, period=(1.0, 0))
 
 
+
+@pytest.mark.parametrize("period", [(0.0, 0.0), (1.0, 1.0)])
 @pytest.mark.parametrize("F", [1, 2])
-def test_segment_values_match_reference(F):
-    """The fused njit pass equals the NumPy masks/one-hot/EOS path bit for bit."""
-    from hybrid.coupling.shepard import segment_values, segment_values_reference
+def test_shepard_particles_matches_gathered_values(F, period):
+    """Straight from particle arrays (kinds filtered, p and V as stored) equals the
+    gather-then-interpolate path bit for bit, and the all-pairs reference to round-off."""
+    from hybrid.coupling.shepard import segment_values_reference, shepard_particles
+    from hybrid.eos import pressure
 
     rng = np.random.default_rng(5)
-    cap, n = 500, 420
-    x = rng.random((cap, 2))
+    cap, n = 2000, 1700
+    x = (_lattice(40, 50)[:cap] + rng.normal(0, 0.15 * DX, (cap, 2))) % 1.0
     u = rng.normal(size=(cap, 2))
     rho = 1.0 + 0.05 * rng.normal(size=cap)
     m = DX * DX * rho
     fluid = rng.integers(0, F, cap).astype(np.int32)
     kind = rng.integers(0, 4, cap).astype(np.int32)  # fluid, ghost, wall, deactivated
     kinds = np.array([0, 1], dtype=np.int32)
-    eos = (np.array([1.0, 2.0])[:F], np.array([10.0, 12.0])[:F], np.array([7.0, 1.4])[:F], 0.3)
-    fast = segment_values(n, x, u, rho, m, fluid, kind, kinds, *eos, F)
-    ref = segment_values_reference(n, x, u, rho, m, fluid, kind, kinds, *eos, F)
-    assert len(fast[0]) == np.count_nonzero(kind[:n] <= 1) > 100
-    for a, b in zip(fast, ref):
-        assert np.array_equal(a, b)
-    assert np.all(fast[1][:, 3:].sum(axis=1) == 1.0)
+    rho0, c, gamma, p_b = np.array([1.0, 2.0])[:F], np.array([10.0, 12.0])[:F], np.array([7.0, 1.4])[:F], 0.3
+    p = pressure(rho, rho0[fluid], c[fluid], gamma[fluid], p_b)  # what the solver stores
+    V = m / rho
+    targets = rng.random((200, 2))
+    box = ((0.0, 0.0), (1.0, 1.0))
+    fast, wf = shepard_particles(targets, n, x, u, p, V, fluid, kind, kinds, F, H, box, period)
+    xs, vals, vol = segment_values_reference(n, x, u, rho, m, fluid, kind, kinds, rho0, c,
+                                             gamma, p_b, F)
+    assert len(xs) == np.count_nonzero(kind[:n] <= 1) and np.all(vals[:, 3:].sum(axis=1) == 1)
+    gathered, wg = shepard(targets, xs, vals, vol, H, box=box, period=period)
+    assert np.array_equal(fast, gathered, equal_nan=True) and np.array_equal(wf, wg)
+    ref, wr = shepard_reference(targets, xs, vals, vol, H, period=period)
+    np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(wf, wr, rtol=1e-13)
+    x[np.flatnonzero(kind[:n] == 0)[0]] = (1.5, 0.5)
+    with pytest.raises(ValueError, match="outside box"):
+        shepard_particles(targets, n, x, u, p, V, fluid, kind, kinds, F, H, box, period)
