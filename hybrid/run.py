@@ -241,10 +241,12 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
         "dt_min": dt_min if dt_min < math.inf else None,
         "dt_max": dt_max if dt_max > 0 else None,
         "wall_s": None,
-        "mass": mass_report(mass0, solver.mass()),
+        "mass": mass_report(mass0, solver.mass(),
+                            solver.net_inflow() if hasattr(solver, "net_inflow") else None),
         "stable": failure is None,
         "failure": failure,
     }
+    summary["mass_drift"] = summary["mass"]["drift"]
     summary["rho_dev_max"] = max(series["rho_dev"]) if series["rho_dev"] else None
     summary["alpha_bounds"] = [min(series["alpha_lo"]), max(series["alpha_hi"])]
     for a in analyses:

@@ -288,6 +288,11 @@ class CoupledStepper:
         total = self.sph_mass() + self.outer.mass()
         return {name: float(total[k]) for k, name in enumerate(self.fluid_names)}
 
+    def net_inflow(self) -> dict[str, float]:
+        """Mass per fluid that entered through the outer domain's open boundaries."""
+        m = self.outer.net_inflow() if hasattr(self.outer, "net_inflow") else np.zeros(self.F)
+        return {name: float(m[k]) for k, name in enumerate(self.fluid_names)}
+
     def restore_last_good(self) -> None:
         self.sph.restore_last_good()
         if hasattr(self.outer, "restore_last_good"):

@@ -6,10 +6,12 @@
 - Interface data: each coupled facet gets the mean of its segments' Shepard states as
   Dirichlet ``p, u, alpha`` (``VoFSolver.set_dirichlet``).
 
-Mass bookkeeping: the VoF's phase masses ``sum alpha_k rho_k(p) V`` are reported as
-they are. Its boundary flux is computed by the VoF from the Dirichlet data, so the
-exchange is exact on the SPH side (the SPH gains ``sum Delta m``) and as close on the
-VoF side as the VoF's own discretisation of that flux and of its phase masses.
+Mass bookkeeping: the VoF's phase masses are its conserved state
+(:mod:`hybrid.vof_fem.phase_mass`), and each coupled facet gives up exactly the
+``sum_s Delta m_s`` of its segments that the SPH gains (``set_boundary_mass``), so SPH +
+VoF mass per fluid is conserved to round-off. The Dirichlet ``p, u, alpha`` still drive
+the VoF's momentum and pressure; the difference between the mass its own face flux would
+carry and the exchange's enters its next pressure through the equilibrium of the masses.
 """
 
 from __future__ import annotations
@@ -102,6 +104,9 @@ class VoFOuter:
         pp[self.order], uu[self.order], aa[self.order] = p, u, alpha[:, 0]
         self.vof.set_dirichlet(self.group, p=pp, u=uu,
                                alpha=aa if self.n_fluids == 2 else None)
+        dm = np.empty((nf, self.n_fluids))
+        dm[self.order] = mass_out
+        self.vof.set_boundary_mass(self.group, dm)
 
     # ------------------------------------------------------------------ protocol
     def stable_dt(self) -> float:
@@ -112,6 +117,12 @@ class VoFOuter:
 
     def mass(self) -> np.ndarray:
         m = self.vof.mass()
+        return np.array([m[k] for k in self.vof.fluid_names])
+
+    def net_inflow(self) -> np.ndarray:
+        """Mass per fluid that entered the VoF through its open boundaries (the coupled
+        faces are inside the coupled domain and not counted)."""
+        m = self.vof.net_inflow(given=False)
         return np.array([m[k] for k in self.vof.fluid_names])
 
     def sample(self) -> Sample:

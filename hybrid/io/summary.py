@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 REQUIRED = ("scene", "scene_hash", "mode", "n_particles", "n_cells", "steps", "t_end",
-            "wall_s", "mass", "stable", "failure")
+            "wall_s", "mass", "mass_drift", "stable", "failure")
 
 
 def _clean(v: Any) -> Any:

@@ -1,19 +1,25 @@
 """Pressure–velocity coupling of the VoF solver (one step, explicit predictor).
 
-Per step (compressibleInterIsoFoam's order, no energy equation):
+Per step (compressibleInterIsoFoam's pressure–velocity part, no energy equation;
+phase masses conservative as in :mod:`hybrid.vof_fem.phase_mass`):
 
-1. geometric advection of ``alpha`` with the old face fluxes and the compressible
-   source (:mod:`hybrid.vof_fem.advection`), two-fluid scenes only;
-2. mixture density and viscosity from ``alpha`` and the phase densities ``rho_k(p^n)``;
-3. momentum predictor without the pressure force (Heun's two stages; the first stage
+1. mixture density and viscosity from ``alpha`` and the phase densities of the state;
+2. momentum predictor without the pressure force (Heun's two stages; the first stage
    carries the old pressure/gravity acceleration): :mod:`hybrid.vof_fem.momentum`;
-4. implicit pressure equation (:mod:`hybrid.vof_fem.pressure`);
-5. face fluxes and cell velocities corrected with the new face accelerations;
-6. phase densities from the EOS (:mod:`hybrid.eos`) at the new pressure.
+3. implicit pressure equation (:mod:`hybrid.vof_fem.pressure`);
+4. face fluxes and cell velocities corrected with the new face accelerations;
+5. transport of the phase masses with the corrected fluxes (the geometric VoF flux of
+   fluid 0 from the PLIC interface of ``alpha^n``, :mod:`hybrid.vof_fem.advection`);
+6. pressure equilibrium of the masses: ``p``, ``alpha`` and ``rho_k`` of the new state.
+
+The masses are transported with the *corrected* flux, the same flux whose divergence the
+pressure equation balanced, so that the equilibrium pressure and the solved one agree to
+the linearisation error (advecting with the previous step's flux, as
+compressibleInterIsoFoam does for ``alpha``, would count two different divergences).
 
 Only the terms the scene needs are built: no viscous kernel when every ``mu`` is 0 or
-``physics.viscosity`` is off, no gravity term without gravity, no advection for one
-fluid.
+``physics.viscosity`` is off, no gravity term without gravity, no interface
+reconstruction for one fluid.
 """
 
 from __future__ import annotations
@@ -24,7 +30,9 @@ from typing import Any
 import numpy as np
 
 from hybrid import eos
+from hybrid.vof_fem import advection as adv
 from hybrid.vof_fem import momentum as mo
+from hybrid.vof_fem import phase_mass as pm
 from hybrid.vof_fem.boundary import DIRICHLET, BoundaryData
 from hybrid.vof_fem.pressure import PressureSystem, face_coefficients
 
@@ -56,6 +64,24 @@ class Flow:
         self._eos()
         self.rho = np.zeros(n_ext)
         self._mixture()
+        # phase masses, the conserved state (owned cells; halo for the floor sweeps)
+        nk = len(self.fluids)
+        fr = (solver.alpha, 1.0 - solver.alpha) if nk == 2 else (np.ones(n_ext),)
+        self.mk = np.array([fr[k] * self.rho_k[k] * fv.vol for k in range(nk)])
+        self.mass_clipped = np.zeros(nk)
+        #: mass per phase that left through this rank's boundary faces since t = 0: by
+        #: the solver's own boundary flux (open faces) and as given by the coupling
+        self.outflow_open = np.zeros(nk)
+        self.outflow_given = np.zeros(nk)
+        self._eq = (np.array([f.rho0 for f in self.fluids] * (3 - nk)),
+                    np.array([f.c for f in self.fluids] * (3 - nk)),
+                    np.array([f.gamma for f in self.fluids] * (3 - nk)))
+        self._g = np.zeros((nk, nf))
+        self._mwork = np.zeros(n_own)
+        self._palpha = np.zeros((2, n_own))
+        #: pressure below which a phase has no density, ``p_b - rho0 c^2 / gamma``
+        self._p_limit = max(self.pb - f.rho0 * f.c**2 / f.gamma for f in self.fluids)
+        self._solve_bad = None
         self.phi = np.zeros(nf)
         mo.face_interp_normal(solver.u, fv.fo, fv.fn, fv.fw, fv.fnx, fv.fny, fv.flen, self.phi)
         self.bphi = np.zeros(nb)
@@ -166,11 +192,7 @@ class Flow:
         S, fv, bd = self.S, self.fv, self.bd
         n = fv.n_own
         tm = S.timers
-        # 1. alpha
-        if len(self.fluids) == 2:
-            self._advect_alpha(dt)
-        self._mixture()
-        # 2-3. predictor
+        # 1-2. predictor
         t0 = time.perf_counter()
         mu_f = None
         if self.viscous:
@@ -186,7 +208,7 @@ class Flow:
         ut[:n] = u[:n] + 0.5 * dt * (H0 + H1)
         fv.halo.update(ut)
         tm["momentum"] += time.perf_counter() - t0
-        # 4. pressure equation
+        # 3. pressure equation
         t0 = time.perf_counter()
         mo.face_interp(self.rho, fv.fo, fv.fn, fv.fw, self._rho_f)
         face_coefficients(fv.fo, fv.fn, fv.flen, fv.fdelta, self._rho_f, dt, self._coef)
@@ -219,7 +241,11 @@ class Flow:
         tm["solve"] += time.perf_counter() - t1
         self.p[:n] = pnew
         fv.halo.update(self.p)
-        # 5. corrections
+        # a solved pressure below the Tait limit has no density (the failure is reported
+        # by check(), collectively)
+        below = np.flatnonzero(~(pnew > self._p_limit))
+        self._solve_bad = None if len(below) == 0 else (int(below[0]), float(pnew[below[0]]))
+        # 4. corrections
         t0 = time.perf_counter()
         gn = self.gn
         mo.face_acceleration(self.p, self._rho_f, fv.fo, fv.fn, fv.fdelta, gn, self._af)
@@ -241,51 +267,128 @@ class Flow:
         unew[:n] = ut[:n] + dt * self.acc
         fv.halo.update(unew)
         S.u = unew
-        # 6. EOS
+        tm["momentum"] += time.perf_counter() - t0
+        # 5-6. phase masses with the corrected fluxes, then pressure equilibrium
+        self._transport(dt)
+        self._equilibrium()
+
+    def set_boundary_mass(self, name: str, dm: np.ndarray) -> None:
+        """Mass per phase ``dm`` (faces of ``name`` x phases, :meth:`BoundaryData.faces`
+        order) that leaves the domain through those faces in the next step, instead of
+        the mass the VoF's own boundary flux would carry: the coupling's exchange."""
+        idx = self.bd.faces(name)
+        dm = np.asarray(dm, dtype=float)
+        if dm.shape != (len(idx), len(self.fluids)):
+            raise ValueError(f"boundary mass of {name!r}: shape {dm.shape}, expected "
+                             f"{(len(idx), len(self.fluids))}")
+        if not hasattr(self, "bmass"):
+            self.bmass = np.zeros((len(self.fv.bc), len(self.fluids)))
+            self.has_bmass = np.zeros(len(self.fv.bc), dtype=bool)
+        self.bmass[idx] = dm
+        self.has_bmass[idx] = True
+
+    def _transport(self, dt: float) -> None:
+        """Phase masses advanced with the corrected fluxes (see
+        :mod:`hybrid.vof_fem.phase_mass`)."""
+        S, fv, bd = self.S, self.fv, self.bd
+        n = fv.n_own
+        vflux = self.phi * dt
+        two = len(self.fluids) == 2
+        t0 = time.perf_counter()
+        if two:
+            plic = S.recon(S.alpha)
+            t1 = time.perf_counter()
+            mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fva, self._va)
+            mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fvb, self._vb)
+            mo.face_interp_vector(S.u, fv.fo, fv.fn, fv.fw, self._vm)
+            adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
+                            fv.fa - dt * self._va, fv.fb - dt * self._vb,
+                            self._fm - dt * self._vm, vflux, S.alpha, plic, fv.cvx, fv.cvy,
+                            fv.nvert, fv.cx, fv.cy, S.flux)
+            pm.donor_mass_fluxes(fv.fo, fv.fn, vflux, S.flux, self.rho_k[0], self.rho_k[1],
+                                 self._g[0], self._g[1])
+            S.timers["reconstruction"] += t1 - t0
+        else:
+            t1 = t0
+            d = np.where(vflux >= 0.0, fv.fo, fv.fn)
+            np.multiply(self.rho_k[0][d], vflux, out=self._g[0])
+        for k in range(len(self.fluids)):
+            pm.apply_face_transfer(self.mk[k], fv.fo, fv.fn, self._g[k], n)
+        if len(fv.bc):
+            self._boundary_mass(dt)
+        self._floor()
+        S.timers["advection"] += time.perf_counter() - t1
+
+    def _boundary_mass(self, dt: float) -> None:
+        """Mass through open boundary faces (outward positive): donor density and
+        volume fraction; faces given :meth:`set_boundary_mass` take that mass."""
+        S, fv, bd = self.S, self.fv, self.bd
+        bv = self.bphi * dt
+        inflow = bv < 0.0
+        nk = len(self.fluids)
+        if nk == 2:
+            a = np.where(inflow, bd.alpha, S.alpha[fv.bc])
+            fr = (a, 1.0 - a)
+        else:
+            fr = (np.ones(len(bv)),)
+        pb = np.where(inflow & bd.has_p, bd.p, self.p[fv.bc])
+        out = np.zeros((len(bv), nk))
+        for k, f in enumerate(self.fluids):
+            rk = eos.density(pb, f.rho0, f.c, f.gamma, self.pb)
+            out[:, k] = fr[k] * rk * bv
+        given = self.has_bmass if hasattr(self, "bmass") else np.zeros(len(bv), dtype=bool)
+        if given.any():
+            out[given] = self.bmass[given]
+        self.outflow_open += out[~given].sum(axis=0)
+        self.outflow_given += out[given].sum(axis=0)
+        for k in range(nk):
+            np.subtract.at(self.mk[k], fv.bc, out[:, k])
+
+    def _floor(self) -> None:
+        """Conservative repair of negative phase masses; the rest clipped, counted."""
+        from mpi4py import MPI
+
+        fv = self.fv
+        n = fv.n_own
+        comm = fv.comm
+        for k in range(len(self.fluids)):
+            m = self.mk[k]
+            for _ in range(8):
+                worst = float(m[:n].min()) if n else 0.0
+                if comm.allreduce(worst, op=MPI.MIN) >= 0.0:
+                    break
+                fv.halo.update(m)
+                pm.mass_floor(m, fv.nvert, fv.fo, fv.fn, n, self._mwork)
+                m[:n] = self._mwork
+            neg = m[:n] < 0.0
+            if neg.any():
+                self.mass_clipped[k] += -float(m[:n][neg].sum())
+                m[:n][neg] = 0.0
+
+    def _equilibrium(self) -> None:
+        """``p``, ``alpha``, ``rho_k`` of the new state from the phase masses."""
+        S, fv = self.S, self.fv
+        n = fv.n_own
+        r0, c, g = self._eq
+        m1 = self.mk[1] if len(self.fluids) == 2 else np.zeros(fv.n_ext)
+        pm.equilibrium(self.mk[0], m1, fv.vol, self.p, r0, c, g, self.pb, n,
+                       self._palpha[0], self._palpha[1])
+        self.p[:n] = self._palpha[0]
+        fv.halo.update(self.p)
+        if len(self.fluids) == 2:
+            S.alpha[:n] = self._palpha[1]
+            fv.halo.update(S.alpha)
         self._eos()
         self._mixture()
-        tm["momentum"] += time.perf_counter() - t0
-
-    def _advect_alpha(self, dt: float) -> None:
-        S, fv, bd = self.S, self.fv, self.bd
-        mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fva, self._va)
-        mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fvb, self._vb)
-        a_back = fv.fa - dt * self._va
-        b_back = fv.fb - dt * self._vb
-        mo.face_interp_vector(S.u, fv.fo, fv.fn, fv.fw, self._vm)
-        m_back = self._fm - dt * self._vm
-        vflux = self.phi * dt
-        beta = self._beta()
-        bflux = bvflux = None
-        # open faces: the step's imposed velocity where given (the coupling's data for
-        # this step), else the last corrected boundary flux
-        bphi = self.bphi.copy()
-        if len(fv.bc):
-            fix = (bd.kind == DIRICHLET) & bd.has_u
-            bphi[fix] = fv.blen[fix] * (fv.bnx[fix] * bd.u[fix, 0] + fv.bny[fix] * bd.u[fix, 1])
-        if np.any(bphi != 0.0):
-            bvflux = bphi * dt
-            ab = np.where(bphi < 0.0, bd.alpha, S.alpha[fv.bc])
-            bflux = ab * bvflux
-        S.advect(vflux, a_back, b_back, m_back, beta, bflux, bvflux)
-
-    def _beta(self) -> np.ndarray:
-        """``(psi_0/rho_0) / sum_k alpha_k psi_k/rho_k``: the ``alpha div(u)`` factor."""
-        n = self.fv.n_own
-        f0, f1 = self.fluids
-        r0, r1 = self.rho_k[0][:n], self.rho_k[1][:n]
-        q0 = eos.compressibility(r0, f0.rho0, f0.c, f0.gamma) / r0
-        q1 = eos.compressibility(r1, f1.rho0, f1.c, f1.gamma) / r1
-        a = self.S.alpha[:n]
-        return q0 / (a * q0 + (1.0 - a) * q1)
 
     # ------------------------------------------------------------ state, checks
     def snapshot(self):
         return (self.S.u.copy(), self.p.copy(), self.phi.copy(), self.bphi.copy(),
-                self.rho_k.copy(), self.acc.copy())
+                self.rho_k.copy(), self.acc.copy(), self.mk.copy())
 
     def restore(self, state) -> None:
-        u, p, phi, bphi, rho_k, acc = state
+        u, p, phi, bphi, rho_k, acc, mk = state
+        self.mk[:] = mk
         self.S.u = u.copy()
         self.p[:] = p
         self.phi[:] = phi
@@ -297,6 +400,11 @@ class Flow:
     def check(self):
         """(quantity, cell, value) of the first bad value on this rank, or None."""
         n = self.fv.n_own
+        if self._solve_bad is not None:
+            i, v = self._solve_bad
+            k = int(np.argmax([self.pb - f.rho0 * f.c**2 / f.gamma for f in self.fluids]))
+            return (f"density of {self.fluids[k].name} (negative: the pressure solve gave "
+                    f"p = {v:.6g}, below the EOS limit {self._p_limit:.6g})", i, v)
         for name, arr in (("p", self.p[:n]), ("u_x", self.S.u[:n, 0]), ("u_y", self.S.u[:n, 1])):
             bad = ~np.isfinite(arr)
             if bad.any():

@@ -146,16 +146,29 @@ class VoFSolver:
 
     def mass(self) -> dict[str, float]:
         n = self.fv.n_own
-        v = self.fv.vol[:n]
-        a = self.alpha[:n]
-        if self.flow is not None:
-            rk = self.flow.phase_densities()
+        if self.flow is not None:  # the conserved phase masses
+            local = [float(np.sum(self.flow.mk[k][:n])) for k in range(len(self.fluid_names))]
         else:
-            rk = [np.full(n, f.rho0) for f in self.scene.fluids]
-        out = {self.fluid_names[0]: float(np.sum(a * rk[0][:n] * v))}
-        if self.two_fluid:
-            out[self.fluid_names[1]] = float(np.sum((1.0 - a) * rk[1][:n] * v))
-        return {k: self.comm.allreduce(val) for k, val in out.items()}
+            v = self.fv.vol[:n]
+            a = self.alpha[:n]
+            fr = (a, 1.0 - a) if self.two_fluid else (np.ones(n),)
+            local = [float(np.sum(fr[k] * f.rho0 * v)) for k, f in enumerate(self.scene.fluids)]
+        return {name: self.comm.allreduce(val) for name, val in zip(self.fluid_names, local)}
+
+    def net_inflow(self, given: bool = True) -> dict[str, float]:
+        """Mass per fluid that entered through the boundary since t = 0 (negative when
+        it left); ``given=False`` leaves out the faces whose mass the coupling set."""
+        if self.flow is None:
+            return {k: 0.0 for k in self.fluid_names}
+        out = self.flow.outflow_open + (self.flow.outflow_given if given else 0.0)
+        return {k: -self.comm.allreduce(float(out[i])) for i, k in enumerate(self.fluid_names)}
+
+    def set_boundary_mass(self, name: str, dm: np.ndarray) -> None:
+        """Mass per phase leaving through the faces of boundary ``name`` in the next step
+        (arrays ordered as :meth:`boundary_facets`, shape (faces, fluids)): the coupled
+        boundary's exchange, so that what the SPH gains the VoF loses exactly."""
+        self._need_flow("set_boundary_mass")
+        self.flow.set_boundary_mass(name, dm)
 
     def boundary_facets(self, name: str) -> np.ndarray:
         """Midpoints (k, 2) of this rank's faces of boundary ``name``: the order of the

@@ -31,12 +31,16 @@ def test_coupled_kh_runs_and_writes_both_domains(short_run):
     assert "particles_00000.vtu" in files and "vof_00000.xdmf" in files
 
 
-def test_coupled_kh_mass_drift_is_small(short_run):
-    result, _ = short_run
-    # measured: 7.7e-8 after 320 steps (t = 0.2) at L/dx = 36; the SPH side is exact, the
-    # rest is the VoF's phase-mass discretisation of the same boundary flux
-    for rel in result.summary["mass"]["relative_error"].values():
-        assert rel < 1e-6
+def test_coupled_kh_mass_drift_at_round_off(short_run):
+    result, out = short_run
+    # SPH mass + pending + VoF phase masses per fluid: the VoF gives up through each
+    # coupled facet exactly the mass its segments hand to the SPH (measured: 1e-15 after
+    # 80 steps; it was 7.7e-8 per 320 steps with EOS-derived VoF masses)
+    s = json.loads((out / "summary.json").read_text())
+    assert set(s["mass_drift"]) == {"outer", "inner"}
+    for drift in s["mass_drift"].values():
+        assert abs(drift) < 1e-13
+    assert result.summary["steps"] > 50
 
 
 def test_coupled_state_shapes(short_run):

@@ -9,7 +9,7 @@ from hybrid.io.summary import write_summary
 from hybrid.io.vtu import write_particles
 
 CONTRACT = dict(scene="s", scene_hash="abc", mode="sph", n_particles=3, n_cells=0, steps=1,
-                t_end=1.0, wall_s=0.1, mass={}, stable=True, failure=None)
+                t_end=1.0, wall_s=0.1, mass={}, mass_drift={}, stable=True, failure=None)
 
 
 def test_summary_contract_and_nan(tmp_path):

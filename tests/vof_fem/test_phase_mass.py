@@ -1,0 +1,117 @@
+"""Conservative phase masses of the pressure-coupled VoF: kernels against references,
+exact conservation per phase (serial and on 2 ranks), the boundary's prescribed mass."""
+
+import numpy as np
+import pytest
+from mpi4py import MPI
+
+from hybrid.vof_fem import phase_mass as pm
+from hybrid.vof_fem.solver import VoFSolver
+
+COMM = MPI.COMM_WORLD
+
+
+def _kh(n, ratio=2.0, comm=COMM, cell="quad"):
+    import hybrid.scenes as S
+    from vof_meshes import rectangle
+
+    sc = S.make("kelvin_helmholtz", {"mode": "vof", "resolution": 3 * n,
+                                     "density_ratio": ratio})
+    mesh, tags, groups = rectangle(n, cell, lo=(0, -1), hi=(1, 1), ny=2 * n, comm=comm)
+    return VoFSolver(sc, comm, mesh, tags, groups)
+
+
+def test_equilibrium_matches_bisection_reference():
+    rng = np.random.default_rng(3)
+    n = 200
+    rho0, c, gamma, pb = np.array([1.0, 1000.0]), np.array([10.0, 15.0]), np.array([7.0, 1.4]), 0.5
+    vol = rng.uniform(0.5, 2.0, n)
+    a = rng.uniform(0.0, 1.0, n)
+    a[:10], a[10:20] = 0.0, 1.0  # single-phase cells take the closed form
+    s0 = rng.uniform(0.97, 1.03, n)
+    s1 = rng.uniform(0.97, 1.03, n)
+    m0, m1 = a * vol * rho0[0] * s0, (1 - a) * vol * rho0[1] * s1
+    p, al = np.zeros(n), np.zeros(n)
+    pm.equilibrium(m0, m1, vol, np.full(n, pb), rho0, c, gamma, pb, n, p, al)
+    pr, ar = pm.equilibrium_reference(m0, m1, vol, rho0, c, gamma, pb)
+    np.testing.assert_allclose(p, pr, rtol=1e-11, atol=1e-11)
+    np.testing.assert_allclose(al, ar, rtol=0, atol=1e-12)
+    # in mixed cells the phase volumes add up to the cell
+    mix = slice(20, None)
+    r = [rho0[k] * ((p[mix] - pb) * gamma[k] / (rho0[k] * c[k] ** 2) + 1) ** (1 / gamma[k])
+         for k in range(2)]
+    np.testing.assert_allclose(m0[mix] / r[0] + m1[mix] / r[1], vol[mix], rtol=1e-13)
+    assert np.all(al[:10] == 0.0) and np.all(al[10:20] == 1.0)
+
+
+def test_mass_floor_matches_reference_and_conserves():
+    s = _kh(8, comm=MPI.COMM_SELF)
+    fv = s.fv
+    rng = np.random.default_rng(5)
+    m = rng.uniform(0.0, 1.0, fv.n_ext)
+    m[rng.integers(0, fv.n_own, 20)] = -0.05
+    fv.halo.update(m)  # periodic images hold their cells' values
+    out = np.zeros(fv.n_own)
+    pm.mass_floor(m, fv.nvert, fv.fo, fv.fn, fv.n_own, out)
+    ref = pm.mass_floor_reference(m, fv.nvert, fv.fo, fv.fn, fv.n_own)
+    np.testing.assert_allclose(out, ref, rtol=0, atol=1e-15)
+    # periodic box: a face across the periodic seam is held by both cells' sides, so
+    # the total is kept
+    assert out.sum() == pytest.approx(m[: fv.n_own].sum(), rel=1e-14)
+    assert out.min() > m[: fv.n_own].min()
+
+
+@pytest.mark.mpi
+def test_kh_phase_masses_conserved_to_round_off():
+    """Density ratio 2, 40 steps: per-phase mass drift at round-off (was 1e-8 per unit
+    time with EOS-derived masses), alpha in [0, 1], clipping at round-off only."""
+    s = _kh(16)
+    m0 = s.mass()
+    for _ in range(40):
+        s.advance(0.01)
+    m1 = s.mass()
+    for k in m0:
+        assert abs(m1[k] - m0[k]) / m0[k] < 1e-13
+    n = s.fv.n_own
+    assert s.alpha[:n].min() >= 0.0 and s.alpha[:n].max() <= 1.0
+    # what the floor sweeps leave (round-off of the repairs) is clipped and counted
+    assert COMM.allreduce(float(s.flow.mass_clipped.max()), op=MPI.MAX) < 1e-15
+
+
+@pytest.mark.mpi
+def test_prescribed_boundary_mass_is_what_the_domain_loses():
+    """Open channel, u and alpha imposed on the left, fluid ``in`` entering: after 20
+    steps (``in`` has travelled 0.2 of the channel, none left on the right) the domain
+    holds exactly the ``in`` mass handed to it as the left boundary's mass."""
+    from vof_meshes import rectangle
+
+    from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, Regions, Resolution, Scene,
+                              Time)
+
+    sc = Scene(name="channel", domain=Domain((0, 0), (1, 1)),
+               fluids=(Fluid("in", 1.0, 10.0, 7.0), Fluid("old", 1.0, 10.0, 7.0)),
+               initial=Initial(fluid="old", velocity=lambda x: np.tile([1.0, 0.0], (len(x), 1))),
+               regions=Regions(mesh=MeshSpec("unit_square", {}),
+                               boundaries={"left": "coupled", "right": "dirichlet",
+                                           "bottom": "slip", "top": "slip"}),
+               resolution=Resolution(dx=1 / 16, h_over_dx=1.0),
+               time=Time(t_end=0.3, courant=0.5))
+    mesh, tags, groups = rectangle(16, "quad", comm=COMM)
+    s = VoFSolver(sc, COMM, mesh, tags, groups)
+    k = len(s.boundary_facets("left"))
+    s.set_dirichlet("left", u=np.tile([1.0, 0.0], (k, 1)), alpha=np.ones(k))
+    s.set_dirichlet("right", p=np.full(len(s.boundary_facets("right")), 0.0))
+    dt, L = 0.01, 1.0 / 16
+    handed = 0.0
+    for _ in range(20):
+        dm = np.zeros((k, 2))
+        dm[:, 0] = -1.0 * L * dt  # rho u L dt of fluid "in" enters through each face
+        s.set_boundary_mass("left", dm)
+        handed += COMM.allreduce(float(-dm[:, 0].sum()))
+        s.advance(dt)
+    assert handed == pytest.approx(0.2, rel=1e-12)
+    assert s.mass()["in"] == pytest.approx(handed, rel=1e-13)
+    n = s.fv.n_own
+    front = COMM.allreduce(float(np.max(np.where(s.alpha[:n] > 0.5, s.fv.cx[:n], 0.0))),
+                           op=MPI.MAX)
+    assert 0.15 < front < 0.3  # it is where the imposed flow has carried it
