@@ -97,17 +97,20 @@ def redistribute(imbalance, alpha_s, r_s, t_s, neighbours_radius):
 
 
 @njit(cache=True)
-def columns(xc, r_s, n_s, t_s, area_s, reach):
+def columns(xc, r_s, n_s, t_s, area_s, reach, seg_ptr, seg_idx):
     """Column of each candidate: the segment whose strip ``|xi| <= A_s/2`` along the
     tangent holds it (nearest midpoint among those), with its depth ``(r_s - x) . n``
-    (``n`` out of the SPH region); -1 when none within ``[-reach, reach]``."""
+    (``n`` out of the SPH region); -1 when none within ``[-reach, reach]``.
+
+    Candidate ``c`` is tested against ``seg_idx[seg_ptr[c]:seg_ptr[c+1]]`` (ascending; a
+    superset of the segments within ``sqrt(reach^2 + (A_s/2)^2)``)."""
     C = xc.shape[0]
-    S = r_s.shape[0]
     col = np.full(C, -1, dtype=np.int64)
     depth = np.full(C, np.inf)
     for c in range(C):
         best = np.inf
-        for s in range(S):
+        for a in range(seg_ptr[c], seg_ptr[c + 1]):
+            s = seg_idx[a]
             dx_ = xc[c, 0] - r_s[s, 0]
             dy_ = xc[c, 1] - r_s[s, 1]
             xi = dx_ * t_s[s, 0] + dy_ * t_s[s, 1]
@@ -145,17 +148,25 @@ def place_increments(imbalance, pending, cand, col, depth, fluid, m, m_min, m_ma
     S, F = imbalance.shape
     C = cand.shape[0]
     n_new = 0
+    # fronts in one pass: a candidate is in one column and of one fluid, so draining the
+    # front of (s, k) below never changes the front of another pair; ties go to the
+    # first candidate, as a scan per pair would
+    front = np.full((S, F), -1, dtype=np.int64)
+    for c in range(C):
+        s = col[c]
+        if s < 0 or drained[c]:
+            continue
+        k = fluid[cand[c]]
+        f = front[s, k]
+        if f < 0 or depth[c] < depth[f]:
+            front[s, k] = c
     for s in range(S):
         for k in range(F):
             dm = imbalance[s, k] + pending[s, k]
             pending[s, k] = 0.0
             if dm == 0.0:
                 continue
-            f = -1
-            for c in range(C):
-                if col[c] == s and fluid[cand[c]] == k and not drained[c]:
-                    if f < 0 or depth[c] < depth[f]:
-                        f = c
+            f = front[s, k]
             if dm > 0.0:
                 if f >= 0:
                     i = cand[f]

@@ -26,7 +26,7 @@ from scipy.spatial import cKDTree
 from hybrid.coupling.correction import (columns, pending_mass, place_increments, redistribute,
                                         split_excess)
 from hybrid.coupling.mass_flux import boundary_exchange, prescribed_mass
-from hybrid.coupling.proximity import PointGrid
+from hybrid.coupling.proximity import PointGrid, all_lists
 
 
 @dataclass
@@ -89,6 +89,27 @@ class InterfaceExchange:
         #: reach of the first particle row (boundary particles are at most this deep)
         self.reach = 1.5 * self.dx
         self._grid = PointGrid(self.r, self.reach + float(np.max(self.area)))
+        # the segment lists bound distances by depth and tangential offset, which needs
+        # orthonormal (n, t); otherwise every candidate is tested against every segment
+        nn = np.einsum("sd,sd->s", self.n, self.n)
+        tt = np.einsum("sd,sd->s", self.t, self.t)
+        nt = np.einsum("sd,sd->s", self.n, self.t)
+        self._near = bool(np.all(np.abs(nn - 1) < 1e-9) and np.all(np.abs(tt - 1) < 1e-9)
+                          and np.all(np.abs(nt) < 1e-9))
+
+    def _segment_lists(self, xc: np.ndarray, half_width: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+        """Segments each of ``xc`` may reach: those within ``reach`` along the normal
+        whose strip widened by ``half_width`` (per point) along the tangent holds it.
+
+        A superset from the segment grid (ascending), or every segment for a point
+        whose bound ``sqrt(reach^2 + (half_width + A_s/2)^2)`` exceeds the grid's radius.
+        """
+        if not self._near:
+            return all_lists(len(xc), len(self.r))
+        need2 = self.reach**2 + (half_width + 0.5 * float(np.max(self.area)))**2
+        full = need2 * (1.0 + 1e-6) >= self._grid.radius**2
+        return self._grid.lists(xc, full)
 
     def pending_mass(self) -> np.ndarray:
         return pending_mass(self.pending)
@@ -111,8 +132,12 @@ class InterfaceExchange:
         vol = m / rho
         dm_star = np.zeros(len(cand))
         share = np.zeros((S, F))
+        # a candidate's base is a_i = A_s (rho_i/rho0)^((1-d)/d) wide (eq. (8))
+        a_i = self.area[0] * (rho[cand] / self.rho0[fluid[cand]]) ** ((1.0 - self.d) / self.d)
+        seg_ptr, seg_idx = self._segment_lists(x_old[cand], 0.5 * a_i)
         boundary_exchange(cand, x_old, ut, rho, vol, fluid, self.rho0, self.r, self.n,
-                          self.t, self.area, dt, float(self.d), reach, dm_star, share)
+                          self.t, self.area, dt, float(self.d), reach, seg_ptr, seg_idx,
+                          dm_star, share)
         m[cand] += dm_star
         imbalance -= share
         # removals: shrunk below m_min, or more than dx outside the SPH region
@@ -131,8 +156,9 @@ class InterfaceExchange:
             redistribute(imbalance, alpha_s, self.r, self.t, 3.0 * self.area.max())
         keep = ~remove[cand]
         cand_k = cand[keep]
-        col, depth = columns(np.ascontiguousarray(x_new[cand_k]), self.r, self.n, self.t,
-                             self.area, reach)
+        x_k = np.ascontiguousarray(x_new[cand_k])
+        seg_ptr, seg_idx = self._segment_lists(x_k, np.zeros(len(cand_k)))
+        col, depth = columns(x_k, self.r, self.n, self.t, self.area, reach, seg_ptr, seg_idx)
         min_depth = self.min_depth_frac * self.dx
         cap = S * F
         cs = np.zeros(cap, dtype=np.int64)

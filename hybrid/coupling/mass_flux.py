@@ -85,7 +85,7 @@ def overlap(x_i, a_i, r_s, t_s, area_s):
 
 @njit(cache=True)
 def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s, dt, d,
-                      reach, dm_star, share):
+                      reach, seg_ptr, seg_idx, dm_star, share):
     r"""Predicted advected mass of the first particle row, split over segments.
 
     A candidate ``i`` belongs to the first row of segment ``s`` when its base overlaps
@@ -103,6 +103,9 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
     rho0 : (F,) nominal densities.
     r_s, n_s, t_s : (S, 2) segment midpoints, outward normals, tangents; area_s : (S,).
     reach : largest depth of a boundary particle.
+    seg_ptr, seg_idx : the segments candidate ``c`` may touch,
+        ``seg_idx[seg_ptr[c]:seg_ptr[c+1]]`` in ascending order (a superset of those it
+        overlaps within ``reach``; :func:`hybrid.coupling.proximity.all_lists` for all).
     dm_star : (C,) out; share : (S, F) out (accumulated).
     """
     S = r_s.shape[0]
@@ -117,7 +120,8 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
     nearest = np.full(S, np.inf)
     for c in range(C):
         i = cand[c]
-        for s in range(S):
+        for a in range(seg_ptr[c], seg_ptr[c + 1]):
+            s = seg_idx[a]
             depth = (r_s[s, 0] - x[i, 0]) * n_s[s, 0] + (r_s[s, 1] - x[i, 1]) * n_s[s, 1]
             if depth > reach or depth < -reach:
                 continue
@@ -130,7 +134,8 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
         i = cand[c]
         k = fluid[i]
         total = 0.0
-        for s in range(S):
+        for a in range(seg_ptr[c], seg_ptr[c + 1]):
+            s = seg_idx[a]
             depth = (r_s[s, 0] - x[i, 0]) * n_s[s, 0] + (r_s[s, 1] - x[i, 1]) * n_s[s, 1]
             if depth > reach or depth < -reach or depth > front[s]:
                 continue

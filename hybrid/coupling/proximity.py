@@ -14,6 +14,10 @@ square root), so ``d2 < b^2`` for a bound ``b <= radius`` selects exactly the po
 ``query(x, k=1, distance_upper_bound=b)`` finds, and ``sqrt(d2)`` is its distance.
 Distances are Euclidean, not minimum-image (as the KD-tree's). The slow reference is
 :func:`nearest_d2_reference` (all pairs).
+
+:func:`near_lists` gives each query point the (ascending) indices of the fixed points
+within ``radius``: the segments a boundary particle can touch, so the mass-flux kernels
+loop over a few segments instead of all of them (their reference: :func:`all_lists`).
 """
 
 from __future__ import annotations
@@ -70,6 +74,61 @@ def nearest_d2(x, n, r, lo, inv_h, nx, ny, order, start, r2max, out):
     return out
 
 
+@njit(cache=True)
+def near_lists(xc, r, lo, inv_h, nx, ny, order, start, r2max, full):
+    """For each ``xc[c]``: the points of ``r`` within ``sqrt(r2max)`` (every point when
+    ``full[c]``), ascending, as a CSR list ``idx[ptr[c]:ptr[c+1]]``.
+
+    ``r`` binned by :func:`_bin_points` into cells at least ``sqrt(r2max)`` wide.
+    """
+    C = xc.shape[0]
+    S = r.shape[0]
+    ptr = np.zeros(C + 1, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            for c in range(C):
+                ptr[c + 1] += ptr[c]
+            idx = np.empty(ptr[C], dtype=np.int64)
+        else:
+            idx = np.empty(0, dtype=np.int64)
+        for c in range(C):
+            k = 0
+            if full[c]:
+                for s in range(S):
+                    if sweep == 1:
+                        idx[ptr[c] + k] = s
+                    k += 1
+            else:
+                cx = int(np.floor((xc[c, 0] - lo[0]) * inv_h[0]))
+                cy = int(np.floor((xc[c, 1] - lo[1]) * inv_h[1]))
+                for ix in range(max(cx - 1, 0), min(cx + 2, nx)):
+                    for iy in range(max(cy - 1, 0), min(cy + 2, ny)):
+                        cell = ix * ny + iy
+                        for a in range(start[cell], start[cell + 1]):
+                            s = order[a]
+                            d0 = xc[c, 0] - r[s, 0]
+                            d1 = xc[c, 1] - r[s, 1]
+                            if d0 * d0 + d1 * d1 < r2max:
+                                if sweep == 1:
+                                    # insertion into the ascending row
+                                    b = ptr[c] + k
+                                    while b > ptr[c] and idx[b - 1] > s:
+                                        idx[b] = idx[b - 1]
+                                        b -= 1
+                                    idx[b] = s
+                                k += 1
+            if sweep == 0:
+                ptr[c + 1] = k
+    return ptr, idx
+
+
+def all_lists(C: int, S: int) -> tuple[np.ndarray, np.ndarray]:
+    """Every point for every query, as a CSR list (the reference of :func:`near_lists`
+    for the kernels that take one)."""
+    ptr = np.arange(C + 1, dtype=np.int64) * S
+    return ptr, np.tile(np.arange(S, dtype=np.int64), C)
+
+
 class PointGrid:
     """Fixed points ``r`` binned for nearest-distance queries within ``radius``.
 
@@ -107,6 +166,16 @@ class PointGrid:
         nearest_d2(x, n, self.r, self.lo, self.inv_h, self.nx, self.ny, self.order,
                    self.start, self.radius**2, self._out)
         return self._out[:n]
+
+
+    def lists(self, xc: np.ndarray, full: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray]:
+        """CSR lists of the points within ``radius`` of each of ``xc`` (ascending; all
+        points where ``full``): see :func:`near_lists`."""
+        xc = np.ascontiguousarray(xc, dtype=float)
+        full = np.zeros(len(xc), dtype=np.bool_) if full is None else full
+        return near_lists(xc, self.r, self.lo, self.inv_h, self.nx, self.ny, self.order,
+                          self.start, self.radius**2, full)
 
 
 def nearest_d2_reference(x: np.ndarray, r: np.ndarray, radius: float) -> np.ndarray:

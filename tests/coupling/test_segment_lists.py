@@ -1,0 +1,157 @@
+"""Per-candidate segment lists: the mass-flux kernels give the same bits with the near
+lists as with every segment, and the one-pass fronts equal a scan per segment."""
+
+import numpy as np
+import pytest
+
+from hybrid.coupling.correction import columns, place_increments
+from hybrid.coupling.mass_flux import boundary_exchange
+from hybrid.coupling.proximity import PointGrid, all_lists
+
+DX = 1.0 / 40
+
+
+def interface(curved: bool):
+    """Straight rows at y = 0.25 (normal -y out of the SPH) and y = 0.75 (+y), or a
+    16-gon of 3-segment facets (normals out of the disc)."""
+    if not curved:
+        xs = (np.arange(40) + 0.5) * DX
+        r = np.concatenate([np.column_stack([xs, np.full(40, 0.25)]),
+                            np.column_stack([xs, np.full(40, 0.75)])])
+        n = np.concatenate([np.tile([0.0, -1.0], (40, 1)), np.tile([0.0, 1.0], (40, 1))])
+    else:
+        nf, c = 16, np.array([0.5, 0.5])
+        radius = 3 * DX / (2 * np.sin(np.pi / nf))
+        ang = 2 * np.pi * np.arange(nf + 1) / nf
+        v = c + radius * np.column_stack([np.cos(ang), np.sin(ang)])
+        r, n = [], []
+        for f in range(nf):
+            mid = 0.5 * (v[f] + v[f + 1])
+            for k in range(3):
+                r.append(v[f] + (k + 0.5) / 3 * (v[f + 1] - v[f]))
+                n.append((mid - c) / np.linalg.norm(mid - c))
+        r, n = np.array(r), np.array(n)
+    t = np.column_stack([n[:, 1], -n[:, 0]])
+    return r, n, t, np.full(len(r), DX)
+
+
+def near_interface(rng, r, n, count):
+    """Points scattered within 3 dx of the segments, on both sides."""
+    s = rng.integers(0, len(r), count)
+    off = rng.uniform(-3 * DX, 3 * DX, (count, 2))
+    return r[s] + off
+
+
+def test_near_lists_hold_every_point_within_radius_ascending():
+    r, n, t, area = interface(False)
+    rng = np.random.default_rng(0)
+    x = near_interface(rng, r, n, 500)
+    grid = PointGrid(r, 2.5 * DX)
+    full = rng.random(500) < 0.1
+    ptr, idx = grid.lists(x, full)
+    d2 = ((x[:, None, :] - r[None, :, :]) ** 2).sum(axis=-1)
+    for c in range(len(x)):
+        row = idx[ptr[c]:ptr[c + 1]]
+        want = np.arange(len(r)) if full[c] else np.flatnonzero(d2[c] < grid.radius**2)
+        assert np.array_equal(row, want)
+    assert (ptr[1:] - ptr[:-1])[~full].max() < len(r) // 4  # short lists, the point
+
+
+@pytest.mark.parametrize("curved", [False, True], ids=["straight", "curved"])
+def test_boundary_exchange_and_columns_near_equal_all(curved):
+    from hybrid.coupling.exchange import InterfaceExchange
+
+    r, n, t, area = interface(curved)
+    rng = np.random.default_rng(1)
+    N = 1500
+    x = near_interface(rng, r, n, N)
+    ut = rng.normal(0, 1.0, (N, 2))
+    rho0 = np.array([1.0, 2.0])
+    fluid = rng.integers(0, 2, N).astype(np.int64)
+    rho = rho0[fluid] * (1 + 0.05 * rng.normal(size=N))
+    vol = DX * DX * (0.2 + 0.8 * rng.random(N))
+    ex = InterfaceExchange(r, n, t, area, rho0, DX, lambda p: np.ones(len(p), bool))
+    assert ex._near
+    cand = np.arange(N, dtype=np.int64)
+    a_i = DX * (rho / rho0[fluid]) ** -0.5
+    near = ex._segment_lists(x, 0.5 * a_i)
+    every = all_lists(N, len(r))
+    out = []
+    for ptr, idx in (near, every):
+        dm_star, share = np.zeros(N), np.zeros((len(r), 2))
+        boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r, n, t, area, 1e-3, 2.0,
+                          ex.reach, ptr, idx, dm_star, share)
+        out.append((dm_star, share))
+    assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
+    assert np.count_nonzero(out[0][0]) > 50
+    near_c = ex._segment_lists(x, np.zeros(N))
+    c0 = columns(x, r, n, t, area, ex.reach, *near_c)
+    c1 = columns(x, r, n, t, area, ex.reach, *every)
+    assert np.array_equal(c0[0], c1[0]) and np.array_equal(c0[1], c1[1])
+    assert np.count_nonzero(c0[0] >= 0) > 100
+
+
+def place_increments_scan(imbalance, pending, cand, col, depth, fluid, m, m_min, m_max,
+                          m_create, min_depth, cs, cf, cm, drained):
+    """Reference: the front of (s, k) by a scan of all candidates for every pair."""
+    S, F = imbalance.shape
+    n_new = 0
+    for s in range(S):
+        for k in range(F):
+            dm = imbalance[s, k] + pending[s, k]
+            pending[s, k] = 0.0
+            if dm == 0.0:
+                continue
+            f = -1
+            for c in range(len(cand)):
+                if col[c] == s and fluid[cand[c]] == k and not drained[c]:
+                    if f < 0 or depth[c] < depth[f]:
+                        f = c
+            if dm > 0.0:
+                if f >= 0:
+                    put = min(dm, max(m_max[k] - m[cand[f]], 0.0))
+                    m[cand[f]] += put
+                    dm -= put
+                if dm > 0.0:
+                    if f >= 0 and depth[f] < min_depth:
+                        m[cand[f]] += dm
+                    elif dm >= m_create[k]:
+                        cs[n_new], cf[n_new], cm[n_new] = s, k, dm
+                        n_new += 1
+                    else:
+                        pending[s, k] = dm
+            else:
+                if f >= 0:
+                    put = max(dm, -m[cand[f]])
+                    m[cand[f]] += put
+                    dm -= put
+                    if m[cand[f]] < m_min[k]:
+                        drained[f] = True
+                pending[s, k] += dm
+    return n_new
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_place_increments_fronts_equal_a_scan_per_segment(seed):
+    rng = np.random.default_rng(seed)
+    S, F, C = 30, 2, 200
+    m0 = np.array([1.0, 2.0]) * DX * DX
+    imbalance = rng.normal(0, 0.5, (S, F)) * m0
+    imbalance[rng.random((S, F)) < 0.2] = 0.0
+    pending = rng.normal(0, 0.05, (S, F)) * m0
+    cand = rng.permutation(400)[:C].astype(np.int64)
+    col = rng.integers(-1, S, C).astype(np.int64)
+    depth = np.round(rng.uniform(-0.5, 1.5, C) * 4) / 4 * DX  # ties on purpose
+    fluid = rng.integers(0, F, 400).astype(np.int64)
+    m = rng.uniform(0.005, 1.2, 400) * m0[fluid]
+    args = (m0 * 0.01, m0, m0 * 0.1, 0.6 * DX)
+    res = []
+    for fn in (place_increments, place_increments_scan):
+        buf = (np.zeros(S * F, np.int64), np.zeros(S * F, np.int64), np.zeros(S * F))
+        drained = np.zeros(C, dtype=np.bool_)
+        pend, mm = pending.copy(), m.copy()
+        k = fn(imbalance.copy(), pend, cand, col, depth, fluid, mm, *args, *buf, drained)
+        res.append((k, pend, mm, buf[0][:k], buf[1][:k], buf[2][:k], drained))
+    for a, b in zip(*res):
+        assert np.array_equal(a, b)
+    assert res[0][0] > 0 and res[0][6].any()  # creations and drains both happened
