@@ -116,11 +116,23 @@ class InterfaceExchange:
 
     def step(self, x_old: np.ndarray, x_new: np.ndarray, ut: np.ndarray, rho: np.ndarray,
              m: np.ndarray, fluid: np.ndarray, active: np.ndarray, alpha_s: np.ndarray,
-             rho_s: np.ndarray, u_s: np.ndarray, dt: float) -> ExchangeResult:
-        """Exchange mass for one step ``dt`` (see the module docstring for the order)."""
+             rho_s: np.ndarray, u_s: np.ndarray, dt: float,
+             alpha_in: np.ndarray | None = None) -> ExchangeResult:
+        """Exchange mass for one step ``dt`` (see the module docstring for the order).
+
+        ``alpha_in`` (S, F), if given, is the composition of the mass that *enters* the
+        SPH (``u_s . n < 0``): the outer domain's, the donor's, so that the outer domain
+        never gives up a fluid it does not hold (its mass is conserved, and a VoF cell
+        without fluid ``k`` cannot lose any). Outflow keeps the SPH's ``alpha_s``.
+        """
         S, F = self.pending.shape
         m = m.copy()
-        dm = prescribed_mass(alpha_s, rho_s, u_s, self.n, self.area, dt, self._dm)
+        alpha_m = alpha_s
+        if alpha_in is not None:
+            inflow = np.einsum("sa,sa->s", u_s, self.n) < 0.0
+            alpha_m = np.where(inflow[:, None], alpha_in, alpha_s)
+        dm = prescribed_mass(np.ascontiguousarray(alpha_m), rho_s, u_s, self.n, self.area, dt,
+                             self._dm)
         prescribed = dm.sum(axis=0)
         imbalance = dm.copy()
         # candidates: active particles within reach of the interface (first row); the

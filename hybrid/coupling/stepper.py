@@ -212,7 +212,7 @@ class CoupledStepper:
         # 4. mass exchange
         active = P.kind[:n] == FLUID
         res = self.exchange.step(x_old, P.x[:n], ut, P.rho[:n], P.m[:n], P.fluid[:n].astype(np.int64),
-                                 active, a_s, rho_s, u_s, dt)
+                                 active, a_s, rho_s, u_s, dt, self._alpha_in())
         P.m[:n] = res.m
         if res.n_removed:
             compact(P, res.remove)
@@ -287,6 +287,13 @@ class CoupledStepper:
     def mass(self) -> dict[str, float]:
         total = self.sph_mass() + self.outer.mass()
         return {name: float(total[k]) for k, name in enumerate(self.fluid_names)}
+
+    def _alpha_in(self) -> np.ndarray | None:
+        """Per segment, the outer domain's volume fractions next to its facet (the
+        composition of what flows into the SPH), or None for an analytic outer flow."""
+        if not hasattr(self.outer, "facet_alpha"):
+            return None
+        return self.outer.facet_alpha()[self.seg_facet]
 
     def net_inflow(self) -> dict[str, float]:
         """Mass per fluid that entered through the outer domain's open boundaries."""

@@ -119,6 +119,14 @@ class VoFOuter:
         m = self.vof.mass()
         return np.array([m[k] for k in self.vof.fluid_names])
 
+    def facet_alpha(self) -> np.ndarray:
+        """(F, fluids) volume fractions of the VoF cell on each coupled facet (coupling
+        facet order)."""
+        vof = self.vof
+        cells = vof.fv.bc[vof.flow.bd.faces(self.group)][self.order]
+        a = vof.alpha[cells]
+        return np.column_stack([a, 1.0 - a]) if self.n_fluids == 2 else np.ones((len(a), 1))
+
     def net_inflow(self) -> np.ndarray:
         """Mass per fluid that entered the VoF through its open boundaries (the coupled
         faces are inside the coupled domain and not counted)."""
