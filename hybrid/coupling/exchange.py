@@ -159,10 +159,11 @@ class InterfaceExchange:
             d_out, _ = self._tree.query(x_new[cand[far_out]], k=1)
             far_out[far_out] = d_out > self.dx
         gone = far_out | (m[cand] < self.m_min[fluid[cand]])
-        _, nearest = self._tree.query(x_new[cand[gone]], k=1)
-        for i, s in zip(cand[gone], np.atleast_1d(nearest)):
-            imbalance[s, fluid[i]] += m[i]
-            remove[i] = True
+        if gone.any():
+            _, nearest = self._tree.query(x_new[cand[gone]], k=1)
+            for i, s in zip(cand[gone], np.atleast_1d(nearest)):
+                imbalance[s, fluid[i]] += m[i]
+                remove[i] = True
         # III.B: increments off segments of the wrong fluid; then delta m** on the fronts
         if F > 1:
             redistribute(imbalance, alpha_s, self.r, self.t, 3.0 * self.area.max())

@@ -17,7 +17,9 @@ Distances are Euclidean, not minimum-image (as the KD-tree's). The slow referenc
 
 :func:`near_lists` gives each query point the (ascending) indices of the fixed points
 within ``radius``: the segments a boundary particle can touch, so the mass-flux kernels
-loop over a few segments instead of all of them (their reference: :func:`all_lists`).
+loop over a few segments instead of all of them (their reference: :func:`all_lists`),
+and :func:`near_rows` the particles that may be within ``radius`` of a segment (the
+only ones a Shepard sum at the segments can see).
 """
 
 from __future__ import annotations
@@ -48,18 +50,42 @@ def _bin_points(r, lo, inv_h, nx, ny):
     return order, start
 
 
+@njit(cache=True)
+def _near_map(start, nx, ny):
+    """``near[cx + 1, cy + 1]``: some point lies in the 3x3 cells around cell
+    ``(cx, cy)``, for ``cx in [-1, nx]``, ``cy in [-1, ny]`` (one layer of padding)."""
+    near = np.zeros((nx + 2, ny + 2), dtype=np.bool_)
+    for ix in range(nx):
+        for iy in range(ny):
+            c = ix * ny + iy
+            if start[c + 1] > start[c]:
+                for a in range(3):
+                    for b in range(3):
+                        near[ix + a, iy + b] = True
+    return near
+
+
+@njit(cache=True, inline="always")
+def _near_cell(x0, x1, lo, inv_h, nx, ny, near):
+    """Cell ``(cx, cy)`` of a point and whether any binned point is in its 3x3 cells."""
+    cx = int(np.floor((x0 - lo[0]) * inv_h[0]))
+    cy = int(np.floor((x1 - lo[1]) * inv_h[1]))
+    ok = cx >= -1 and cx <= nx and cy >= -1 and cy <= ny and near[cx + 1, cy + 1]
+    return cx, cy, ok
+
+
 @njit(cache=True, parallel=True)
-def nearest_d2(x, n, r, lo, inv_h, nx, ny, order, start, r2max, out):
+def nearest_d2(x, n, r, lo, inv_h, nx, ny, order, start, near, r2max, out):
     """``out[i] = min_s |x_i - r_s|^2`` if below ``r2max``, else ``inf`` (``i < n``).
 
     ``r`` binned by :func:`_bin_points` into cells at least ``sqrt(r2max)`` wide, so the
-    3x3 cells around ``x_i`` hold every point within that radius.
+    3x3 cells around ``x_i`` hold every point within that radius; ``near``
+    (:func:`_near_map`) rejects a point whose 3x3 cells are empty with one look-up.
     """
     for i in prange(n):
         best = np.inf
-        cx = int(np.floor((x[i, 0] - lo[0]) * inv_h[0]))
-        cy = int(np.floor((x[i, 1] - lo[1]) * inv_h[1]))
-        if cx >= -1 and cx <= nx and cy >= -1 and cy <= ny:
+        cx, cy, ok = _near_cell(x[i, 0], x[i, 1], lo, inv_h, nx, ny, near)
+        if ok:
             for ix in range(max(cx - 1, 0), min(cx + 2, nx)):
                 for iy in range(max(cy - 1, 0), min(cy + 2, ny)):
                     c = ix * ny + iy
@@ -122,6 +148,33 @@ def near_lists(xc, r, lo, inv_h, nx, ny, order, start, r2max, full):
     return ptr, idx
 
 
+@njit(cache=True)
+def near_rows(x, n, kind, kinds, lo, inv_h, nx, ny, near):
+    """Ascending indices ``i < n`` of kind in ``kinds`` whose 3x3 cells hold a binned
+    point: a superset of those within the grid's radius of one."""
+    out = np.empty(n, dtype=np.int64)
+    k = 0
+    for i in range(n):
+        use = False
+        for q in range(kinds.shape[0]):
+            if kind[i] == kinds[q]:
+                use = True
+                break
+        if use and _near_cell(x[i, 0], x[i, 1], lo, inv_h, nx, ny, near)[2]:
+            out[k] = i
+            k += 1
+    return out[:k]
+
+
+def periodic_images(r: np.ndarray, period: tuple[float, float]) -> np.ndarray:
+    """``r`` and its images shifted by ``-L, +L`` along each periodic axis (``L > 0``),
+    so that Euclidean nearness to the images is minimum-image nearness to ``r``."""
+    r = np.asarray(r, dtype=float)
+    sx = (-period[0], 0.0, period[0]) if period[0] > 0 else (0.0,)
+    sy = (-period[1], 0.0, period[1]) if period[1] > 0 else (0.0,)
+    return np.concatenate([r + np.array([a, b]) for a in sx for b in sy])
+
+
 def all_lists(C: int, S: int) -> tuple[np.ndarray, np.ndarray]:
     """Every point for every query, as a CSR list (the reference of :func:`near_lists`
     for the kernels that take one)."""
@@ -152,6 +205,7 @@ class PointGrid:
         self.nx, self.ny = int(ncell[0]), int(ncell[1])
         self.inv_h = 1.0 / h
         self.order, self.start = _bin_points(self.r, self.lo, self.inv_h, self.nx, self.ny)
+        self.near = _near_map(self.start, self.nx, self.ny)
         self._out = np.zeros(0)
 
     def d2(self, x: np.ndarray, n: int | None = None) -> np.ndarray:
@@ -164,8 +218,14 @@ class PointGrid:
             self._out = np.zeros(max(n, int(1.25 * len(self._out))))
         x = np.ascontiguousarray(x, dtype=float) if not x.flags.c_contiguous else x
         nearest_d2(x, n, self.r, self.lo, self.inv_h, self.nx, self.ny, self.order,
-                   self.start, self.radius**2, self._out)
+                   self.start, self.near, self.radius**2, self._out)
         return self._out[:n]
+
+    def rows(self, x: np.ndarray, n: int, kind: np.ndarray, kinds: np.ndarray) -> np.ndarray:
+        """Indices ``i < n`` of ``kinds`` that may lie within ``radius`` of a point (all
+        those that do, and some more): see :func:`near_rows`."""
+        return near_rows(x, int(n), kind, np.asarray(kinds, dtype=kind.dtype), self.lo,
+                         self.inv_h, self.nx, self.ny, self.near)
 
 
     def lists(self, xc: np.ndarray, full: np.ndarray | None = None

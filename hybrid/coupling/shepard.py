@@ -200,38 +200,32 @@ def shepard_reference(targets: np.ndarray, x: np.ndarray, values: np.ndarray,
 
 
 @njit(cache=True)
-def _bin_kinds(x, kind, n, kinds, lo, hi, tol, ncell, h_cell):
-    """:func:`_bin_particles` over the particles of ``[0, n)`` whose kind is in
-    ``kinds`` (in index order; ``order`` holds particle indices). Also returns the
-    number of those particles outside ``[lo - tol, hi + tol]``."""
+def _bin_rows(x, rows, lo, hi, tol, ncell, h_cell):
+    """:func:`_bin_particles` over the particles ``rows`` (ascending; ``order`` holds
+    particle indices). Also returns how many of them lie outside
+    ``[lo - tol, hi + tol]``."""
     nx, ny = ncell[0], ncell[1]
-    cell = np.full(n, -1, dtype=np.int64)
+    R = rows.shape[0]
+    cell = np.empty(R, dtype=np.int64)
     start = np.zeros(nx * ny + 1, dtype=np.int64)
     outside = 0
-    for i in range(n):
-        use = False
-        for q in range(kinds.shape[0]):
-            if kind[i] == kinds[q]:
-                use = True
-                break
-        if not use:
-            continue
-        for a in range(2):
-            if x[i, a] < lo[a] - tol[a] or x[i, a] > hi[a] + tol[a]:
+    for a in range(R):
+        i = rows[a]
+        for d in range(2):
+            if x[i, d] < lo[d] - tol[d] or x[i, d] > hi[d] + tol[d]:
                 outside += 1
                 break
         ix = min(max(int((x[i, 0] - lo[0]) / h_cell[0]), 0), nx - 1)
         iy = min(max(int((x[i, 1] - lo[1]) / h_cell[1]), 0), ny - 1)
-        cell[i] = ix * ny + iy
-        start[cell[i] + 1] += 1
+        cell[a] = ix * ny + iy
+        start[cell[a] + 1] += 1
     for c in range(nx * ny):
         start[c + 1] += start[c]
     fill = start[:-1].copy()
-    order = np.empty(start[nx * ny], dtype=np.int64)
-    for i in range(n):
-        if cell[i] >= 0:
-            order[fill[cell[i]]] = i
-            fill[cell[i]] += 1
+    order = np.empty(R, dtype=np.int64)
+    for a in range(R):
+        order[fill[cell[a]]] = rows[a]
+        fill[cell[a]] += 1
     return order, start, outside
 
 
@@ -283,17 +277,19 @@ def _shepard_states(targets, x, u, p, V, fluid, H, w, lo, ncell, h_cell, period,
             out[t, k] = out[t, k] / s if s > 0.0 else np.nan
 
 
-def shepard_particles(targets: np.ndarray, n: int, x: np.ndarray, u: np.ndarray,
-                      p: np.ndarray, V: np.ndarray, fluid: np.ndarray, kind: np.ndarray,
-                      kinds: np.ndarray, n_fluids: int, H: float, box: tuple,
-                      period: tuple[float, float] = (0.0, 0.0),
+def shepard_particles(targets: np.ndarray, rows: np.ndarray, x: np.ndarray, u: np.ndarray,
+                      p: np.ndarray, V: np.ndarray, fluid: np.ndarray, n_fluids: int,
+                      H: float, box: tuple, period: tuple[float, float] = (0.0, 0.0),
                       w: Shape = quintic_w) -> tuple[np.ndarray, np.ndarray]:
     """Shepard ``[p, u_x, u_y, alpha_0..alpha_{F-1}]`` at ``targets`` straight from
-    particle arrays: the particles of ``[0, n)`` whose kind is in ``kinds``, with their
-    pressure ``p`` and volume ``V`` and a one-hot ``alpha`` in their fluid.
+    particle arrays: the particles ``rows`` (ascending indices), with their pressure
+    ``p`` and volume ``V`` and a one-hot ``alpha`` in their fluid.
 
     The same sums in the same order as :func:`shepard` on those particles' values
-    (:func:`segment_values_reference`), without gathering them first.
+    (:func:`segment_values_reference`), without gathering them first. ``rows`` may
+    leave out particles farther than ``H`` from every target (minimum image): they
+    add nothing to any sum, so the result does not change
+    (:meth:`hybrid.coupling.proximity.PointGrid.rows` finds the others).
 
     Returns
     -------
@@ -304,8 +300,8 @@ def shepard_particles(targets: np.ndarray, n: int, x: np.ndarray, u: np.ndarray,
     per = np.asarray(period, dtype=float)
     lo, hi = np.asarray(box[0], float), np.asarray(box[1], float)
     ncell, h_cell = _grid(lo, hi, H, per)
-    order, start, outside = _bin_kinds(x, kind, int(n), np.asarray(kinds, dtype=kind.dtype),
-                                       lo, hi, 1e-12 * (hi - lo), ncell, h_cell)
+    order, start, outside = _bin_rows(x, np.asarray(rows, dtype=np.int64), lo, hi,
+                                      1e-12 * (hi - lo), ncell, h_cell)
     if outside:
         raise ValueError("shepard: particles outside box")
     out = np.empty((len(targets), 3 + int(n_fluids)))

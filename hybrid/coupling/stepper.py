@@ -22,8 +22,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from hybrid.coupling.exchange import InterfaceExchange
+from hybrid.coupling.proximity import PointGrid, periodic_images
 from hybrid.coupling.shepard import shepard_particles
 from hybrid.eos import density
 from hybrid.errors import SolverFailure
@@ -32,6 +34,31 @@ from hybrid.sph.particles import FLUID, GHOST
 
 #: the particles the segment states are interpolated from
 _SHEPARD_KINDS = np.array([FLUID, GHOST], dtype=np.int32)
+
+
+@njit(cache=True)
+def transport_velocity(x, x_old, n, period, dt, out):
+    """``out[i] = (x_i - x_old_i) / dt`` for ``i < n``, the displacement taken as its
+    minimum image ``d - L rint(d / L)`` on axes of period ``L > 0``."""
+    for i in range(n):
+        for a in range(2):
+            d = x[i, a] - x_old[i, a]
+            L = period[a]
+            if L > 0.0:
+                d -= L * np.rint(d / L)
+            out[i, a] = d / dt
+    return out
+
+
+def transport_velocity_reference(x: np.ndarray, x_old: np.ndarray,
+                                 period: tuple[float, float], dt: float) -> np.ndarray:
+    """NumPy reference of :func:`transport_velocity` (rows of ``x_old``)."""
+    disp = x[: len(x_old)] - x_old
+    for a in range(2):
+        L = period[a]
+        if L > 0:
+            disp[:, a] -= L * np.round(disp[:, a] / L)
+    return disp / dt
 
 
 def compact(P: Any, remove: np.ndarray) -> None:
@@ -131,7 +158,11 @@ class CoupledStepper:
                                           sph.rho0_f, sph.dx, inside)
         self.box = box
         self.period = period
+        self._period = np.asarray(period, dtype=float)
         self.H = sph.kernel.H
+        # the particles a segment's Shepard sum can see: within H of a segment or of
+        # one of its periodic images
+        self._shepard_grid = PointGrid(periodic_images(self.seg_x, period), self.H)
         # ghosts go first, so that removing and appending fluid particles never moves
         # them: their rows stay [0, G)
         G = len(ghost_x)
@@ -166,8 +197,9 @@ class CoupledStepper:
         P = s.particles
         # the solver's p and V are those of the state after the step: its final update
         # evaluates the EOS of every fluid particle, and the ghosts' at the step's start
-        out, wsum = shepard_particles(self.seg_x, P.n, P.x, P.u, P.p, P.V, P.fluid, P.kind,
-                                      _SHEPARD_KINDS, self.F, self.H, self.box, self.period)
+        rows = self._shepard_grid.rows(P.x, P.n, P.kind, _SHEPARD_KINDS)
+        out, wsum = shepard_particles(self.seg_x, rows, P.x, P.u, P.p, P.V, P.fluid, self.F,
+                                      self.H, self.box, self.period)
         if np.any(wsum <= 0):
             bad = int(np.flatnonzero(wsum <= 0)[0])
             raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t:.6g}: segment "
@@ -201,12 +233,7 @@ class CoupledStepper:
         s.advance(dt)
         t2 = _time.perf_counter()
         # transport velocity over the step, minimum image across periodic sides
-        disp = P.x[:n] - x_old
-        for a in range(2):
-            L = self.period[a]
-            if L > 0:
-                disp[:, a] -= L * np.round(disp[:, a] / L)
-        ut = disp / dt
+        ut = transport_velocity(P.x, x_old, n, self._period, dt, np.empty((n, 2)))
         # 3. segment states at t_n+1
         p_s, u_s, a_s, rho_s = self.segment_states()
         # 4. mass exchange

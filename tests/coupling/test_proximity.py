@@ -59,3 +59,21 @@ def test_prefix_and_buffer_reuse():
     full = grid.d2(x).copy()
     part = grid.d2(x, 100)
     assert len(part) == 100 and np.array_equal(part, full[:100])
+
+
+def test_rows_hold_every_particle_within_radius_of_a_periodic_image():
+    from hybrid.coupling.proximity import periodic_images
+
+    rng = np.random.default_rng(7)
+    r = rng.random((40, 2)) * [1.0, 0.18] + [0.0, 0.8]  # a band at the top side
+    x = rng.random((4000, 2))
+    kind = rng.integers(0, 4, 4000).astype(np.int32)
+    kinds = np.array([0, 1], dtype=np.int32)
+    radius = 0.06
+    rows = PointGrid(periodic_images(r, (1.0, 1.0)), radius).rows(x, 3500, kind, kinds)
+    d = x[:3500, None, :] - r[None, :, :]
+    d -= np.rint(d)  # minimum image, period 1
+    close = np.flatnonzero(((d**2).sum(-1) < radius**2).any(axis=1) & (kind[:3500] <= 1))
+    assert np.all(np.diff(rows) > 0) and np.all(kind[rows] <= 1) and np.all(rows < 3500)
+    assert set(close) <= set(rows) and len(rows) < 0.7 * 3500
+    assert np.any(x[close, 1] < 0.1)  # some are seen only through the periodic wrap

@@ -123,6 +123,7 @@ def test_periodic_needs_a_box():
 def test_shepard_particles_matches_gathered_values(F, period):
     """Straight from particle arrays (kinds filtered, p and V as stored) equals the
     gather-then-interpolate path bit for bit, and the all-pairs reference to round-off."""
+    from hybrid.coupling.proximity import PointGrid, periodic_images
     from hybrid.coupling.shepard import segment_values_reference, shepard_particles
     from hybrid.eos import pressure
 
@@ -138,9 +139,10 @@ def test_shepard_particles_matches_gathered_values(F, period):
     rho0, c, gamma, p_b = np.array([1.0, 2.0])[:F], np.array([10.0, 12.0])[:F], np.array([7.0, 1.4])[:F], 0.3
     p = pressure(rho, rho0[fluid], c[fluid], gamma[fluid], p_b)  # what the solver stores
     V = m / rho
-    targets = rng.random((200, 2))
+    targets = rng.random((200, 2)) * [1.0, 0.3]  # a band: many particles out of reach
     box = ((0.0, 0.0), (1.0, 1.0))
-    fast, wf = shepard_particles(targets, n, x, u, p, V, fluid, kind, kinds, F, H, box, period)
+    rows = np.flatnonzero(np.isin(kind[:n], kinds))
+    fast, wf = shepard_particles(targets, rows, x, u, p, V, fluid, F, H, box, period)
     xs, vals, vol = segment_values_reference(n, x, u, rho, m, fluid, kind, kinds, rho0, c,
                                              gamma, p_b, F)
     assert len(xs) == np.count_nonzero(kind[:n] <= 1) and np.all(vals[:, 3:].sum(axis=1) == 1)
@@ -149,6 +151,12 @@ def test_shepard_particles_matches_gathered_values(F, period):
     ref, wr = shepard_reference(targets, xs, vals, vol, H, period=period)
     np.testing.assert_allclose(fast, ref, rtol=0, atol=1e-12)
     np.testing.assert_allclose(wf, wr, rtol=1e-13)
-    x[np.flatnonzero(kind[:n] == 0)[0]] = (1.5, 0.5)
+    # the grid's rows (near a target or its periodic images) give the same bits
+    grid = PointGrid(periodic_images(targets, period), H)
+    near = grid.rows(x, n, kind, kinds)
+    assert len(near) < len(rows) and set(near) <= set(rows)
+    pruned = shepard_particles(targets, near, x, u, p, V, fluid, F, H, box, period)
+    assert np.array_equal(pruned[0], fast, equal_nan=True) and np.array_equal(pruned[1], wf)
+    x[rows[0]] = (1.5, 0.5)
     with pytest.raises(ValueError, match="outside box"):
-        shepard_particles(targets, n, x, u, p, V, fluid, kind, kinds, F, H, box, period)
+        shepard_particles(targets, rows, x, u, p, V, fluid, F, H, box, period)

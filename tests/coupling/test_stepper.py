@@ -167,3 +167,18 @@ def test_two_fluids_interface_perpendicular_to_the_boundary():
         # measured (docs/VALIDATION.md): leading interface 0.23 dx, trailing 1.43 dx off;
         # the issue asks below dx, met at the leading interface only
         assert abs(left - 0.0) < dx and abs(right - 0.5) < 1.5 * dx
+
+
+def test_transport_velocity_matches_reference_across_periodic_sides():
+    from hybrid.coupling.stepper import transport_velocity, transport_velocity_reference
+
+    rng = np.random.default_rng(3)
+    x_old = rng.random((500, 2)) * [1.0, 2.0]
+    x = x_old + rng.normal(0, 0.01, (500, 2))
+    x[::7] += [1.0, 0.0]  # wrapped across the periodic x side
+    x[::11, 1] -= 2.0
+    x = np.vstack([x, np.zeros((20, 2))])  # spare rows beyond n
+    for period in ((1.0, 2.0), (1.0, 0.0), (0.0, 0.0)):
+        fast = transport_velocity(x, x_old, 500, np.asarray(period), 1e-3, np.empty((500, 2)))
+        assert np.array_equal(fast, transport_velocity_reference(x, x_old, period, 1e-3))
+    assert np.abs(fast).max() > 100  # without wrap, the jumps are seen
