@@ -43,6 +43,20 @@ def test_coupled_kh_mass_drift_at_round_off(short_run):
     assert result.summary["steps"] > 50
 
 
+@pytest.mark.slow
+def test_coupled_kh_conserves_each_fluid_through_the_roll_up():
+    """t = 4 at L/36 (7,870 steps): the roll-up carries both fluids across the coupled
+    boundaries from t ~ 2 on; per-fluid drift stays at round-off (measured 3.5e-14 at
+    t = 3.6; 2.6e-2 before inflow took the VoF cell's composition)."""
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 4.0,
+                                      "output_dt": 10.0})
+    s = run(scene, out=None, quiet=True).summary
+    assert s["stable"], s["failure"]
+    for drift in s["mass_drift"].values():
+        assert abs(drift) < 1e-12
+    assert s["growth_rate_M_upper"] == pytest.approx(3.53, rel=0.10)
+
+
 def test_coupled_state_shapes(short_run):
     result, _ = short_run
     st = result.solver

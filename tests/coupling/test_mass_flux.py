@@ -155,3 +155,29 @@ def test_redistribute_moves_increment_to_the_fluid_side():
     assert imb[4, 1] == 0 and imb[5, 1] == pytest.approx(0.3)  # nearest with alpha_1 >= .5
     assert imb[5, 0] == 0 and imb[4, 0] == pytest.approx(0.1)
     assert np.allclose(imb.sum(axis=0), before, rtol=0, atol=1e-15)
+
+
+def test_inflow_takes_the_donor_composition_outflow_the_sphs():
+    """``alpha_in`` sets the fluids of the mass entering the SPH (bottom, ``u . n < 0``);
+    the outflow (top) keeps the SPH's ``alpha_s``."""
+    dx, nx, ny = 0.02, 6, 6
+    x, fl, r, n, t, Ly = channel(dx, nx, ny)
+    rho0 = np.array([1.0, 2.0])
+    S = len(r)
+    ex = InterfaceExchange(r, n, t, np.full(S, dx), rho0, dx,
+                           lambda p: (p[:, 1] >= 0) & (p[:, 1] <= Ly))
+    alpha_s = np.tile([1.0, 0.0], (S, 1))  # the SPH holds fluid 0 everywhere
+    alpha_in = np.tile([0.25, 0.75], (S, 1))  # the outer domain's cells, mixed
+    rho_s = np.tile(rho0, (S, 1))
+    U, dt = 1.0, 1e-3
+    u_s = np.tile([0.0, U], (S, 1))
+    m = rho0[fl] * dx * dx
+    u = np.tile([0.0, U], (len(x), 1))
+    res = ex.step(x, x + u * dt, u, rho0[fl], m, fl, np.ones(len(x), bool), alpha_s, rho_s,
+                  u_s, dt, alpha_in)
+    bottom, top = slice(0, nx), slice(nx, 2 * nx)
+    np.testing.assert_allclose(ex._dm[bottom], np.tile(alpha_in[0] * rho0 * dx * U * dt, (nx, 1)),
+                               rtol=1e-14)
+    np.testing.assert_allclose(ex._dm[top], np.tile(-alpha_s[0] * rho0 * dx * U * dt, (nx, 1)),
+                               rtol=1e-14)
+    assert res.prescribed == pytest.approx(ex._dm.sum(axis=0), rel=1e-14)
