@@ -89,6 +89,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--no-midpoint", dest="midpoint", action="store_false",
                    help="OpenFOAM velocity scale at the step's start (the tutorial's)")
     p.add_argument("--no-figure", dest="figure", action="store_false")
+    p.add_argument("--replot", action="store_true",
+                   help="redraw the figure from --out's JSON and alpha.npz, run nothing")
     a = p.parse_args(argv)
     if a.quick:
         a.n = 32
@@ -644,10 +646,23 @@ def figure(path: Path, n: int, ours: dict, foam: dict, reps: list[dict]) -> None
     b.legend(fontsize=8, loc="upper left")
     b.set_xticks([0, 1], ["CPU time", "wall time"])
     b.set_ylabel("ms per step (bar: best repeat, dots: all)")
-    b.set_title(f"serial cost per step, {n * n} cells, {ours['steps']} steps", fontsize=10)
+    loads = [x for r in reps for x in (r["load_before"][0], r["load_after"][0])]
+    b.set_title(f"serial cost per step, {n * n} cells, {ours['steps']} steps\n"
+                f"(2 shared cores, load average {min(loads):.1f}-{max(loads):.1f})",
+                fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=130)
     plt.close(fig)
+
+
+def replot(out: Path) -> None:
+    """Redraw ``out/vs_interisofoam.png`` from the JSON and ``alpha.npz`` of a run."""
+    d = json.loads((out / "vs_interisofoam.json").read_text())
+    a = np.load(out / "alpha.npz")
+    last = d["repeats"][-1]
+    ours = {**last["ours"], "alpha": {k: a[f"ours_{k}"] for k in ("0", "half", "end")}}
+    foam = {**last["openfoam"], "alpha": {k: a[f"openfoam_{k}"] for k in ("0", "half", "end")}}
+    figure(out / "vs_interisofoam.png", d["n"], ours, foam, d["repeats"])
 
 
 # ---------------------------------------------------------------- main
@@ -658,6 +673,9 @@ def _strip(d: dict) -> dict:
 def main(argv: list[str] | None = None) -> int:
     """Run both codes, write the JSON and the figure; 0 on success, 2 without OpenFOAM."""
     args = parse(argv)
+    if args.replot:
+        replot(Path(args.out))
+        return 0
     try:
         env = foam_env()
     except OpenFOAMMissing as exc:
