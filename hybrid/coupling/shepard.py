@@ -236,6 +236,10 @@ def _shepard_states(targets, x, u, p, V, fluid, H, w, lo, ncell, h_cell, period,
     the particle arrays (same sums, in the same order)."""
     nx, ny = ncell[0], ncell[1]
     nc = out.shape[1]
+    # pairs beyond H are skipped before the square root: r^2 > H^2 (1 + 1e-12) means
+    # q > 1 surely, so the pairs kept and their q are those of _shepard_binned
+    skip2 = H * H * (1.0 + 1e-12)
+    hx, hy = 0.5 * period[0], 0.5 * period[1]
     for t in prange(targets.shape[0]):
         tx, ty = targets[t, 0], targets[t, 1]
         cx = int(np.floor((tx - lo[0]) / h_cell[0]))
@@ -260,11 +264,22 @@ def _shepard_states(targets, x, u, p, V, fluid, H, w, lo, ncell, h_cell, period,
                     j = order[a]
                     dx = tx - x[j, 0]
                     dy = ty - x[j, 1]
+                    # minimum image by one shift: equal to d - L rint(d/L) wherever
+                    # |d| < 3L/2 and the result is below H (the only pairs kept)
                     if period[0] > 0.0:
-                        dx -= period[0] * np.rint(dx / period[0])
+                        if dx > hx:
+                            dx -= period[0]
+                        elif dx < -hx:
+                            dx += period[0]
                     if period[1] > 0.0:
-                        dy -= period[1] * np.rint(dy / period[1])
-                    q = np.sqrt(dx * dx + dy * dy) / H
+                        if dy > hy:
+                            dy -= period[1]
+                        elif dy < -hy:
+                            dy += period[1]
+                    r2 = dx * dx + dy * dy
+                    if r2 > skip2:
+                        continue
+                    q = np.sqrt(r2) / H
                     if q < 1.0:
                         wv = V[j] * w(q)
                         s += wv
