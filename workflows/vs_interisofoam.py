@@ -724,6 +724,10 @@ def main(argv: list[str] | None = None) -> int:
         },
         "repeats": reps,
         "uname": " ".join(os.uname()),
+        "git_head": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=Path(__file__)
+                                   .resolve().parent, capture_output=True, text=True
+                                   ).stdout.strip(),
+        "openfoam": env.get("WM_PROJECT_VERSION", ""),
         "commands": ["blockMesh", "setAlphaField", "postProcess -func writeCellCentres -time 0",
                      "interIsoFoam"],
         "argv": sys.argv if argv is None else ["workflows/vs_interisofoam.py", *argv],
