@@ -27,6 +27,8 @@ def bench(resolution: int = 120, steps: int = 100) -> dict[str, Any]:
         if mode == "coupled":
             for k in solver.timers:
                 solver.timers[k] = 0.0
+        sph = solver.sph if mode == "coupled" else solver
+        builds0 = sph.nl.builds
         t_sim0 = solver.t
         t0 = time.perf_counter()
         for _ in range(steps):
@@ -36,11 +38,18 @@ def bench(resolution: int = 120, steps: int = 100) -> dict[str, Any]:
         out[f"{mode}_wall_s"] = wall
         out[f"{mode}_s_per_step"] = wall / steps
         out[f"{mode}_n_particles"] = solver.counts()["n_particles"]
+        # every particle the SPH sums run over (fluid and, coupled, the ghosts)
+        out[f"{mode}_n_sph_rows"] = int(sph.particles.n)
+        out[f"{mode}_neighbour_builds"] = int(sph.nl.builds - builds0)
         if mode == "coupled":
             tm = dict(solver.timers)
             total = sum(tm.values())
             out["coupled_split_s"] = tm
             out["coupling_overhead"] = tm["coupling"] / total
+            # the rest of the wall time: the step-size reductions of both solvers
+            out["coupled_other_s"] = wall - total
+            out["created"] = int(solver.stats["created"])
+            out["removed"] = int(solver.stats["removed"])
             out["n_cells"] = solver.counts()["n_cells"]
     out["coupled_wall_per_sim_time"] = per_time["coupled"]
     out["sph_wall_per_sim_time"] = per_time["sph"]
