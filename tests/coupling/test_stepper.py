@@ -154,19 +154,38 @@ def test_two_fluids_interface_perpendicular_to_the_boundary():
     P = st.sph.particles
     sel = P.kind[: P.n] == FLUID
     x, fl = P.x[: P.n][sel], P.fluid[: P.n][sel]
+    vol = (P.m[: P.n] / P.rho[: P.n])[sel]
     front = (x0 + U * st.t) % 1.0
     for y_b in (0.25, 0.75):  # the rows next to each coupled boundary
         near = np.abs(x[:, 1] - y_b) < 2 * dx
-        heavy = x[near & (fl == 1), 0]
-        # centre and width of the heavy strip [front, front + 1/2): a periodic mean, and
-        # the heavy share of the particles (both fluids fill the lattice alike)
-        ang = 2 * np.pi * (heavy - front - 0.25)
-        centre = np.arctan2(np.sin(ang).mean(), np.cos(ang).mean()) / (2 * np.pi)
-        width = len(heavy) / np.count_nonzero(near)
+        h = near & (fl == 1)
+        # centre and width of the heavy strip [front, front + 1/2): a volume-weighted
+        # periodic mean, and the heavy share of the volume (thin boundary particles
+        # being created count by their volume)
+        ang = 2 * np.pi * (x[h, 0] - front - 0.25)
+        w = vol[h]
+        centre = np.arctan2((w * np.sin(ang)).sum(), (w * np.cos(ang)).sum()) / (2 * np.pi)
+        width = vol[h].sum() / vol[near].sum()
         left, right = centre - 0.5 * width + 0.25, centre + 0.5 * width + 0.25
-        # measured (docs/VALIDATION.md): leading interface 0.23 dx, trailing 1.43 dx off;
-        # the issue asks below dx, met at the leading interface only
-        assert abs(left - 0.0) < dx and abs(right - 0.5) < 1.5 * dx
+        assert abs(left - 0.0) < dx and abs(right - 0.5) < dx
+    # no flow crosses the boundary: hardly anything is created or removed (measured 18
+    # and 5 in 300 steps; 394 and 360 with the normal shift near ghosts of the other
+    # fluid, when the offset was 1.43 dx)
+    assert st.stats["created"] + st.stats["removed"] < nx
+    # edge by edge in the boundary rows: the midpoint between the last particle of one
+    # fluid and the first of the other, against the outer interface (measured <= 0.32 dx)
+    for y_row in (0.25 + 0.5 * dx, 0.25 + 1.5 * dx, 0.75 - 0.5 * dx, 0.75 - 1.5 * dx):
+        row = np.abs(x[:, 1] - y_row) < 0.5 * dx
+        o = np.argsort(x[row, 0])
+        xr, fr = x[row, 0][o], fl[row][o]
+        change = np.flatnonzero(fr != np.roll(fr, -1))
+        assert len(change) == 2  # one strip of each fluid, no stray particle
+        for i in change:
+            j = (i + 1) % len(xr)
+            xm = (0.5 * (xr[i] + xr[j] + (1.0 if j == 0 else 0.0))) % 1.0
+            ref = front if fr[j] == 1 else (front + 0.5) % 1.0
+            off = (xm - ref + 0.5) % 1.0 - 0.5
+            assert abs(off) < 0.5 * dx
 
 
 def test_transport_velocity_matches_reference_across_periodic_sides():
