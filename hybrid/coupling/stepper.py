@@ -26,7 +26,6 @@ from numba import njit
 
 from hybrid.coupling.exchange import InterfaceExchange
 from hybrid.coupling.proximity import PointGrid, periodic_images
-from hybrid.coupling.shift_constraint import ShiftConstraint
 from hybrid.coupling.shepard import shepard_particles
 from hybrid.eos import density
 from hybrid.errors import SolverFailure
@@ -183,14 +182,6 @@ class CoupledStepper:
         #: wall seconds per part of a step: the SPH, the coupling (ghosts, Shepard,
         #: exchange, merging, facet data) and the outer domain
         self.timers = {"sph": 0.0, "coupling": 0.0, "outer": 0.0}
-        # shifting only along the interface within H of it (shift_constraint.py)
-        self.shift = None
-        if sph.terms.shifting:
-            self.shift = ShiftConstraint(self.seg_x, np.asarray(seg_n_in, float), self.H,
-                                         period)
-            sph.integrator.evaluate = self.shift.wrap(sph.integrator.evaluate)
-        #: the latest segment volume fractions (which segments hold both fluids)
-        self._a_s = self.segment_states()[2]
 
     # ------------------------------------------------------------------ helpers
     def _ghost_fluid(self, alpha: np.ndarray) -> np.ndarray:
@@ -237,8 +228,6 @@ class CoupledStepper:
         P.rho[g] = self._rho(p_g, fl_g)
         n = P.n
         x_old = P.x[:n].copy()
-        if self.shift is not None:
-            self.shift.update(P, self._a_s)
         # 2. SPH step
         t1 = _time.perf_counter()
         s.advance(dt)
@@ -247,7 +236,6 @@ class CoupledStepper:
         ut = transport_velocity(P.x, x_old, n, self._period, dt, np.empty((n, 2)))
         # 3. segment states at t_n+1
         p_s, u_s, a_s, rho_s = self.segment_states()
-        self._a_s = a_s
         # 4. mass exchange
         active = P.kind[:n] == FLUID
         res = self.exchange.step(x_old, P.x[:n], ut, P.rho[:n], P.m[:n], P.fluid[:n].astype(np.int64),
