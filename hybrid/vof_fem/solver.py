@@ -88,6 +88,12 @@ class VoFSolver:
             self._psi_b = pf.stream(fv.fb)
             self._vflux = np.zeros(len(fv.fo))
             self._fm = np.column_stack([fv.fmx, fv.fmy])
+            # the faces' end points are shared (each vertex by up to ~8 face ends): trace
+            # each distinct point once per step
+            ends = np.concatenate([fv.fa, fv.fb])
+            self._ends, inv = np.unique(ends, axis=0, return_inverse=True)
+            nf = len(fv.fa)
+            self._end_a, self._end_b = inv[:nf], inv[nf:]
             # |Phi| summed per owned cell at g = g_max (convective Courant number)
             self._co_sum = _abs_flux_sum(fv, np.abs(self._psi_a - self._psi_b) * pf.g_max)
             self.u = pf.velocity(x) * pf.g(0.0)
@@ -239,8 +245,9 @@ class VoFSolver:
         fv = self.fv
         dG = pf.G(self.t + dt) - pf.G(self.t)
         np.multiply(self._psi_a - self._psi_b, dG, out=self._vflux)
-        a_back = trace_back(fv.fa, pf, self.t, dt)
-        b_back = trace_back(fv.fb, pf, self.t, dt)
+        back = trace_back(self._ends, pf, self.t, dt)
+        a_back = back[self._end_a]
+        b_back = back[self._end_b]
         m_back = trace_back(self._fm, pf, self.t, dt)
         return self._vflux, a_back, b_back, m_back
 
