@@ -154,6 +154,11 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
         if out is None:
             raise ConfigError("--resume needs the results folder of the run")
         meta, arrays = checkpoint.read(out, rank)
+        size = 1 if comm is None else comm.size
+        if meta.get("ranks", 1) != size:
+            raise ConfigError(f"--resume {out}: the checkpoint was written by "
+                              f"{meta.get('ranks', 1)} ranks; resume it on as many, not on "
+                              f"{size}")
         if meta["scene"] != scene.name or meta["params"] != _jsonable(dict(scene.params)):
             raise ConfigError(f"--resume {out}: the checkpoint is of scene {meta['scene']!r} "
                               f"with {meta['params']}, not of {scene.name!r} with "
@@ -184,7 +189,7 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
                 "next_out": next_out, "next_ser": next_ser, "mass0": mass0,
                 "dt_min": dt_min, "dt_max": dt_max,
                 "wall_s": wall_before + _time.perf_counter() - wall0,
-                "code_version": code_version()}
+                "code_version": code_version(), "ranks": 1 if comm is None else comm.size}
         d = checkpoint.write(out, solver, meta, rank)  # type: ignore[arg-type]
         last_checkpoint = f"{d} (step {solver.step_index}, t = {solver.t:.6g})"
 

@@ -8,7 +8,10 @@ the record goes to ``meta.json`` for people.
 
 The state objects of each mode are listed in :data:`PARTS` (attribute paths from the
 solver); their arrays are restored in place, so arrays shared between objects stay
-shared. Compiled kernels, PETSc objects and meshes are rebuilt from the scene.
+shared. Compiled kernels, PETSc objects and meshes are rebuilt from the scene. On
+several ranks each rank writes and reads its own ``state.RANK.npz`` (for the SPH: its
+particles, halo copies and halo send lists), and the record holds the number of ranks:
+a run resumes on as many ranks as wrote it.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ import numpy as np
 from hybrid.errors import ConfigError
 
 PARTS: dict[str, tuple[str, ...]] = {
-    "sph": ("", "particles", "integrator", "nl"),
+    "sph": ("", "particles", "integrator", "nl", "halo"),
     "vof": ("", "flow", "flow.pressure"),
     "coupled": ("", "exchange", "sph", "sph.particles", "sph.integrator", "sph.nl",
                 "outer.vof", "outer.vof.flow", "outer.vof.flow.pressure"),

@@ -5,6 +5,11 @@ lie inside ``scene.regions.sph`` (a Box or a Disc), fluid, velocity and density 
 ``scene.initial`` (density from the initial pressure by the EOS of each particle's
 fluid, else ``rho0``), mass ``m = rho dx^2``; Adami wall particles on the non-periodic
 sides the SPH region touches; the term set the scene needs and its specialised kernel.
+Global particle ids are the build order (fluid, then walls).
+
+On a communicator of more than one rank every rank builds the same global set, keeps
+the particles of its slab (:mod:`hybrid.sph.decomposition`, equal-extent slabs along
+the longer axis) and gets a :class:`~hybrid.sph.halo.Halo`; walls are supported.
 """
 
 from __future__ import annotations
@@ -16,6 +21,8 @@ import numpy as np
 from hybrid.eos import density
 from hybrid.errors import ConfigError
 from hybrid.scene import Scene
+from hybrid.sph.decomposition import Slabs
+from hybrid.sph.halo import Halo
 from hybrid.sph.kernels import make_kernel
 from hybrid.sph.neighbours import NeighbourList
 from hybrid.sph.particles import FLUID, WALL, Particles
@@ -85,10 +92,6 @@ def build(scene: Scene, comm: Any = None) -> SPHSolver:
     """The SPH solver of ``scene`` (SPH-only scenes; the coupling adds ghosts later)."""
     if scene.regions.sph is None:
         raise ConfigError("regions.sph = None is not allowed: the SPH solver needs an SPH region")
-    if comm is not None and comm.size > 1:
-        raise ConfigError(f"ranks = {comm.size} is not allowed: the SPH solver runs on one "
-                          "rank (threads via NUMBA_NUM_THREADS); slab decomposition is not "
-                          "implemented")
     scene.validate(check_mesh=False)
     res = scene.resolution
     ph = scene.physics
@@ -139,6 +142,11 @@ def build(scene: Scene, comm: Any = None) -> SPHSolver:
     hi = np.asarray(d.hi, float)
     pad = np.array([0.0 if d.periodic[a] else (np.ceil(res.H / dx) + 1) * dx for a in range(2)])
     nl = NeighbourList(lo - pad, hi + pad, d.periodic, kernel.H)
+    halo = None
+    if comm is not None and comm.size > 1:
+        slabs = Slabs.for_domain(lo, hi, d.periodic, comm.size, nl.radius)
+        P = _own_part(P, slabs, int(comm.rank))
+        halo = Halo(comm, slabs)
     period = np.array([hi[a] - lo[a] if d.periodic[a] else 0.0 for a in range(2)])
     terms = terms_for(scene)
     rates = make_rates(terms, kernel.f)
@@ -148,4 +156,15 @@ def build(scene: Scene, comm: Any = None) -> SPHSolver:
                      neighbours=nl, lo=lo, period=period, dx=dx, gravity=ph.gravity,
                      delta=ph.delta, epsilon=ph.epsilon, epsilon_rif=ph.epsilon_rif,
                      density_band=ph.density_band, cfl=t.cfl, viscous=t.viscous,
-                     force=t.force, has_walls=bool(len(wx)), comm=comm)
+                     force=t.force, has_walls=bool(len(wx)), comm=comm, halo=halo)
+
+
+def _own_part(P: Particles, slabs: Slabs, rank: int) -> Particles:
+    """The particles of ``P`` in slab ``rank`` (with their global ids), spare capacity."""
+    n = P.n
+    own = np.flatnonzero(slabs.owner(P.x[:n]) == rank)
+    Q = Particles(int((1.0 + SPARE) * len(own)) + 64)
+    Q.append(P.x[own], P.u[own], P.rho[own], P.m[own], P.fluid[own], P.kind[own],
+             gid=P.gid[own])
+    Q.next_gid = P.next_gid
+    return Q

@@ -55,20 +55,24 @@ class Heun:
         self.amax = 0.0
         self.resize()
 
+    #: the per-particle stage buffers (they migrate with their particles)
+    BUFFERS = ("x0", "u0", "rho0", "drho1", "du1", "ds1", "drho", "du", "ds")
+    #: those of them with two components per particle
+    VECTORS = ("x0", "u0", "du1", "ds1", "du", "ds")
+
     def resize(self) -> None:
-        """(Re)allocate the stage buffers for the particles' capacity."""
+        """(Re)allocate the stage buffers for the particles' capacity, keeping the rows
+        they already hold."""
         cap = self.P.capacity
         if cap == self.capacity:
             return
-        self.x0 = np.zeros((cap, 2))
-        self.u0 = np.zeros((cap, 2))
-        self.rho0 = np.zeros(cap)
-        self.drho1 = np.zeros(cap)
-        self.du1 = np.zeros((cap, 2))
-        self.ds1 = np.zeros((cap, 2))
-        self.drho = np.zeros(cap)
-        self.du = np.zeros((cap, 2))
-        self.ds = np.zeros((cap, 2))
+        keep = min(cap, self.capacity)
+        for name in self.BUFFERS:
+            shape = (cap, 2) if name in self.VECTORS else (cap,)
+            new = np.zeros(shape)
+            if keep:
+                new[:keep] = getattr(self, name)[:keep]
+            setattr(self, name, new)
         self.capacity = cap
 
     def save(self) -> None:
@@ -89,13 +93,16 @@ class Heun:
         """One full step of size ``dt`` (state checked by the caller via ``bad``)."""
         P = self.P
         nl = self.nl
-        n = P.n
         self.save()
         self.evaluate(dt, self.drho1, self.du1, self.ds1, self.moved2)
+        # owned particles only (on several ranks the halo follows its owners); read after
+        # each evaluation, which may have migrated particles
+        n = P.n_own
         d2, bad = predict(n, P.kind, P.fluid, dt, self.x0, self.u0, self.rho0, self.du1,
                           self.drho1, self.ds1, P.x, P.u, P.rho, P.m, P.p, P.V, self.lo,
                           self.period, nl.xref, nl.box, *self.eos)
         self.evaluate(dt, self.drho, self.du, self.ds, d2)
+        n = P.n_own
         d2, bad2, vmax, amax = correct(
             n, P.kind, P.fluid, dt, self.x0, self.u0, self.rho0, self.du1, self.drho1,
             self.ds1, self.du, self.drho, self.ds, P.x, P.u, P.rho, P.m, P.p, P.V, self.lo,

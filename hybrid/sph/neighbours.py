@@ -36,9 +36,9 @@ def min_image(d, length, half):
 
 
 @njit(cache=True, parallel=True)
-def _fill(x, n, cell_of, cell_start, order, ncx, ncy, per_x, per_y, r2max, box, stride,
+def _fill(x, rows, cell_of, cell_start, order, ncx, ncy, per_x, per_y, r2max, box, stride,
           start, end, nbr):
-    """One gather pass: neighbours of ``i`` into ``nbr[i*stride : end[i]]``.
+    """One gather pass: neighbours of ``i < rows`` into ``nbr[i*stride : end[i]]``.
 
     Returns the largest neighbour count; if it exceeds ``stride`` the rows were
     truncated and the caller must grow ``stride`` and call again.
@@ -46,7 +46,7 @@ def _fill(x, n, cell_of, cell_start, order, ncx, ncy, per_x, per_y, r2max, box, 
     lx, ly = box[0], box[1]
     hx, hy = 0.5 * lx, 0.5 * ly
     most = 0
-    for i in prange(n):
+    for i in prange(rows):
         base = i * stride
         start[i] = base
         c = cell_of[i]
@@ -140,6 +140,7 @@ class NeighbourList:
         self.valid = False
         self.builds = 0
         self.n = 0
+        self.rows = 0
 
     def _ensure(self, capacity: int, stride: int) -> None:
         if len(self.cell_of) < capacity:
@@ -152,18 +153,33 @@ class NeighbourList:
             self.nbr = np.zeros(capacity * stride, dtype=np.int32)
         self.stride = stride
 
-    def build(self, x: np.ndarray, kind: np.ndarray, n: int) -> None:
-        """Bin the particles and build the Verlet list for ``[0, n)``."""
+    def build(self, x: np.ndarray, kind: np.ndarray, n: int, rows: int | None = None,
+              visit: np.ndarray | None = None) -> None:
+        """Bin the particles ``[0, n)`` and build the Verlet rows of ``[0, rows)``.
+
+        ``rows`` defaults to ``n`` (on several ranks: the owned particles; the halo
+        copies behind them are candidates only). ``visit`` is the order in which
+        particles enter their cells (default ``0, 1, ..., n-1``), hence the order of
+        each row: the distributed solver passes the global-id order, so that rows match
+        the serial ones entry by entry.
+        """
         if self.stride == 0:
             # lattice estimate of the count within H + skin, with room for disorder
             self.stride = 16
+        rows = n if rows is None else int(rows)
         self._ensure(len(x), self.stride)
-        _bin_rect(x, kind, n, self.lo, 1.0 / self.cell_x, 1.0 / self.cell_y, self.ncx,
-                  self.ncy, self.per[0], self.per[1], self.cell_of, self.cell_start,
-                  self.order)
+        if visit is None:
+            _bin_rect(x, kind, n, self.lo, 1.0 / self.cell_x, 1.0 / self.cell_y, self.ncx,
+                      self.ncy, self.per[0], self.per[1], self.cell_of, self.cell_start,
+                      self.order)
+        else:
+            _bin_rect_visit(x, kind, n, np.ascontiguousarray(visit, dtype=np.int64), self.lo,
+                            1.0 / self.cell_x, 1.0 / self.cell_y, self.ncx, self.ncy,
+                            self.per[0], self.per[1], self.cell_of, self.cell_start,
+                            self.order)
         r2 = self.radius * self.radius
         while True:
-            most = _fill(x, n, self.cell_of, self.cell_start, self.order, self.ncx, self.ncy,
+            most = _fill(x, rows, self.cell_of, self.cell_start, self.order, self.ncx, self.ncy,
                          self.per[0], self.per[1], r2, self.box, self.stride, self.start,
                          self.end, self.nbr)
             if most <= self.stride:
@@ -171,6 +187,7 @@ class NeighbourList:
             self._ensure(len(x), int(most * 1.25) + 4)
         self.xref[:n] = x[:n]
         self.n = n
+        self.rows = rows
         self.valid = True
         self.builds += 1
 
@@ -219,6 +236,41 @@ def _bin_rect(x, kind, n, lo, inv_cx, inv_cy, ncx, ncy, per_x, per_y, cell_of, c
         cell_start[c + 1] += cell_start[c]
     fill = cell_start[:ncell].copy()
     for i in range(n):
+        c = cell_of[i]
+        if c >= 0:
+            order[fill[c]] = i
+            fill[c] += 1
+
+
+@njit(cache=True)
+def _bin_rect_visit(x, kind, n, visit, lo, inv_cx, inv_cy, ncx, ncy, per_x, per_y, cell_of,
+                    cell_start, order):
+    """:func:`_bin_rect` with particles entering their cells in the order ``visit``."""
+    ncell = ncx * ncy
+    for c in range(ncell + 1):
+        cell_start[c] = 0
+    for i in range(n):
+        if kind[i] == DEACTIVATED:
+            cell_of[i] = -1
+            continue
+        cx = int(np.floor((x[i, 0] - lo[0]) * inv_cx))
+        cy = int(np.floor((x[i, 1] - lo[1]) * inv_cy))
+        if per_x:
+            cx = cx % ncx
+        else:
+            cx = min(max(cx, 0), ncx - 1)
+        if per_y:
+            cy = cy % ncy
+        else:
+            cy = min(max(cy, 0), ncy - 1)
+        c = cy * ncx + cx
+        cell_of[i] = c
+        cell_start[c + 1] += 1
+    for c in range(ncell):
+        cell_start[c + 1] += cell_start[c]
+    fill = cell_start[:ncell].copy()
+    for t in range(n):
+        i = visit[t]
         c = cell_of[i]
         if c >= 0:
             order[fill[c]] = i

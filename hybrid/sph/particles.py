@@ -15,7 +15,11 @@ Kinds (``int32`` constants) decide which particle takes part in which sum:
     Trapped boundary particle (seed III.B): excluded from the sums of eqs. (1), (2) and
     not advanced by this solver; the coupling moves it.
 
-Arrays are allocated with ``capacity >= n``; the live particles are ``[0, n)``.
+Arrays are allocated with ``capacity >= n``; the live particles are ``[0, n)``: on
+more than one MPI rank the first ``n_own`` are owned by this rank and the last
+``n_halo`` are read-only copies of other ranks' particles (:mod:`hybrid.sph.halo`);
+serially ``n_halo = 0``. ``gid`` is a persistent global particle id (the position in
+the serial build order), carried along by migration and used to order output.
 :meth:`Particles.reserve` grows the capacity (reallocation, never inside a step), and
 :meth:`Particles.append` adds particles (the coupling's ghosts / new boundary particles).
 Callers that change ``x``, ``kind`` or ``n`` must call the solver's
@@ -37,6 +41,8 @@ KIND_NAMES = {int(FLUID): "fluid", int(GHOST): "ghost", int(WALL): "wall",
 SCALARS = ("rho", "m", "p", "V")
 VECTORS = ("x", "u")
 INTS = ("fluid", "kind")
+#: per-particle int64 arrays of shape (capacity,)
+IDS = ("gid",)
 
 
 class Particles:
@@ -49,10 +55,15 @@ class Particles:
     rho, m : (capacity,) density and (constant) mass.
     p, V : (capacity,) pressure and volume ``m/rho`` (derived, refreshed each stage).
     fluid, kind : (capacity,) int32 fluid index into ``scene.fluids`` and kind.
+    gid : (capacity,) int64 global particle id.
+    n_halo : halo copies at the end of ``[0, n)`` (0 serially).
+    next_gid : the id the next appended particle gets when none is given.
     """
 
     def __init__(self, capacity: int) -> None:
         self.n = 0
+        self.n_halo = 0
+        self.next_gid = 0
         self.capacity = 0
         for name in SCALARS:
             setattr(self, name, np.zeros(0))
@@ -60,7 +71,14 @@ class Particles:
             setattr(self, name, np.zeros((0, 2)))
         for name in INTS:
             setattr(self, name, np.zeros(0, dtype=np.int32))
+        for name in IDS:
+            setattr(self, name, np.zeros(0, dtype=np.int64))
         self.reserve(capacity)
+
+    @property
+    def n_own(self) -> int:
+        """Particles owned by this rank, ``[0, n_own)`` (``n`` minus the halo)."""
+        return self.n - self.n_halo
 
     def reserve(self, capacity: int) -> bool:
         """Grow every array to at least ``capacity`` rows (copying live rows).
@@ -69,7 +87,7 @@ class Particles:
         """
         if capacity <= self.capacity:
             return False
-        for name in SCALARS + VECTORS + INTS:
+        for name in SCALARS + VECTORS + INTS + IDS:
             old = getattr(self, name)
             new = np.zeros((capacity,) + old.shape[1:], dtype=old.dtype)
             new[: self.n] = old[: self.n]
@@ -79,8 +97,15 @@ class Particles:
         return True
 
     def append(self, x: np.ndarray, u: np.ndarray, rho: np.ndarray, m: np.ndarray,
-               fluid: np.ndarray, kind: np.ndarray | int) -> slice:
-        """Append particles; grows capacity by 1.5x when needed. Returns their slice."""
+               fluid: np.ndarray, kind: np.ndarray | int,
+               gid: np.ndarray | None = None) -> slice:
+        """Append particles; grows capacity by 1.5x when needed. Returns their slice.
+
+        ``gid`` defaults to consecutive ids from :attr:`next_gid`. Not allowed while a
+        halo is held (the appended rows would land among the halo copies).
+        """
+        if self.n_halo:
+            raise RuntimeError("Particles.append with a halo present: append on one rank only")
         k = len(x)
         if self.n + k > self.capacity:
             self.reserve(max(self.n + k, int(1.5 * self.capacity) + 16))
@@ -92,6 +117,11 @@ class Particles:
         self.fluid[s] = fluid
         self.kind[s] = kind
         self.V[s] = np.asarray(m) / np.asarray(rho)
+        if gid is None:
+            gid = self.next_gid + np.arange(k, dtype=np.int64)
+        self.gid[s] = gid
+        if k:
+            self.next_gid = max(self.next_gid, int(np.max(gid)) + 1)
         self.n += k
         return s
 

@@ -5,6 +5,15 @@ The solver owns the particle arrays (:class:`hybrid.sph.particles.Particles`), t
 Verlet/cell list, the specialised rate kernel and the two-stage integrator. Nothing in
 :meth:`SPHSolver.advance` reads the scene: constants were unpacked by
 :func:`hybrid.sph.build`.
+
+On several MPI ranks (``halo`` given) the solver holds the particles of its slab
+(:mod:`hybrid.sph.decomposition`) plus a halo (:mod:`hybrid.sph.halo`): at every
+neighbour-list rebuild (a collective decision: some particle on some rank moved more
+than half the skin) particles migrate (:mod:`hybrid.sph.migration`), the halo is
+rebuilt and the list is built in global-id order; in between, the halo values are
+refreshed before every neighbour sum. Kernels loop over the owned particles only; the
+step limits, the stability check, ``mass``, ``counts`` are reduced over ranks and
+``write_fields`` gathers to rank 0 (:mod:`hybrid.sph.gather`).
 """
 
 from __future__ import annotations
@@ -18,8 +27,11 @@ import numpy as np
 
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
+from hybrid.sph.gather import gather_rows
+from hybrid.sph.halo import FULL, Halo
 from hybrid.sph.integrator import Heun
 from hybrid.sph.kernels import Kernel
+from hybrid.sph.migration import migrate
 from hybrid.sph.neighbours import NeighbourList, max_displacement
 from hybrid.sph.particles import DEACTIVATED, FLUID, GHOST, KIND_NAMES, Particles
 from hybrid.sph.rates import TermSet
@@ -42,7 +54,9 @@ class SPHSolver:
     terms : the :class:`TermSet` the rate kernel was specialised for.
     last_step : ``{"step", "t", "dt", "dt_acoustic", "dt_viscous", "dt_force", "limit"}``
         of the latest step (the per-step time-step report).
-    timers : accumulated wall seconds per part of a stage.
+    timers : accumulated wall seconds per part of a stage (``comm``: halo exchanges,
+        migration and the step's reductions on several ranks).
+    halo : the :class:`~hybrid.sph.halo.Halo` on several ranks, else None.
     """
 
     mode = "sph"
@@ -53,7 +67,8 @@ class SPHSolver:
                  neighbours: NeighbourList, lo: np.ndarray, period: np.ndarray, dx: float,
                  gravity: tuple[float, float], delta: float, epsilon: float,
                  epsilon_rif: float, density_band: tuple[float, float], cfl: float,
-                 viscous: float, force: float, has_walls: bool, comm: Any = None) -> None:
+                 viscous: float, force: float, has_walls: bool, comm: Any = None,
+                 halo: Halo | None = None) -> None:
         self.particles = particles
         self.fluid_names = fluid_names
         self.rho0_f, self.c_f, self.gamma_f, self.mu_f = rho0_f, c_f, gamma_f, mu_f
@@ -73,6 +88,8 @@ class SPHSolver:
         self.cfl, self.c_visc, self.c_force = cfl, viscous, force
         self.has_walls = has_walls
         self.comm = comm
+        self.halo = halo
+        self.migrated = 0
         self.t = 0.0
         self.step_index = 0
         self.H2 = kernel.H**2
@@ -81,7 +98,7 @@ class SPHSolver:
         self.nu_max = max(nu) if (nu and terms.viscous) else 0.0
         self.last_step: dict[str, Any] = {}
         self.timers = {"neighbours": 0.0, "eos": 0.0, "walls": 0.0, "rates": 0.0,
-                       "update": 0.0, "check": 0.0}
+                       "update": 0.0, "check": 0.0, "comm": 0.0}
         self._half_skin2 = (0.5 * neighbours.skin) ** 2
         self.integrator = Heun(particles, self._evaluate, neighbours, lo, period,
                                (rho0_f, c_f, gamma_f, self.p_b, self.band[0], self.band[1]))
@@ -101,8 +118,12 @@ class SPHSolver:
         Call after changing particle arrays from outside (ghost states, masses, kinds,
         positions, count): it also invalidates the step-limit reductions. The neighbour
         list is rebuilt only when it is invalid (:meth:`invalidate_neighbours`, a new
-        particle count) or a particle moved more than half the skin.
+        particle count) or a particle moved more than half the skin. Collective on
+        several ranks.
         """
+        if self.halo is not None:
+            self._refresh_distributed()
+            return
         P = self.particles
         t0 = _time.perf_counter()
         nl = self.nl
@@ -138,6 +159,9 @@ class SPHSolver:
 
         EOS and volumes of the fluid particles were refreshed by the previous update.
         """
+        if self.halo is not None:
+            self._evaluate_distributed(dt, drho, du, ds, moved2)
+            return
         P = self.particles
         nl = self.nl
         t0 = _time.perf_counter()
@@ -160,13 +184,116 @@ class SPHSolver:
         tm["walls"] += t2 - t1
         tm["rates"] += t3 - t2
 
+    # ------------------------------------------------------------- distributed
+    def _reserve_rows(self, rows: int) -> list[np.ndarray]:
+        """Capacity for ``rows`` particles (particles and stage buffers keep their rows);
+        returns the arrays a migrating particle takes along."""
+        P = self.particles
+        if rows > P.capacity:
+            P.reserve(int(1.25 * rows) + 64)
+        self.integrator.resize()
+        it = self.integrator
+        return [getattr(P, k) for k in FULL] + [getattr(it, k) for k in it.BUFFERS]
+
+    def _rebuild_distributed(self) -> None:
+        """Migration, halo and neighbour list from the current positions (collective)."""
+        P = self.particles
+        halo = self.halo
+        t0 = _time.perf_counter()
+        P.n = P.n_own
+        P.n_halo = 0
+        n_own, sent, _ = migrate(self.comm, halo.slabs, halo.nbrs, P.n, P.x,
+                                 self._reserve_rows)
+        P.n = n_own
+        self.migrated += sent
+        n_halo = halo.plan(P)
+        self._reserve_rows(n_own + n_halo)
+        halo.build(P)
+        t1 = _time.perf_counter()
+        visit = np.argsort(P.gid[: P.n], kind="stable")
+        self.nl.build(P.x, P.kind, P.n, rows=n_own, visit=visit)
+        tm = self.timers
+        tm["comm"] += t1 - t0
+        tm["neighbours"] += _time.perf_counter() - t1
+
+    def _halo_update(self) -> None:
+        t0 = _time.perf_counter()
+        self.halo.update(self.particles)
+        self.timers["comm"] += _time.perf_counter() - t0
+
+    def _global_max(self, v: float) -> float:
+        from mpi4py import MPI
+
+        t0 = _time.perf_counter()
+        v = self.comm.allreduce(v, op=MPI.MAX)
+        self.timers["comm"] += _time.perf_counter() - t0
+        return v
+
+    def _walls_distributed(self) -> None:
+        """Adami states of the owned wall particles, then to the halo copies."""
+        if not self.has_walls:
+            return
+        P = self.particles
+        nl = self.nl
+        t0 = _time.perf_counter()
+        wall_states(P.n_own, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
+                    nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
+                    self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
+                    self.p_b, self.dx**2)
+        self.timers["walls"] += _time.perf_counter() - t0
+        self._halo_update()
+
+    def _refresh_distributed(self) -> None:
+        """:meth:`refresh` on several ranks: EOS of the owned particles, then the halo
+        (rebuilt with migration when needed, else refreshed), then walls."""
+        P = self.particles
+        nl = self.nl
+        t0 = _time.perf_counter()
+        eos_pass(P.n_own, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f, self.c_f,
+                 self.gamma_f, self.p_b)
+        self.timers["eos"] += _time.perf_counter() - t0
+        if nl.valid and nl.n == P.n and nl.rows == P.n_own:
+            moved = float(max_displacement(P.x, nl.xref, P.n_own, nl.box))
+        else:
+            moved = math.inf
+        moved = self._global_max(moved)
+        if moved > 0.5 * nl.skin:
+            self._rebuild_distributed()
+            moved = 0.0
+        else:
+            self._halo_update()
+        self.integrator.moved2 = moved * moved
+        self.integrator.vmax = 0.0
+        self._walls_distributed()
+
+    def _evaluate_distributed(self, dt: float, drho: np.ndarray, du: np.ndarray,
+                              ds: np.ndarray, moved2: float) -> None:
+        """:meth:`_evaluate` on several ranks (collective)."""
+        P = self.particles
+        nl = self.nl
+        it = self.integrator
+        ok = nl.valid and nl.n == P.n and nl.rows == P.n_own
+        if self._global_max(moved2 if ok else math.inf) > self._half_skin2:
+            names = [next(k for k in it.BUFFERS if getattr(it, k) is a) for a in (drho, du, ds)]
+            self._rebuild_distributed()
+            drho, du, ds = (getattr(it, k) for k in names)  # buffers may have grown
+        else:
+            self._halo_update()
+        self._walls_distributed()
+        t0 = _time.perf_counter()
+        self.rates(P.n_own, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
+                   nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale,
+                   self.mu_f, self.diff_f, self.epsilon * self.kernel.h_sigma**2 / dt,
+                   self.eps_rif, SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
+        self.timers["rates"] += _time.perf_counter() - t0
+
     # --------------------------------------------------------------- protocol
     def dt_limits(self) -> dict[str, float]:
         """The three step limits of :mod:`hybrid.sph.integrator` for the current state."""
         P = self.particles
         it = self.integrator
         if self.step_index == 0 or it.vmax == 0.0:
-            vmax, amax = max_speed_terms(P.n, P.kind, P.fluid, P.u, it.ds, it.du, P.rho,
+            vmax, amax = max_speed_terms(P.n_own, P.kind, P.fluid, P.u, it.ds, it.du, P.rho,
                                          self.rho0_f, self.c_f, self.gamma_f)
             amax = max(amax, self._amax)
         else:
@@ -201,16 +328,24 @@ class SPHSolver:
         # ghost densities may have been set from outside since the last refresh
         eos_pass_kind(P.n, GHOST, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f,
                       self.c_f, self.gamma_f, self.p_b)
-        before = tm["neighbours"] + tm["walls"] + tm["rates"]
+        parts = ("neighbours", "walls", "rates", "comm", "eos")
+        before = sum(tm[k] for k in parts)
         self.integrator.step(dt)
         t1 = _time.perf_counter()
-        tm["update"] += (t1 - t0) - (tm["neighbours"] + tm["walls"] + tm["rates"] - before)
-        if self.integrator.bad:
+        tm["update"] += (t1 - t0) - (sum(tm[k] for k in parts) - before)
+        bad = self.integrator.bad
+        if self.halo is not None:
+            bad = self.comm.allreduce(bad)
+            tm["comm"] += _time.perf_counter() - t1
+        if bad:
             P = self.particles
-            i, code = check(P.n, P.kind, P.fluid, P.x, P.u, P.rho, self.rho0_f,
+            t2 = _time.perf_counter()
+            i, code = check(P.n_own, P.kind, P.fluid, P.x, P.u, P.rho, self.rho0_f,
                             self.band[0], self.band[1])
-            tm["check"] += _time.perf_counter() - t1
-            if i >= 0:
+            tm["check"] += _time.perf_counter() - t2
+            if self.halo is not None:
+                self._fail_distributed(int(i), int(code), dt)
+            elif i >= 0:
                 self._fail(int(i), int(code), dt)
         self.t += dt
         self.step_index += 1
@@ -219,7 +354,29 @@ class SPHSolver:
                           "limit": min(lim, key=lim.get) if lim else "fixed"}
         self._limits = None
 
+    def _fail_distributed(self, i: int, code: int, dt: float) -> None:
+        """Raise the failure of the lowest rank holding a bad particle on every rank."""
+        from mpi4py import MPI
+
+        first = self.comm.allreduce(self.comm.rank if i >= 0 else self.comm.size,
+                                    op=MPI.MIN)
+        if first == self.comm.size:
+            return
+        info = None
+        if self.comm.rank == first:
+            try:
+                self._fail(i, code, dt)
+            except SolverFailure as exc:
+                info = (str(exc), exc.step, exc.t, exc.particle, exc.fluid,  # type: ignore
+                        exc.quantity, exc.value)  # type: ignore[attr-defined]
+        info = self.comm.bcast(info, root=first)
+        exc = SolverFailure(info[0], info[1], info[2])
+        for k, v in zip(("particle", "fluid", "quantity", "value"), info[3:]):
+            setattr(exc, k, v)
+        raise exc
+
     def _fail(self, i: int, code: int, dt: float) -> None:
+        """Raise the failure of local particle ``i`` (named by its global id)."""
         P = self.particles
         f = self.fluid_names[int(P.fluid[i])]
         if code == 1:
@@ -234,10 +391,11 @@ class SPHSolver:
                  else " is not finite")
         step = self.step_index + 1
         t = self.t + dt
-        msg = (f"SPH step {step} t={t:.6g}: particle {i} (fluid {f!r}) "
+        gid = int(P.gid[i])
+        msg = (f"SPH step {step} t={t:.6g}: particle {gid} (fluid {f!r}) "
                f"{_QUANTITY[code]} = {val}{extra}")
         exc = SolverFailure(msg, step, t)
-        exc.particle = i  # type: ignore[attr-defined]
+        exc.particle = gid  # type: ignore[attr-defined]
         exc.fluid = f  # type: ignore[attr-defined]
         exc.quantity = _QUANTITY[code]  # type: ignore[attr-defined]
         exc.value = val  # type: ignore[attr-defined]
@@ -251,7 +409,7 @@ class SPHSolver:
 
     def _active(self) -> np.ndarray:
         P = self.particles
-        return np.flatnonzero(P.kind[: P.n] == FLUID)
+        return np.flatnonzero(P.kind[: P.n_own] == FLUID)
 
     def sample(self) -> Sample:
         """Active fluid particles: ``x, u, volume = m/rho, alpha`` one-hot, ``rho, p``."""
@@ -270,7 +428,7 @@ class SPHSolver:
     def mass(self) -> dict[str, float]:
         """``sum m`` per fluid over fluid and deactivated particles (reduced over ranks)."""
         P = self.particles
-        n = P.n
+        n = P.n_own
         own = (P.kind[:n] == FLUID) | (P.kind[:n] == DEACTIVATED)
         out = {}
         for k, name in enumerate(self.fluid_names):
@@ -282,27 +440,41 @@ class SPHSolver:
         return out
 
     def counts(self) -> dict[str, int]:
-        n = int(np.count_nonzero(self.particles.kind[: self.particles.n] == FLUID))
+        n = int(np.count_nonzero(self.particles.kind[: self.particles.n_own] == FLUID))
         if self.comm is not None:
             n = self.comm.allreduce(n)
         return {"n_particles": n, "n_cells": 0}
 
     def write_fields(self, directory: Path, index: int) -> None:
-        """All live particles as ``directory/particles_{index:05d}.vtu`` (meshio)."""
+        """All live particles as ``directory/particles_{index:05d}.vtu`` (meshio), with
+        their global ``id``; on several ranks the owned particles are gathered to rank 0
+        and written there in id order, one file as serially (collective)."""
         from hybrid.io.vtu import write_particles
 
         P = self.particles
-        n = P.n
         self.refresh()
-        write_particles(Path(directory) / f"particles_{index:05d}.vtu", P.x[:n],
-                        {"u": P.u[:n], "rho": P.rho[:n], "p": P.p[:n],
-                         "fluid": P.fluid[:n].astype(np.int32),
-                         "kind": P.kind[:n].astype(np.int32)})
+        n = P.n_own
+        if self.halo is None:
+            x, u, rho, p, fluid, kind, gid = (P.x[:n], P.u[:n], P.rho[:n], P.p[:n],
+                                              P.fluid[:n], P.kind[:n], P.gid[:n])
+        else:
+            rows = np.column_stack([P.x[:n], P.u[:n], P.rho[:n], P.p[:n], P.fluid[:n],
+                                    P.kind[:n], P.gid[:n]])
+            rows = gather_rows(self.comm, rows, root=0)
+            if rows is None:
+                return
+            rows = rows[np.argsort(rows[:, 8], kind="stable")]
+            x, u, rho, p = rows[:, 0:2], rows[:, 2:4], rows[:, 4], rows[:, 5]
+            fluid, kind, gid = (np.rint(rows[:, k]).astype(np.int64) for k in (6, 7, 8))
+        write_particles(Path(directory) / f"particles_{index:05d}.vtu", x,
+                        {"u": u, "rho": rho, "p": p, "fluid": fluid.astype(np.int32),
+                         "kind": kind.astype(np.int32), "id": gid.astype(np.int64)})
 
     def describe(self) -> dict[str, Any]:
         """Terms built, kernel constants, particle counts by kind."""
         P = self.particles
-        kinds = {KIND_NAMES[k]: int(np.count_nonzero(P.kind[: P.n] == k)) for k in KIND_NAMES}
+        kinds = {KIND_NAMES[k]: int(np.count_nonzero(P.kind[: P.n_own] == k))
+                 for k in KIND_NAMES}
         return {"terms": list(self.terms.names()) + (["walls"] if self.has_walls else []),
                 "kernel": self.kernel.name, "H": self.kernel.H,
                 "h_sigma": self.kernel.h_sigma, "kinds": kinds}

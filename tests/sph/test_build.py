@@ -101,11 +101,13 @@ def test_ghosts_take_part_and_append_grows():
     assert (P.kind[: P.n] == FLUID).sum() == n0
 
 
-def test_multi_rank_rejected():
+def test_too_many_ranks_rejected():
+    """Slabs thinner than the halo width H + skin are refused, naming the limit."""
     class Comm:
-        size = 2
+        size = 20
+        rank = 0
 
-    with pytest.raises(ConfigError, match="one rank"):
+    with pytest.raises(ConfigError, match=r"ranks = 20 is not allowed.*at most 3 ranks"):
         build(box_scene(n=12), Comm())
 
 
