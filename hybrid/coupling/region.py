@@ -12,6 +12,10 @@ disagree, and asks ``signed_distance`` only for the rest, so the result equals
 - :class:`~hybrid.scene.Disc`: a point with ``|x - c|^2 <= (1 - 1e-9) r^2`` is inside
   with a margin far above round-off; the others go to the exact formula.
 - any other shape: the exact formula for every point.
+
+For a box the returned function also carries ``box = (lo, hi)``, so that a caller
+scanning particle arrays can pick the few rows outside the box in one pass
+(:func:`rows_outside_box`) and ask ``inside`` about those only.
 """
 
 from __future__ import annotations
@@ -20,7 +24,24 @@ from typing import Any, Callable
 
 import numpy as np
 
+from numba import njit
+
 from hybrid.scene import Box, Disc
+
+
+@njit(cache=True)
+def rows_outside_box(x, kind, n, sel, lo, hi):
+    """Indices ``i < n`` of kind ``sel`` not in the closed box ``lo <= x <= hi``: the
+    only ones of that kind a box's ``signed_distance`` can put outside."""
+    out = np.empty(n, dtype=np.int64)
+    k = 0
+    for i in range(n):
+        if kind[i] != sel:
+            continue
+        if (x[i, 0] < lo[0] or x[i, 0] > hi[0] or x[i, 1] < lo[1] or x[i, 1] > hi[1]):
+            out[k] = i
+            k += 1
+    return out[:k]
 
 
 def inside_test(shape: Any) -> Callable[[np.ndarray], np.ndarray]:
@@ -49,4 +70,7 @@ def inside_test(shape: Any) -> Callable[[np.ndarray], np.ndarray]:
             out[rest] = shape.signed_distance(x[rest]) <= 0.0
         return out
 
+    if isinstance(shape, Box):
+        #: the closed box: points in it are inside (see :func:`rows_outside_box`)
+        inside.box = (lo, hi)  # type: ignore[attr-defined]
     return inside

@@ -26,6 +26,7 @@ from numba import njit
 
 from hybrid.coupling.exchange import InterfaceExchange
 from hybrid.coupling.proximity import PointGrid, periodic_images
+from hybrid.coupling.region import rows_outside_box
 from hybrid.coupling.shepard import shepard_particles
 from hybrid.eos import density
 from hybrid.errors import SolverFailure
@@ -288,7 +289,11 @@ class CoupledStepper:
         segment is stuck there (the exchange removes those within reach): stop."""
         P = self.sph.particles
         n = P.n
-        rows = np.flatnonzero(P.kind[:n] == FLUID)
+        box = getattr(self.exchange.inside, "box", None)
+        if box is not None:  # only rows outside the closed box can be outside the region
+            rows = rows_outside_box(P.x, P.kind, n, FLUID, box[0], box[1])
+        else:
+            rows = np.flatnonzero(P.kind[:n] == FLUID)
         out = rows[~np.asarray(self.exchange.inside(P.x[rows]), dtype=bool)]
         if len(out) == 0:
             return

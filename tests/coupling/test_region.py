@@ -30,3 +30,21 @@ def test_inside_equals_signed_distance(shape):
     fast = inside_test(shape)(x)
     assert fast.dtype == bool and np.array_equal(fast, exact)
     assert exact.any() and (~exact).any()
+
+
+def test_rows_outside_box_are_the_fluid_rows_the_box_test_rejects():
+    from hybrid.coupling.region import rows_outside_box
+
+    shape = Box((0.0, 0.25), (1.0, 0.75))
+    x = points(np.random.default_rng(6), shape)
+    kind = np.random.default_rng(7).integers(0, 4, len(x)).astype(np.int32)
+    n = len(x) - 100
+    test = inside_test(shape)
+    rows = rows_outside_box(x, kind, n, np.int32(0), *test.box)
+    fluid = np.flatnonzero(kind[:n] == 0)
+    want = fluid[~test(x[fluid])]
+    # a superset of the fluid rows outside the region (the same but for points within
+    # a subnormal distance of a side, which signed_distance rounds to 0, inside), and
+    # asking inside() about those rows only gives exactly those outside
+    assert len(want) > 100 and set(want) <= set(rows) and np.all(kind[rows] == 0)
+    assert np.array_equal(rows[~test(x[rows])], want)
