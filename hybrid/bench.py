@@ -5,11 +5,13 @@ from __future__ import annotations
 from typing import Any
 
 
-def run_bench(what: str, n: int | None = None, steps: int | None = None) -> dict[str, Any]:
-    """Run benchmark ``what`` (``sph``, ``vof``, ``coupled`` or ``skip``).
+def run_bench(what: str, n: int | None = None, steps: int | None = None,
+              case: str | None = None, comm: Any = None) -> dict[str, Any]:
+    """Run benchmark ``what`` (``sph``, ``vof``, ``coupled``, ``skip`` or ``scaling``).
 
-    ``n`` is the particle count (sph, skip), cells per side (vof) or ``L/dx`` (coupled);
-    None takes the benchmark's default.
+    ``n`` is the particle count (sph, skip, scaling), cells per side (vof) or ``L/dx``
+    (coupled); None takes the benchmark's default. ``case`` picks the SPH box (``tg`` or
+    ``kh``); ``comm`` distributes the SPH benchmark over its ranks.
     """
     kwargs: dict[str, Any] = {}
     if steps is not None:
@@ -19,7 +21,17 @@ def run_bench(what: str, n: int | None = None, steps: int | None = None) -> dict
 
         if n is not None:
             kwargs["n_particles"] = n
+        if case is not None:
+            kwargs["case"] = case
+        if comm is not None and comm.size > 1:
+            kwargs["comm"] = comm
         return bench(**kwargs)
+    if what == "scaling":
+        from hybrid.sph.scaling import scaling
+
+        if n is not None:
+            kwargs["n_particles"] = n
+        return scaling(**kwargs)
     if what == "vof":
         from hybrid.vof_fem.bench import bench
 

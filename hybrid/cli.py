@@ -74,7 +74,12 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_bench(args: argparse.Namespace) -> int:
     from hybrid.bench import run_bench
 
-    result = run_bench(args.what, args.n, args.steps)
+    comm = None
+    if args.what == "sph":
+        from mpi4py import MPI
+
+        comm = MPI.COMM_WORLD
+    result = run_bench(args.what, args.n, args.steps, case=args.case, comm=comm)
     if _rank() == 0:
         if args.json:
             print(json.dumps(result))
@@ -121,9 +126,12 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("--quiet", action="store_true", help="no progress bar")
     q.set_defaults(func=cmd_run)
     q = sub.add_parser("bench", help="performance benchmarks")
-    q.add_argument("what", choices=["sph", "vof", "coupled", "skip"])
+    q.add_argument("what", choices=["sph", "vof", "coupled", "skip", "scaling"],
+                   help="scaling: SPH KH on 1 and 2 ranks (runs mpirun itself)")
     q.add_argument("-n", type=int, default=None,
-                   help="particles (sph, skip), cells per side (vof), L/dx (coupled)")
+                   help="particles (sph, skip, scaling), cells per side (vof), L/dx (coupled)")
+    q.add_argument("--case", choices=["tg", "kh"], default=None,
+                   help="sph: Taylor-Green box (default) or the Kelvin-Helmholtz box")
     q.add_argument("--steps", type=int, default=None)
     q.add_argument("--json", action="store_true", help="one JSON object on stdout")
     q.set_defaults(func=cmd_bench)

@@ -5,7 +5,9 @@
 ``continuity``, ``momentum``, ``shifting`` (the terms), ``rates`` (the fused,
 specialised neighbour loop), ``walls`` (Adami dummy particles), ``state`` (EOS and
 per-particle passes), ``integrator`` (two-stage scheme, step limits), ``solver``,
-``builder``, ``bench``.
+``builder``, ``bench``; over MPI ranks: ``decomposition`` (slabs), ``halo``,
+``migration``, ``exchange`` (packing and point-to-point messages), ``gather``,
+``scaling`` (1 against 2 ranks).
 """
 
 from __future__ import annotations

@@ -10,6 +10,12 @@ difference is that term's cost.
 
 ``skip_bench`` shows the saving from building only what a scene needs: the same
 particles run as single-fluid inviscid and as two-fluid viscous.
+
+With a communicator of several ranks (``hybrid bench sph`` under ``mpirun``) the same
+box is decomposed into slabs; the figures are global (slowest rank's wall time, all
+particles) and the time split is given per rank (``comm``: halo exchanges, migration
+and the per-stage reductions), with the bytes of particle data sent per step.
+:mod:`hybrid.sph.scaling` runs this at 1 and 2 ranks for the strong and weak scaling.
 """
 
 from __future__ import annotations
@@ -93,7 +99,7 @@ def _time_steps(s: Any, steps: int, cpu: list | None = None) -> float:
 
 def _pairs_within_H(s: Any) -> float:
     P, nl = s.particles, s.nl
-    n = P.n
+    n = P.n_own
     cnt = nl.end[:n] - nl.start[:n]
     i = np.repeat(np.arange(n), cnt)
     j = np.concatenate([nl.neighbours(k) for k in range(n)]).astype(np.int64)
@@ -159,7 +165,7 @@ def term_split(s: Any, repeat: int = 7) -> dict[str, float]:
 
 
 def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
-          term_split_on: bool = True) -> dict[str, Any]:
+          term_split_on: bool = True, comm: Any = None) -> dict[str, Any]:
     """Time ``steps`` steps of the ``case`` box with about ``n_particles`` particles.
 
     Returns ``particle_steps_per_s``, ``n_particles``, ``steps``, ``wall_s``, ``cpu_s``
@@ -168,6 +174,11 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
     ``neighbour_pairs_per_particle`` (within ``H``) and ``verlet_entries_per_particle``
     (within ``H + skin``), ``threads``, ``time_split_s`` (per part of the step) and,
     with ``term_split_on``, ``term_split_s`` (per physics term of the rate loop).
+
+    On ``comm`` of several ranks also ``ranks``, ``time_split_s`` as the maximum over
+    ranks and ``time_split_per_rank_s``, ``comm_fraction`` (largest ``comm`` share of
+    a rank's wall time), ``halo_particles`` (summed over ranks), ``bytes_per_step``
+    (particle data sent, all ranks) and ``migrated_per_step``; no term split.
     """
     import numba
 
@@ -181,11 +192,20 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
         from hybrid.errors import ConfigError
 
         raise ConfigError(f"case = {case!r} is not allowed: 'tg' or 'kh'")
-    s = build(sc)
+    distributed = comm is not None and comm.size > 1
+    s = build(sc, comm if distributed else None)
     n = s.counts()["n_particles"]
     _time_steps(s, 2)  # JIT and first neighbour build
     cpu: list[float] = []
+    if distributed:
+        bytes0, mig0 = s.halo.bytes_sent, s.migrated
+        comm.Barrier()
     wall = _time_steps(s, steps, cpu)
+    if distributed:
+        from mpi4py import MPI
+
+        local_wall = wall
+        wall = comm.allreduce(wall, op=MPI.MAX)
     out: dict[str, Any] = {
         "case": case,
         "scene": sc.name,
@@ -197,7 +217,7 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
         "cpu_s": cpu[0],
         "particle_steps_per_cpu_s": n * steps / cpu[0],
         "neighbour_pairs_per_particle": _pairs_within_H(s),
-        "verlet_entries_per_particle": s.nl.pairs_per_particle(s.particles.n),
+        "verlet_entries_per_particle": s.nl.pairs_per_particle(s.particles.n_own),
         "neighbour_builds": s.nl.builds,
         "threads": numba.get_num_threads(),
         "threading_layer": numba.threading_layer(),
@@ -206,6 +226,23 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
         "cpus": os.cpu_count(),
         "machine": platform.processor() or platform.machine(),
     }
+    if distributed:
+        split = comm.allgather(dict(s.timers))
+        out["ranks"] = comm.size
+        out["cpu_s"] = comm.allreduce(cpu[0])
+        out["particle_steps_per_cpu_s"] = n * steps / out["cpu_s"]
+        out["time_split_s"] = {k: max(d[k] for d in split) for k in split[0]}
+        out["time_split_per_rank_s"] = split
+        out["comm_fraction"] = comm.allreduce(s.timers["comm"] / local_wall, op=MPI.MAX)
+        out["halo_particles"] = comm.allreduce(s.particles.n_halo)
+        out["bytes_per_step"] = comm.allreduce(s.halo.bytes_sent - bytes0) / steps
+        out["migrated_per_step"] = comm.allreduce(s.migrated - mig0) / steps
+        out["neighbour_pairs_per_particle"] = comm.allreduce(
+            _pairs_within_H(s) * s.particles.n_own) / n
+        out["verlet_entries_per_particle"] = comm.allreduce(
+            s.nl.pairs_per_particle(s.particles.n_own) * s.particles.n_own) / n
+        return out
+    out["ranks"] = 1
     if term_split_on:
         out["term_split_s"] = term_split(s)
     return out

@@ -2,6 +2,8 @@
 
 import json
 
+import pytest
+
 from hybrid.sph.bench import bench, skip_bench
 
 
@@ -23,3 +25,41 @@ def test_bench_kh_and_skip():
     assert "viscous" not in s["single_fluid_inviscid"]["terms"]
     assert "viscous" in s["two_fluid_viscous"]["terms"]
     assert s["cost_ratio_two_fluid_viscous_over_single_inviscid"] > 0
+
+
+@pytest.mark.mpi
+def test_bench_kh_on_the_ranks_reports_ranks_and_comm():
+    from mpi4py import MPI
+
+    comm = MPI.COMM_WORLD
+    r = bench(n_particles=2592, steps=3, case="kh", term_split_on=False, comm=comm)
+    json.dumps(r)
+    assert r["ranks"] == comm.size and r["n_particles"] == 2 * 36 * 36
+    assert r["particle_steps_per_s"] > 0
+    assert 20 < r["neighbour_pairs_per_particle"] < 32
+    if comm.size > 1:
+        assert "comm" in r["time_split_s"] and len(r["time_split_per_rank_s"]) == comm.size
+        assert 0 < r["comm_fraction"] < 1
+        # 2 periodic ranks: each sends both its edges, ~ 2 * 2 * 4 rows of 36 particles,
+        # 7 doubles each (one update per stage, two stages)
+        assert r["halo_particles"] > 0
+        per_stage = r["halo_particles"] * 7 * 8
+        assert 2 * per_stage <= r["bytes_per_step"] <= 2.5 * per_stage
+
+
+def test_scaling_parses_the_runs(monkeypatch):
+    """``scaling`` keeps the fastest repeat and forms the speed-up and cost ratio."""
+    from hybrid.sph import scaling as S
+
+    walls = {(1, 1000): [2.0, 1.8], (2, 1000): [1.2, 1.0], (1, 500): [1.0, 0.9]}
+
+    def fake(ranks, n, steps):
+        w = walls[(ranks, n)].pop(0)
+        return {"ranks": ranks, "n_particles": n, "steps": steps, "wall_s": w,
+                "particle_steps_per_s": n * steps / w, "load_before": 0.5}
+
+    monkeypatch.setattr(S, "run_ranks", fake)
+    r = S.scaling(n_particles=1000, steps=10, repeats=2)
+    assert r["strong_speedup"] == pytest.approx(1.8 / 1.0)
+    assert r["weak_cost_ratio"] == pytest.approx((1.0 / 1000) / (0.9 / 500))
+    assert r["runs"]["1_rank_N"]["wall_s_all"] == [2.0, 1.8]
