@@ -144,9 +144,11 @@ class InterfaceExchange:
         vol = m / rho
         dm_star = np.zeros(len(cand))
         share = np.zeros((S, F))
-        # a candidate's base is a_i = A_s (rho_i/rho0)^((1-d)/d) wide (eq. (8))
-        a_i = self.area[0] * (rho[cand] / self.rho0[fluid[cand]]) ** ((1.0 - self.d) / self.d)
-        seg_ptr, seg_idx = self._segment_lists(x_old[cand], 0.5 * a_i)
+        # a candidate's base is a_i = A_s (rho_i/rho0)^((1-d)/d) wide (eq. (8)), widest
+        # for the smallest rho_i/rho0: one bound for all of them
+        q_min = float(np.min(rho[cand] / self.rho0[fluid[cand]])) if len(cand) else 1.0
+        a_max = self.area[0] * q_min ** ((1.0 - self.d) / self.d)
+        seg_ptr, seg_idx = self._segment_lists(x_old[cand], np.full(len(cand), 0.5 * a_max))
         boundary_exchange(cand, x_old, ut, rho, vol, fluid, self.rho0, self.r, self.n,
                           self.t, self.area, dt, float(self.d), reach, seg_ptr, seg_idx,
                           dm_star, share)
