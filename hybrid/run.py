@@ -105,6 +105,9 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
     quiet : no progress bar.
     max_steps : stop after this many steps (smoke tests and benchmarks).
     checkpoint_every : write the full state to ``out/checkpoint`` every this many steps
+        (a resumed run keeps the schedule of the checkpoint unless given another; a run
+        resumed from a scheduled checkpoint ends bitwise as the uninterrupted run with
+        the same schedule, serially)
         (atomically; :mod:`hybrid.io.checkpoint`).
     resume : continue from the checkpoint in ``out`` instead of the initial condition.
     """
@@ -170,6 +173,8 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
         field_index, next_out, next_ser = meta["field_index"], meta["next_out"], meta["next_ser"]
         mass0, dt_min, dt_max = meta["mass0"], meta["dt_min"], meta["dt_max"]
         wall_before = meta["wall_s"]
+        if checkpoint_every is None:  # the resumed run keeps the schedule it was run with
+            checkpoint_every = meta.get("checkpoint_every")
     else:
         if out is not None and checkpoint_every and rank == 0:
             checkpoint.clear(out)  # a fresh run never resumes an older run's state
@@ -189,7 +194,10 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
                 "next_out": next_out, "next_ser": next_ser, "mass0": mass0,
                 "dt_min": dt_min, "dt_max": dt_max,
                 "wall_s": wall_before + _time.perf_counter() - wall0,
-                "code_version": code_version(), "ranks": 1 if comm is None else comm.size}
+                "code_version": code_version(), "ranks": 1 if comm is None else comm.size,
+                "checkpoint_every": checkpoint_every}
+        if hasattr(solver, "on_checkpoint"):  # e.g. the VoF's AMG: set up afresh next
+            solver.on_checkpoint()
         d = checkpoint.write(out, solver, meta, rank)  # type: ignore[arg-type]
         last_checkpoint = f"{d} (step {solver.step_index}, t = {solver.t:.6g})"
 

@@ -332,6 +332,10 @@ class CoupledStepper:
         m = self.outer.net_inflow() if hasattr(self.outer, "net_inflow") else np.zeros(self.F)
         return {name: float(m[k]) for k, name in enumerate(self.fluid_names)}
 
+    def on_checkpoint(self) -> None:
+        if hasattr(self.outer, "on_checkpoint"):
+            self.outer.on_checkpoint()
+
     def restore_last_good(self) -> None:
         self.sph.restore_last_good()
         if hasattr(self.outer, "restore_last_good"):

@@ -142,5 +142,8 @@ class VoFOuter:
     def write_fields(self, directory: Path, index: int) -> None:
         self.vof.write_fields(directory, index)
 
+    def on_checkpoint(self) -> None:
+        self.vof.on_checkpoint()
+
     def restore_last_good(self) -> None:
         self.vof.restore_last_good()

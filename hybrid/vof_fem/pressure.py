@@ -160,6 +160,14 @@ class PressureSystem:
         self.last_iterations = 0
         self.pc_reuse = max(1, int(pc_reuse))
         self.solves = 0
+        #: solve count at which the preconditioner is next set up (then every pc_reuse)
+        self.next_setup = 0
+
+    def rebuild_next(self) -> None:
+        """Set the preconditioner up afresh at the next solve. Called when a checkpoint is
+        written: a resumed run has no AMG hierarchy to reuse, so the uninterrupted run
+        rebuilds at the same solve, and both continue bitwise alike."""
+        self.next_setup = self.solves
 
     def assemble(self, coef, cdiag, bc_cell, bcoef) -> None:
         """Refill the matrix with face coefficients and the diagonal terms."""
@@ -180,7 +188,10 @@ class PressureSystem:
         self.b.array[:] = rhs
         self.x.array[:] = guess
         # rebuild the preconditioner every pc_reuse solves (the matrix changes slowly)
-        self.ksp.getPC().setReusePreconditioner(self.solves % self.pc_reuse != 0)
+        setup = self.solves >= self.next_setup
+        if setup:
+            self.next_setup = self.solves + self.pc_reuse
+        self.ksp.getPC().setReusePreconditioner(not setup)
         self.solves += 1
         self.ksp.solve(self.b, self.x)
         reason = self.ksp.getConvergedReason()

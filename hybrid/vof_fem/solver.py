@@ -134,6 +134,12 @@ class VoFSolver:
         self.step_index += 1
         self.check()
 
+    def on_checkpoint(self) -> None:
+        """A checkpoint is being written: the pressure preconditioner is set up afresh at
+        the next solve (as it must be in a run resumed from it)."""
+        if self.flow is not None:
+            self.flow.pressure.rebuild_next()
+
     def restore_last_good(self) -> None:
         t, step, alpha, rest = self._last_good
         self.t, self.step_index = t, step

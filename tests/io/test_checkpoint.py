@@ -46,6 +46,43 @@ def test_vof_resume_is_bitwise(tmp_path):
     assert whole.series == resumed.series
 
 
+def _vof_state(vof):
+    n = vof.fv.n_own
+    return {"alpha": vof.alpha[:n], "p": vof.p[:n], "u": vof.u[:n], "mk": vof.flow.mk[:, :n]}
+
+
+def test_pressure_coupled_vof_resume_is_bitwise(tmp_path):
+    """The AMG hierarchy is set up afresh after every checkpoint (in the run that writes
+    it and in the run resumed from it), so the pressure-coupled VoF resumes bitwise."""
+    scene = make("kelvin_helmholtz", {"mode": "vof", "resolution": 48, "t_end": 0.3,
+                                      "density_ratio": 2.0})
+    whole = run(scene, out=tmp_path / "whole", quiet=True, checkpoint_every=4)
+    stopped = tmp_path / "stopped"
+    run(scene, out=stopped, quiet=True, checkpoint_every=4, max_steps=8)
+    resumed = run(scene, out=stopped, quiet=True, resume=True)
+    assert resumed.solver.step_index == whole.solver.step_index > 8
+    a, b = _vof_state(whole.solver), _vof_state(resumed.solver)
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+    assert whole.series == resumed.series
+
+
+def test_coupled_resume_is_bitwise(tmp_path):
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.02})
+    whole = run(scene, out=tmp_path / "whole", quiet=True, checkpoint_every=8)
+    stopped = tmp_path / "stopped"
+    run(scene, out=stopped, quiet=True, checkpoint_every=8, max_steps=16)
+    resumed = run(scene, out=stopped, quiet=True, resume=True)
+    assert resumed.solver.step_index == whole.solver.step_index > 16
+    a, b = particle_state(whole.solver.sph), particle_state(resumed.solver.sph)
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+    a, b = _vof_state(whole.solver.outer.vof), _vof_state(resumed.solver.outer.vof)
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+    assert whole.series == resumed.series
+
+
 def test_resume_without_checkpoint_is_a_clear_error(tmp_path):
     with pytest.raises(ConfigError, match="no checkpoint"):
         run(make("taylor_green", {"nx": 12}), out=tmp_path, quiet=True, resume=True)
