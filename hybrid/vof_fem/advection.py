@@ -70,6 +70,72 @@ def _clip_to_cell(px, py, m, cvx, cvy, nv, d, bx, by, cx_, cy_):
 
 
 @njit(cache=True)
+def _uniform_flag(plic, cand, k0, k1):
+    """The flag shared by candidate cells ``cand[k0:k1]`` when all are EMPTY or all
+    FULL, else -1 (the face needs its swept polygon)."""
+    fl = plic[cand[k0], 0]
+    if fl == MIXED:
+        return -1
+    for k in range(k0 + 1, k1):
+        if plic[cand[k], 0] != fl:
+            return -1
+    return fl
+
+
+@njit(cache=True)
+def _face_flux(f, fo, fn, fa, fb, k0, k1, cand, ax, ay, bxb, byb, mx, my, vf, alpha,
+               plic, cvx, cvy, nvert, cx, cy, px, py, bx, by, tx, ty):
+    """Fluid-0 volume through face ``f`` from its swept polygon (see
+    :func:`face_fluxes`); ``(ax, ay)``, ``(bxb, byb)``, ``(mx, my)`` are the traced-back
+    end points and midpoint, ``vf`` the face's ``Phi dt``."""
+    px[0] = fa[f, 0]
+    py[0] = fa[f, 1]
+    px[1] = fb[f, 0]
+    py[1] = fb[f, 1]
+    px[2] = bxb
+    py[2] = byb
+    px[4] = ax
+    py[4] = ay
+    # fifth vertex: the traced-back midpoint, moved so that the area is exactly Phi dt
+    ex = px[4] - px[2]
+    ey = py[4] - py[2]
+    el = np.sqrt(ex * ex + ey * ey)
+    px[3] = mx
+    py[3] = my
+    if el > 0.0:
+        area = 0.0
+        for i in range(5):
+            j = i + 1 if i < 4 else 0
+            area += px[i] * py[j] - px[j] * py[i]
+        area *= 0.5
+        # moving m' by lam * rot(e)/el changes the area by lam * el / 2
+        lam = 2.0 * (vf - area) / el
+        px[3] += lam * ey / el
+        py[3] -= lam * ex / el
+    covered = 0.0
+    fluid = 0.0
+    for k in range(k0, k1):
+        d = cand[k]
+        m = _clip_to_cell(px, py, 5, cvx, cvy, nvert[d], d, bx, by, tx, ty)
+        if m < 3:
+            continue
+        area = signed_area(bx, by, m)
+        covered += area
+        flag = plic[d, 0]
+        if flag == FULL:
+            fluid += area
+        elif flag == MIXED:
+            nx = plic[d, 1]
+            ny = plic[d, 2]
+            s = plic[d, 3] + nx * cx[d] + ny * cy[d]
+            q = clip(bx, by, m, nx, ny, s, tx, ty)
+            if q >= 3:
+                fluid += signed_area(tx, ty, q)
+    up = fo[f] if vf >= 0.0 else fn[f]
+    return fluid + (vf - covered) * alpha[up]
+
+
+@njit(cache=True)
 def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, m_back, vflux, alpha,
                 plic, cvx, cvy, nvert, cx, cy, out):
     """Fluid-0 volume ``out[f]`` crossing each interior face in one step.
@@ -79,6 +145,7 @@ def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, m_back, vflux, a
     ``Phi dt``) is intersected with every cell around the face's
     end points (``cand``) and, in mixed cells, with the PLIC half-plane; ``a_back,
     b_back`` (nf, 2) are the traced-back end points, ``vflux`` the exact ``Phi dt``.
+    Faces whose candidate cells are all full (all empty) carry ``Phi dt`` (zero).
     """
     px = np.empty(5)
     py = np.empty(5)
@@ -89,60 +156,82 @@ def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, m_back, vflux, a
     for f in range(fo.shape[0]):
         k0 = cand_ptr[f]
         k1 = cand_ptr[f + 1]
-        fl = plic[cand[k0], 0]
-        uniform = True
-        for k in range(k0 + 1, k1):
-            if plic[cand[k], 0] != fl:
-                uniform = False
-                break
-        if uniform and fl != MIXED:
+        fl = _uniform_flag(plic, cand, k0, k1)
+        if fl >= 0:
             out[f] = vflux[f] if fl == FULL else 0.0
             continue
-        px[0] = fa[f, 0]
-        py[0] = fa[f, 1]
-        px[1] = fb[f, 0]
-        py[1] = fb[f, 1]
-        px[2] = b_back[f, 0]
-        py[2] = b_back[f, 1]
-        px[4] = a_back[f, 0]
-        py[4] = a_back[f, 1]
-        # fifth vertex: the traced-back midpoint, moved so that the area is exactly Phi dt
-        ex = px[4] - px[2]
-        ey = py[4] - py[2]
-        el = np.sqrt(ex * ex + ey * ey)
-        px[3] = m_back[f, 0]
-        py[3] = m_back[f, 1]
-        if el > 0.0:
-            area = 0.0
-            for i in range(5):
-                j = i + 1 if i < 4 else 0
-                area += px[i] * py[j] - px[j] * py[i]
-            area *= 0.5
-            # moving m' by lam * rot(e)/el changes the area by lam * el / 2
-            lam = 2.0 * (vflux[f] - area) / el
-            px[3] += lam * ey / el
-            py[3] -= lam * ex / el
-        covered = 0.0
-        fluid = 0.0
-        for k in range(k0, k1):
-            d = cand[k]
-            m = _clip_to_cell(px, py, 5, cvx, cvy, nvert[d], d, bx, by, tx, ty)
-            if m < 3:
-                continue
-            area = signed_area(bx, by, m)
-            covered += area
-            flag = plic[d, 0]
-            if flag == FULL:
-                fluid += area
-            elif flag == MIXED:
-                nx = plic[d, 1]
-                ny = plic[d, 2]
-                s = plic[d, 3] + nx * cx[d] + ny * cy[d]
-                q = clip(bx, by, m, nx, ny, s, tx, ty)
-                if q >= 3:
-                    fluid += signed_area(tx, ty, q)
-        up = fo[f] if vflux[f] >= 0.0 else fn[f]
-        out[f] = fluid + (vflux[f] - covered) * alpha[up]
+        out[f] = _face_flux(f, fo, fn, fa, fb, k0, k1, cand, a_back[f, 0], a_back[f, 1],
+                            b_back[f, 0], b_back[f, 1], m_back[f, 0], m_back[f, 1],
+                            vflux[f], alpha, plic, cvx, cvy, nvert, cx, cy, px, py, bx, by,
+                            tx, ty)
+
+
+@njit(cache=True)
+def split_faces(cand_ptr, cand, plic, vflux, out, faces):
+    """Fluxes of the faces between pure cells; list the others.
+
+    Faces whose candidate cells are all full get ``out[f] = Phi dt``, all empty
+    ``0`` (as in :func:`face_fluxes`); the remaining faces (near the interface) are
+    written to ``faces``, ascending. Returns their count.
+    """
+    k = 0
+    for f in range(cand_ptr.shape[0] - 1):
+        fl = _uniform_flag(plic, cand, cand_ptr[f], cand_ptr[f + 1])
+        if fl >= 0:
+            out[f] = vflux[f] if fl == FULL else 0.0
+        else:
+            faces[k] = f
+            k += 1
+    return k
+
+
+@njit(cache=True)
+def face_end_points(faces, end_a, end_b, slot, ends, ia, ib):
+    """Distinct end points of the listed faces.
+
+    ``end_a[f], end_b[f]`` number the end points of face ``f``; ``ends[:k]`` receives
+    the distinct numbers of those of ``faces`` in order of first use, ``ia[i], ib[i]``
+    the positions in ``ends`` of face ``faces[i]``'s ends. ``slot`` (one per end point)
+    must be all ``-1`` and is left so. Returns ``k``.
+    """
+    k = 0
+    for i in range(faces.shape[0]):
+        f = faces[i]
+        for j in range(2):
+            e = end_a[f] if j == 0 else end_b[f]
+            if slot[e] < 0:
+                slot[e] = k
+                ends[k] = e
+                k += 1
+            if j == 0:
+                ia[i] = slot[e]
+            else:
+                ib[i] = slot[e]
+    for i in range(k):
+        slot[ends[i]] = -1
+    return k
+
+
+@njit(cache=True)
+def face_fluxes_listed(faces, fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, m_back,
+                       vflux, alpha, plic, cvx, cvy, nvert, cx, cy, out):
+    """:func:`face_fluxes` of the listed faces only (see :func:`split_faces`).
+
+    ``a_back, b_back, m_back`` (len(faces), 2) are the traced-back end points and
+    midpoint of ``faces[i]`` in row ``i``.
+    """
+    px = np.empty(5)
+    py = np.empty(5)
+    bx = np.empty(MAXV)
+    by = np.empty(MAXV)
+    tx = np.empty(MAXV)
+    ty = np.empty(MAXV)
+    for i in range(faces.shape[0]):
+        f = faces[i]
+        out[f] = _face_flux(f, fo, fn, fa, fb, cand_ptr[f], cand_ptr[f + 1], cand,
+                            a_back[i, 0], a_back[i, 1], b_back[i, 0], b_back[i, 1],
+                            m_back[i, 0], m_back[i, 1], vflux[f], alpha, plic, cvx, cvy,
+                            nvert, cx, cy, px, py, bx, by, tx, ty)
 
 
 @njit(cache=True)
@@ -175,6 +264,23 @@ def apply_divergence_source(alpha_old, beta, vol, fo, fn, vflux, n_own, out):
 
 
 @njit(cache=True)
+def _transfer(ao, aq, vo, vq, wo, wq):
+    """Volume moved from ``o`` to ``q`` by one face of a bounding sweep."""
+    t = 0.0
+    # excess above 1 flows to room below 1
+    if ao > 1.0 and aq < 1.0:
+        t += min((ao - 1.0) * vo * wo, (1.0 - max(aq, 0.0)) * vq * wq)
+    if aq > 1.0 and ao < 1.0:
+        t -= min((aq - 1.0) * vq * wq, (1.0 - max(ao, 0.0)) * vo * wo)
+    # deficit below 0 is filled from content above 0
+    if ao < 0.0 and aq > 0.0:
+        t -= min(-ao * vo * wo, min(aq, 1.0) * vq * wq)
+    if aq < 0.0 and ao > 0.0:
+        t += min(-aq * vq * wq, min(ao, 1.0) * vo * wo)
+    return t
+
+
+@njit(cache=True)
 def bound_transfer(alpha, vol, nvert, fo, fn, n_own, out):
     """One sweep of face-local conservative bounding; returns the largest violation.
 
@@ -190,19 +296,7 @@ def bound_transfer(alpha, vol, nvert, fo, fn, n_own, out):
         aq = alpha[q]
         if 0.0 <= ao <= 1.0 and 0.0 <= aq <= 1.0:
             continue
-        wo = 1.0 / nvert[o]
-        wq = 1.0 / nvert[q]
-        t = 0.0
-        # excess above 1 flows to room below 1
-        if ao > 1.0 and aq < 1.0:
-            t += min((ao - 1.0) * vol[o] * wo, (1.0 - max(aq, 0.0)) * vol[q] * wq)
-        if aq > 1.0 and ao < 1.0:
-            t -= min((aq - 1.0) * vol[q] * wq, (1.0 - max(ao, 0.0)) * vol[o] * wo)
-        # deficit below 0 is filled from content above 0
-        if ao < 0.0 and aq > 0.0:
-            t -= min(-ao * vol[o] * wo, min(aq, 1.0) * vol[q] * wq)
-        if aq < 0.0 and ao > 0.0:
-            t += min(-aq * vol[q] * wq, min(ao, 1.0) * vol[o] * wo)
+        t = _transfer(ao, aq, vol[o], vol[q], 1.0 / nvert[o], 1.0 / nvert[q])
         if o < n_own:
             out[o] -= t
         if q < n_own:
@@ -213,6 +307,85 @@ def bound_transfer(alpha, vol, nvert, fo, fn, n_own, out):
         if v > worst:
             worst = v
     return worst
+
+
+@njit(cache=True)
+def bound_sweep(alpha, vol, nvert, fo, fn, n_own, cf_ptr, cf, mark, fbuf, work):
+    """:func:`bound_transfer` in place on ``alpha[:n_own]``, visiting only the faces
+    of cells outside ``[0, 1]``.
+
+    ``cf_ptr, cf``: CSR of the interior faces of every extended cell; ``mark`` (bool,
+    one per face) must be all ``False`` and is left so; ``fbuf`` (one per face) and
+    ``work`` (owned cells) are scratch. The faces are visited in ascending order and
+    every owned cell is rescaled as ``(alpha V) / V``, so the result is bit for bit
+    that of :func:`bound_transfer`. Returns the number of faces visited.
+    """
+    k = 0
+    for c in range(alpha.shape[0]):
+        a = alpha[c]
+        if 0.0 <= a <= 1.0:
+            continue
+        for j in range(cf_ptr[c], cf_ptr[c + 1]):
+            f = cf[j]
+            if not mark[f]:
+                mark[f] = True
+                fbuf[k] = f
+                k += 1
+    sel = np.sort(fbuf[:k])
+    for c in range(n_own):
+        work[c] = alpha[c] * vol[c]
+    for i in range(k):
+        f = sel[i]
+        mark[f] = False
+        o = fo[f]
+        q = fn[f]
+        t = _transfer(alpha[o], alpha[q], vol[o], vol[q], 1.0 / nvert[o], 1.0 / nvert[q])
+        if o < n_own:
+            work[o] -= t
+        if q < n_own:
+            work[q] += t
+    for c in range(n_own):
+        alpha[c] = work[c] / vol[c]
+    return k
+
+
+@njit(cache=True)
+def violation(alpha, n_own):
+    """``max_c max(alpha_c - 1, -alpha_c)`` over the owned cells (NaN if one is NaN,
+    ``-inf`` without cells)."""
+    worst = -np.inf
+    for c in range(n_own):
+        a = alpha[c]
+        if a != a:
+            return a
+        v = max(a - 1.0, -a)
+        if v > worst:
+            worst = v
+    return worst
+
+
+def cell_faces(fo: np.ndarray, fn: np.ndarray, n_ext: int) -> tuple[np.ndarray, np.ndarray]:
+    """CSR ``(ptr, faces)`` of the interior faces of every extended cell (ascending).
+
+    Parameters
+    ----------
+    fo, fn : ndarray of int
+        Owner and neighbour (extended numbering) of each interior face.
+    n_ext : int
+        Number of extended cells.
+
+    Returns
+    -------
+    ptr : ndarray of int64, shape (n_ext + 1,)
+    faces : ndarray of int64, shape (2 * len(fo),)
+    """
+    nf = len(fo)
+    cells = np.concatenate([fo, fn]).astype(np.int64)
+    faces = np.concatenate([np.arange(nf), np.arange(nf)]).astype(np.int64)
+    order = np.lexsort((faces, cells))
+    ptr = np.zeros(n_ext + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cells, minlength=n_ext), out=ptr[1:])
+    return ptr, faces[order]
 
 
 @njit(cache=True)

@@ -79,23 +79,37 @@ class VoFSolver:
         self.recon = Reconstruction(fv)
         self.flux = np.zeros(len(fv.fo))
         self._work = np.zeros(fv.n_own)
+        # bounding sweeps visit the faces of the cells out of [0, 1] only
+        self._cf_ptr, self._cf = adv.cell_faces(fv.fo, fv.fn, fv.n_ext)
+        self._fmark = np.zeros(len(fv.fo), dtype=np.bool_)
+        self._fbuf = np.empty(len(fv.fo), dtype=np.int64)
         x = np.column_stack([fv.cx, fv.cy])
+        self._u_stale = False
         self.u = np.asarray(scene.initial.velocity(x), dtype=float).copy()
         self.prescribed: PrescribedFlow | None = PRESCRIBED.get(scene.name)
         if self.prescribed is not None:
             pf = self.prescribed
             self._psi_a = pf.stream(fv.fa)
             self._psi_b = pf.stream(fv.fb)
+            self._dpsi = self._psi_a - self._psi_b
             self._vflux = np.zeros(len(fv.fo))
             self._fm = np.column_stack([fv.fmx, fv.fmy])
+            self._xc = x
             # the faces' end points are shared (each vertex by up to ~8 face ends): trace
-            # each distinct point once per step
+            # each distinct point once per step, and only those of faces near the
+            # interface (the others carry Phi dt or nothing: no swept polygon)
             ends = np.concatenate([fv.fa, fv.fb])
             self._ends, inv = np.unique(ends, axis=0, return_inverse=True)
             nf = len(fv.fa)
-            self._end_a, self._end_b = inv[:nf], inv[nf:]
+            self._end_a = inv[:nf].astype(np.int64)
+            self._end_b = inv[nf:].astype(np.int64)
+            self._faces = np.empty(nf, dtype=np.int64)
+            self._ia = np.empty(nf, dtype=np.int64)
+            self._ib = np.empty(nf, dtype=np.int64)
+            self._slot = np.full(len(self._ends), -1, dtype=np.int64)
+            self._end_list = np.empty(len(self._ends), dtype=np.int64)
             # |Phi| summed per owned cell at g = g_max (convective Courant number)
-            self._co_sum = _abs_flux_sum(fv, np.abs(self._psi_a - self._psi_b) * pf.g_max)
+            self._co_sum = _abs_flux_sum(fv, np.abs(self._dpsi) * pf.g_max)
             self.u = pf.velocity(x) * pf.g(0.0)
             self.flow = None
             self.p = np.zeros(fv.n_ext)
@@ -123,13 +137,7 @@ class VoFSolver:
         if self.flow is not None:
             self.flow.advance(dt)
         else:
-            t0 = time.perf_counter()
-            vflux, a_back, b_back, m_back = self._prescribed_geometry(dt)
-            self.timers["advection"] += time.perf_counter() - t0
-            self.advect(vflux, a_back, b_back, m_back, None)
-            pf = self.prescribed
-            x = np.column_stack([self.fv.cx, self.fv.cy])
-            self.u = pf.velocity(x) * pf.g(self.t + dt)
+            self._advance_prescribed(dt)
         self.t += dt
         self.step_index += 1
         self.check()
@@ -146,6 +154,28 @@ class VoFSolver:
         self.alpha[:] = alpha
         if self.flow is not None:
             self.flow.restore(rest)
+        else:
+            self._u_stale = True
+
+    @property
+    def u(self) -> np.ndarray:
+        """Cell velocities (n_ext, 2); with a prescribed flow evaluated when read.
+
+        Returns
+        -------
+        ndarray
+            ``u(x_c, t)`` of every extended cell (the array itself: writes stick).
+        """
+        if self._u_stale:
+            pf = self.prescribed
+            self._u = pf.velocity(self._xc) * pf.g(self.t)
+            self._u_stale = False
+        return self._u
+
+    @u.setter
+    def u(self, value: np.ndarray) -> None:
+        self._u = value
+        self._u_stale = False
 
     def sample(self) -> Sample:
         fv = self.fv
@@ -247,15 +277,64 @@ class VoFSolver:
         return float(tm.courant / (0.5 * self._co_max)) if self._co_max > 0 else tm.t_end
 
     def _prescribed_geometry(self, dt: float):
+        """Face volumes and traced-back end points and midpoints of *all* faces.
+
+        The slow reference of what :meth:`_advance_prescribed` traces (only the faces
+        near the interface); same values.
+
+        Parameters
+        ----------
+        dt : float
+            Step from ``self.t``.
+
+        Returns
+        -------
+        vflux, a_back, b_back, m_back : ndarray
+            ``Phi dt`` (nf,) and the departure points (nf, 2) of the ends and midpoints.
+        """
         pf = self.prescribed
-        fv = self.fv
-        dG = pf.G(self.t + dt) - pf.G(self.t)
-        np.multiply(self._psi_a - self._psi_b, dG, out=self._vflux)
+        vflux = self._dpsi * (pf.G(self.t + dt) - pf.G(self.t))
         back = trace_back(self._ends, pf, self.t, dt)
         a_back = back[self._end_a]
         b_back = back[self._end_b]
         m_back = trace_back(self._fm, pf, self.t, dt)
-        return self._vflux, a_back, b_back, m_back
+        return vflux, a_back, b_back, m_back
+
+    def _advance_prescribed(self, dt: float) -> None:
+        """One step of pure advection with the prescribed flow from ``self.t``.
+
+        The reconstruction comes first: faces whose candidate cells are all full or all
+        empty carry ``Phi dt`` or nothing, so only the end points and midpoints of the
+        faces near the interface are traced back (``face_fluxes`` of all faces with
+        all of them traced gives the same bits: the velocity is evaluated point by
+        point).
+
+        Parameters
+        ----------
+        dt : float
+            The step.
+        """
+        fv = self.fv
+        pf = self.prescribed
+        t0 = time.perf_counter()
+        plic = self.recon(self.alpha)
+        t1 = time.perf_counter()
+        vflux = self._vflux
+        np.multiply(self._dpsi, pf.G(self.t + dt) - pf.G(self.t), out=vflux)
+        k = adv.split_faces(fv.cand_ptr, fv.cand, plic, vflux, self.flux, self._faces)
+        faces = self._faces[:k]
+        ia, ib = self._ia[:k], self._ib[:k]
+        ne = adv.face_end_points(faces, self._end_a, self._end_b, self._slot,
+                                 self._end_list, ia, ib)
+        back = trace_back(self._ends[self._end_list[:ne]], pf, self.t, dt)
+        m_back = trace_back(self._fm[faces], pf, self.t, dt)
+        adv.face_fluxes_listed(faces, fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
+                               back[ia], back[ib], m_back, vflux, self.alpha, plic, fv.cvx,
+                               fv.cvy, fv.nvert, fv.cx, fv.cy, self.flux)
+        self._update(vflux, None)
+        self._u_stale = True
+        self.timers["reconstruction"] += t1 - t0
+        self.timers["advection"] += time.perf_counter() - t1
 
     def advect(self, vflux: np.ndarray, a_back: np.ndarray, b_back: np.ndarray,
                m_back: np.ndarray, beta: np.ndarray | None, bflux: np.ndarray | None = None,
@@ -273,6 +352,15 @@ class VoFSolver:
         adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, a_back, b_back,
                         m_back, vflux, self.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy,
                         self.flux)
+        self._update(vflux, beta, bflux, bvflux)
+        self.timers["reconstruction"] += t1 - t0
+        self.timers["advection"] += time.perf_counter() - t1
+
+    def _update(self, vflux: np.ndarray, beta: np.ndarray | None,
+                bflux: np.ndarray | None = None, bvflux: np.ndarray | None = None) -> None:
+        """Apply ``self.flux`` (and the sources of :meth:`advect`) to ``alpha``, then
+        the halo exchange and the bounding."""
+        fv = self.fv
         new = self._work
         adv.apply_fluxes(self.alpha, fv.vol, fv.fo, fv.fn, self.flux, fv.n_own, new)
         if bflux is not None:
@@ -286,18 +374,16 @@ class VoFSolver:
         self.alpha[: fv.n_own] = new
         fv.halo.update(self.alpha)
         self._bound()
-        self.timers["reconstruction"] += t1 - t0
-        self.timers["advection"] += time.perf_counter() - t1
 
     def _bound(self) -> None:
         fv = self.fv
         n = fv.n_own
+        op = _max()
         for _ in range(BOUND_SWEEPS):
-            worst = float(max(np.max(self.alpha[:n] - 1.0), np.max(-self.alpha[:n])))
-            if self.comm.allreduce(worst, op=_max()) <= 0.0:
+            if self.comm.allreduce(float(adv.violation(self.alpha, n)), op=op) <= 0.0:
                 break
-            adv.bound_transfer(self.alpha, fv.vol, fv.nvert, fv.fo, fv.fn, n, self._work)
-            self.alpha[:n] = self._work
+            adv.bound_sweep(self.alpha, fv.vol, fv.nvert, fv.fo, fv.fn, n, self._cf_ptr,
+                            self._cf, self._fmark, self._fbuf, self._work)
             fv.halo.update(self.alpha)
         count, dv = adv.clip_alpha(self.alpha, fv.vol, n, adv.CLIP_TOL, adv.CLIP_MAX)
         count = self.comm.allreduce(int(count))
