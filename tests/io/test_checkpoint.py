@@ -58,9 +58,9 @@ def test_pressure_coupled_vof_resume_is_bitwise(tmp_path):
                                       "density_ratio": 2.0})
     whole = run(scene, out=tmp_path / "whole", quiet=True, checkpoint_every=4)
     stopped = tmp_path / "stopped"
-    run(scene, out=stopped, quiet=True, checkpoint_every=4, max_steps=8)
+    run(scene, out=stopped, quiet=True, checkpoint_every=4, max_steps=9)
     resumed = run(scene, out=stopped, quiet=True, resume=True)
-    assert resumed.solver.step_index == whole.solver.step_index > 8
+    assert resumed.solver.step_index == whole.solver.step_index > 9
     a, b = _vof_state(whole.solver), _vof_state(resumed.solver)
     for k in a:
         assert np.array_equal(a[k], b[k]), k
@@ -71,9 +71,9 @@ def test_coupled_resume_is_bitwise(tmp_path):
     scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.02})
     whole = run(scene, out=tmp_path / "whole", quiet=True, checkpoint_every=8)
     stopped = tmp_path / "stopped"
-    run(scene, out=stopped, quiet=True, checkpoint_every=8, max_steps=16)
+    run(scene, out=stopped, quiet=True, checkpoint_every=8, max_steps=13)
     resumed = run(scene, out=stopped, quiet=True, resume=True)
-    assert resumed.solver.step_index == whole.solver.step_index > 16
+    assert resumed.solver.step_index == whole.solver.step_index > 13
     a, b = particle_state(whole.solver.sph), particle_state(resumed.solver.sph)
     for k in a:
         assert np.array_equal(a[k], b[k]), k
