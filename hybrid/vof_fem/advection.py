@@ -310,43 +310,95 @@ def bound_transfer(alpha, vol, nvert, fo, fn, n_own, out):
 
 
 @njit(cache=True)
-def bound_sweep(alpha, vol, nvert, fo, fn, n_own, cf_ptr, cf, mark, fbuf, work):
+def bound_sweep(alpha, vol, exact, tiny, nvert, fo, fn, n_own, cf_ptr, cf, fmark, cmark,
+                cells, work):
     """:func:`bound_transfer` in place on ``alpha[:n_own]``, visiting only the faces
     of cells outside ``[0, 1]``.
 
-    ``cf_ptr, cf``: CSR of the interior faces of every extended cell; ``mark`` (bool,
-    one per face) must be all ``False`` and is left so; ``fbuf`` (one per face) and
-    ``work`` (owned cells) are scratch. The faces are visited in ascending order and
-    every owned cell is rescaled as ``(alpha V) / V``, so the result is bit for bit
-    that of :func:`bound_transfer`. Returns the number of faces visited.
+    ``cf_ptr, cf``: CSR of the interior faces of every extended cell. ``fmark`` (one
+    per face) and ``cmark`` (one per owned cell) must be all ``False`` and are left
+    so; ``cells`` (int, twice the owned cells) and ``work`` (owned cells) are scratch.
+    The faces are visited in ascending order, the cells they touch become
+    ``(alpha V - sum_f (+-) t_f) / V``, and every other owned cell
+    ``(alpha V) / V`` unless that is ``alpha`` exactly: ``exact[c]`` (``V_c`` a power of
+    two) and not ``0 < |alpha| < tiny`` (``2^-1022 / min V``: a subnormal product). So
+    the result is bit for bit that of :func:`bound_transfer`.
+
+    Returns the largest ``max(alpha - 1, -alpha)`` over the owned cells that changed
+    or stayed outside ``[0, 1]`` (``-inf`` if none; NaN if one is NaN): positive
+    exactly when :func:`violation` of the result is.
     """
-    k = 0
+    nt = 0
+    worst = -np.inf
     for c in range(alpha.shape[0]):
         a = alpha[c]
         if 0.0 <= a <= 1.0:
+            if c < n_own and (not exact[c] or (a < tiny and a != 0.0)):
+                cells[nt] = c  # rescaled below (unless a face touches it)
+                nt += 1
             continue
+        if c < n_own and cf_ptr[c] == cf_ptr[c + 1]:  # nothing can repair it
+            v = max(a - 1.0, -a)
+            if v != v or v > worst:
+                worst = v
         for j in range(cf_ptr[c], cf_ptr[c + 1]):
-            f = cf[j]
-            if not mark[f]:
-                mark[f] = True
-                fbuf[k] = f
-                k += 1
-    sel = np.sort(fbuf[:k])
-    for c in range(n_own):
-        work[c] = alpha[c] * vol[c]
-    for i in range(k):
-        f = sel[i]
-        mark[f] = False
+            fmark[cf[j]] = True
+    n_rescale = nt
+    for f in range(fo.shape[0]):
+        if not fmark[f]:
+            continue
+        fmark[f] = False
         o = fo[f]
         q = fn[f]
         t = _transfer(alpha[o], alpha[q], vol[o], vol[q], 1.0 / nvert[o], 1.0 / nvert[q])
         if o < n_own:
+            if not cmark[o]:
+                cmark[o] = True
+                cells[nt] = o
+                nt += 1
+                work[o] = alpha[o] * vol[o]
             work[o] -= t
         if q < n_own:
+            if not cmark[q]:
+                cmark[q] = True
+                cells[nt] = q
+                nt += 1
+                work[q] = alpha[q] * vol[q]
             work[q] += t
-    for c in range(n_own):
-        alpha[c] = work[c] / vol[c]
-    return k
+    for i in range(nt):
+        c = cells[i]
+        if i < n_rescale and cmark[c]:
+            continue  # touched by a face: done below with its transfers
+        if i < n_rescale:
+            a = alpha[c] * vol[c] / vol[c]
+        else:
+            a = work[c] / vol[c]
+            cmark[c] = False
+        alpha[c] = a
+        v = max(a - 1.0, -a)
+        if v != v or v > worst:
+            worst = v
+    return worst
+
+
+def exact_rescale(vol: np.ndarray) -> tuple[np.ndarray, float]:
+    """Cells whose ``(alpha V) / V`` is ``alpha`` exactly, for :func:`bound_sweep`.
+
+    Parameters
+    ----------
+    vol : ndarray
+        Cell volumes.
+
+    Returns
+    -------
+    exact : ndarray of bool
+        ``V`` is a power of two.
+    tiny : float
+        ``2^-1022 / min V``: below it (and above 0) ``alpha V`` may be subnormal.
+    """
+    exact = np.frexp(vol)[0] == 0.5
+    tiny = float(2.0 ** -1022 / np.min(vol)) if len(vol) else 0.0
+    return exact, tiny
 
 
 @njit(cache=True)

@@ -82,7 +82,9 @@ class VoFSolver:
         # bounding sweeps visit the faces of the cells out of [0, 1] only
         self._cf_ptr, self._cf = adv.cell_faces(fv.fo, fv.fn, fv.n_ext)
         self._fmark = np.zeros(len(fv.fo), dtype=np.bool_)
-        self._fbuf = np.empty(len(fv.fo), dtype=np.int64)
+        self._cmark = np.zeros(fv.n_own, dtype=np.bool_)
+        self._cells = np.empty(2 * fv.n_own, dtype=np.int64)
+        self._exact, self._tiny = adv.exact_rescale(fv.vol[: fv.n_own])
         x = np.column_stack([fv.cx, fv.cy])
         self._u_stale = False
         self.u = np.asarray(scene.initial.velocity(x), dtype=float).copy()
@@ -379,11 +381,13 @@ class VoFSolver:
         fv = self.fv
         n = fv.n_own
         op = _max()
+        worst = adv.violation(self.alpha, n)
         for _ in range(BOUND_SWEEPS):
-            if self.comm.allreduce(float(adv.violation(self.alpha, n)), op=op) <= 0.0:
+            if self.comm.allreduce(float(worst), op=op) <= 0.0:
                 break
-            adv.bound_sweep(self.alpha, fv.vol, fv.nvert, fv.fo, fv.fn, n, self._cf_ptr,
-                            self._cf, self._fmark, self._fbuf, self._work)
+            worst = adv.bound_sweep(self.alpha, fv.vol, self._exact, self._tiny, fv.nvert,
+                                    fv.fo, fv.fn, n, self._cf_ptr, self._cf, self._fmark,
+                                    self._cmark, self._cells, self._work)
             fv.halo.update(self.alpha)
         count, dv = adv.clip_alpha(self.alpha, fv.vol, n, adv.CLIP_TOL, adv.CLIP_MAX)
         count = self.comm.allreduce(int(count))
