@@ -39,6 +39,11 @@ class Sample:
     rho: np.ndarray
     p: np.ndarray
 
+    def take(self, rows: np.ndarray) -> "Sample":
+        """The sample of ``rows`` only."""
+        return Sample(*(getattr(self, k)[rows] for k in
+                        ("x", "u", "volume", "alpha", "rho", "p")))
+
     @staticmethod
     def concatenate(parts: list["Sample"]) -> "Sample":
         return Sample(*(np.concatenate([getattr(s, k) for s in parts]) for k in

@@ -22,19 +22,19 @@ def build(scene: Any, comm: Any = None) -> Any:
     from hybrid.coupling.segments import build_segments
     from hybrid.coupling.stepper import CoupledStepper
     from hybrid.coupling.vof_outer import VoFOuter
-    from hybrid.errors import ConfigError
     from hybrid.sph import build as build_sph
     from hybrid.vof_fem.mesh import load_mesh
     from hybrid.vof_fem.solver import VoFSolver
 
     comm = MPI.COMM_WORLD if comm is None else comm
-    if comm.size > 1:
-        raise ConfigError(f"ranks = {comm.size} is not allowed: coupled runs are serial for "
-                          "now (the SPH has no slab decomposition yet)")
     group = scene.regions.coupled
     md = load_mesh(scene.regions.mesh, comm)
-    seg = build_segments(md, scene.resolution.dx, scene.regions.sph, group)
-    ghosts = ghosts_for_scene(md, scene)
+    # On several ranks the VoF is distributed (dolfinx, PETSc) and the SPH region is
+    # replicated: every rank steps the same particles, so segments and ghosts come from
+    # the whole mesh (built on each rank) and are the serial ones (see vof_outer.py).
+    whole = md if comm.size == 1 else load_mesh(scene.regions.mesh, MPI.COMM_SELF)
+    seg = build_segments(whole, scene.resolution.dx, scene.regions.sph, group)
+    ghosts = ghosts_for_scene(whole, scene)
     vof = VoFSolver(scene, comm, md.mesh, md.facet_tags, md.groups)
     sph = build_sph(scene, None)
     # coupling facets numbered 0..F-1 in the segments' facet order
@@ -49,7 +49,7 @@ def build(scene: Any, comm: Any = None) -> Any:
     return CoupledStepper(sph, outer, seg.midpoint, seg.normal, seg.tangent, seg.area,
                           seg_facet, len(facets), ghosts.x,
                           inside_test(shape), (d.lo, d.hi), period,
-                          tuple(f.name for f in scene.fluids))
+                          tuple(f.name for f in scene.fluids), comm=comm)
 
 
 __all__ = ["build"]

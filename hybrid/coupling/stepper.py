@@ -144,8 +144,12 @@ class CoupledStepper:
     def __init__(self, sph: Any, outer: Any, seg_x: np.ndarray, seg_n_in: np.ndarray,
                  seg_t: np.ndarray, seg_area: np.ndarray, seg_facet: np.ndarray,
                  n_facets: int, ghost_x: np.ndarray, inside: Any, box: tuple,
-                 period: tuple[float, float], fluid_names: tuple[str, ...]) -> None:
+                 period: tuple[float, float], fluid_names: tuple[str, ...],
+                 comm: Any = None) -> None:
         self.sph = sph
+        #: the outer domain's communicator; the SPH region is replicated on its ranks
+        #: (every rank steps the same particles), so only rank 0 reports them
+        self.rank = 0 if comm is None else comm.rank
         self.outer = outer
         self.fluid_names = fluid_names
         P = sph.particles
@@ -342,7 +346,10 @@ class CoupledStepper:
             self.outer.restore_last_good()
 
     def sample(self) -> Sample:
+        """This rank's share: the particles on rank 0 (replicated), the VoF cells it owns."""
         parts = [self.sph.sample()]
+        if self.rank != 0:
+            parts = [Sample.concatenate(parts).take(np.zeros(0, dtype=np.int64))]
         if hasattr(self.outer, "sample"):
             parts.append(self.outer.sample())
         return Sample.concatenate(parts)
@@ -354,7 +361,8 @@ class CoupledStepper:
         return c
 
     def write_fields(self, directory: Path, index: int) -> None:
-        self.sph.write_fields(directory, index)
+        if self.rank == 0:  # the particles are the same on every rank
+            self.sph.write_fields(directory, index)
         if hasattr(self.outer, "write_fields"):
             self.outer.write_fields(directory, index)
 

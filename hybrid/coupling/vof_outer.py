@@ -38,21 +38,38 @@ class VoFOuter:
     """
 
     def __init__(self, vof: Any, group: str, facet_midpoints: np.ndarray) -> None:
+        from mpi4py import MPI
+
         self.vof = vof
         self.group = group
         fv = vof.fv
         n = fv.n_own
+        self.comm = comm = fv.comm
         self.n_fluids = len(vof.fluid_names)
-        faces = vof.boundary_facets(group)
-        if len(faces) != len(facet_midpoints):
-            raise ValueError(f"coupled boundary {group!r}: {len(faces)} VoF faces but "
-                             f"{len(facet_midpoints)} facets of segments")
-        d, order = cKDTree(faces).query(facet_midpoints)
-        if len(d) and d.max() > 1e-9 * max(1.0, np.abs(faces).max()):
-            j = int(np.argmax(d))
-            raise ValueError(f"coupled facet at {tuple(facet_midpoints[j])} matches no VoF "
-                             f"face of {group!r}")
-        self.order = order  # coupling facet f -> VoF face order[f]
+        self.n_facets = len(facet_midpoints)
+        faces = vof.boundary_facets(group)  # this rank's faces of the group
+        total = comm.allreduce(len(faces))
+        if total != self.n_facets:
+            raise ValueError(f"coupled boundary {group!r}: {total} VoF faces but "
+                             f"{self.n_facets} facets of segments")
+        scale = max(1.0, float(np.abs(facet_midpoints).max())) if self.n_facets else 1.0
+        if len(faces):
+            d, local = cKDTree(facet_midpoints).query(faces)
+            if d.max() > 1e-9 * scale:
+                j = int(np.argmax(d))
+                raise ValueError(f"VoF face of {group!r} at {tuple(faces[j])} matches no "
+                                 "coupled facet")
+        else:
+            local = np.zeros(0, dtype=np.int64)
+        #: coupling facet of each of this rank's faces (in its face order)
+        self.local_facets = np.asarray(local, dtype=np.int64)
+        hits = np.zeros(self.n_facets, dtype=np.int64)
+        np.add.at(hits, self.local_facets, 1)
+        comm.Allreduce(MPI.IN_PLACE, hits, op=MPI.SUM)
+        if np.any(hits != 1):
+            j = int(np.flatnonzero(hits != 1)[0])
+            raise ValueError(f"coupled facet at {tuple(facet_midpoints[j])} matches "
+                             f"{int(hits[j])} VoF faces of {group!r}, not one")
         self.centroids = np.column_stack([fv.cx[:n], fv.cy[:n]])
         self._tree = cKDTree(self.centroids)
         self._pa = np.zeros((fv.n_ext, 2))
@@ -60,33 +77,46 @@ class VoFOuter:
         self._ghost_cache: tuple | None = None
 
     # ------------------------------------------------------------------ states
-    def _ghost_cells(self, x: np.ndarray) -> tuple[np.ndarray, CellSubset, np.ndarray]:
-        """Nearest cell of each of ``x``, the subset of those cells and each point's row
-        in it. Ghosts are static, so this is computed once and reused while ``x`` is
-        the same."""
+    def _ghost_cells(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, CellSubset,
+                                                   np.ndarray]:
+        """Rows of ``x`` whose nearest cell this rank owns, that cell, the subset of those
+        cells and each point's row in it. On several ranks the nearest cell is found
+        among all ranks' cells (gathered once); every point belongs to exactly one rank.
+        Ghosts are static, so this is computed once and reused while ``x`` is the same."""
         cache = self._ghost_cache
         if cache is None or cache[0].shape != x.shape or not np.array_equal(cache[0], x):
             fv = self.vof.fv
-            _, c = self._tree.query(x)
+            if self.comm.size == 1:
+                _, c = self._tree.query(x)
+                mine = np.arange(len(x))
+            else:
+                parts = self.comm.allgather(self.centroids)
+                owner = np.concatenate([np.full(len(q), r) for r, q in enumerate(parts)])
+                index = np.concatenate([np.arange(len(q)) for q in parts])
+                _, g = cKDTree(np.concatenate(parts)).query(x)
+                mine = np.flatnonzero(owner[g] == self.comm.rank)
+                c = index[g[mine]]
             sub = CellSubset(c, fv.fo, fv.fn, fv.n_ext)
-            cache = self._ghost_cache = (np.array(x, dtype=float), c, sub, sub.where(c),
+            cache = self._ghost_cache = (np.array(x, dtype=float), mine, c, sub, sub.where(c),
                                          np.zeros((len(sub.cells), 2, 2)))
-        return cache[1], cache[2], cache[3]
+        return cache[1], cache[2], cache[3], cache[4]
 
     def _gradients(self, field: np.ndarray, sub: CellSubset) -> np.ndarray:
         """Least-squares gradients of the columns of ``field`` in the cells of ``sub``."""
         fv = self.vof.fv
-        out = self._ghost_cache[4]
+        out = self._ghost_cache[5]
         ls_gradient_cells(field, fv.fo, fv.fn, fv.cx, fv.cy, self._minv, sub.cells,
                           sub.faces, sub.slot, out)
         return out.copy()
 
     def ghost_states(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Linear reconstruction of ``p, u, alpha`` at ``x`` from the nearest cell
-        (gradients only in the cells that hold points of ``x``)."""
+        (gradients only in the cells that hold points of ``x``); on several ranks each
+        point is reconstructed by the rank owning its cell and the results are summed
+        over ranks (the others contribute zeros), so every rank gets them all."""
         vof = self.vof
-        c, sub, row = self._ghost_cells(x)
-        r = x - self.centroids[c]
+        mine, c, sub, row = self._ghost_cells(x)
+        r = x[mine] - self.centroids[c]
         gu = self._gradients(np.ascontiguousarray(vof.u), sub)
         self._pa[:, 0] = vof.p
         self._pa[:, 1] = vof.alpha
@@ -94,19 +124,36 @@ class VoFOuter:
         u = vof.u[c] + np.einsum("gij,gj->gi", gu[row], r)
         p = vof.p[c] + np.einsum("gj,gj->g", gpa[row, 0], r)
         a0 = np.clip(vof.alpha[c] + np.einsum("gj,gj->g", gpa[row, 1], r), 0.0, 1.0)
+        if self.comm.size > 1:
+            p, u, a0 = self._gather_rows(len(x), mine, (p, u, a0))
         alpha = np.column_stack([a0, 1.0 - a0]) if self.n_fluids == 2 else np.ones((len(x), 1))
         return p, u, alpha
 
+    def _gather_rows(self, n: int, mine: np.ndarray, parts: tuple) -> list[np.ndarray]:
+        """Each of ``parts`` (rows ``mine`` of an ``n``-row array) completed from the
+        other ranks: one summed buffer, exact since each row has one contributor."""
+        from mpi4py import MPI
+
+        cols = [1 if q.ndim == 1 else q.shape[1] for q in parts]
+        buf = np.zeros((n, sum(cols)))
+        k = 0
+        for q, w in zip(parts, cols):
+            buf[mine, k:k + w] = q.reshape(len(mine), w)
+            k += w
+        self.comm.Allreduce(MPI.IN_PLACE, buf, op=MPI.SUM)
+        out, k = [], 0
+        for q, w in zip(parts, cols):
+            out.append(buf[:, k] if q.ndim == 1 else buf[:, k:k + w].copy())
+            k += w
+        return out
+
     def set_interface(self, p: np.ndarray, u: np.ndarray, alpha: np.ndarray,
                       mass_out: np.ndarray) -> None:
-        nf = len(self.order)
-        pp, uu, aa = np.empty(nf), np.empty((nf, 2)), np.empty(nf)
-        pp[self.order], uu[self.order], aa[self.order] = p, u, alpha[:, 0]
-        self.vof.set_dirichlet(self.group, p=pp, u=uu,
-                               alpha=aa if self.n_fluids == 2 else None)
-        dm = np.empty((nf, self.n_fluids))
-        dm[self.order] = mass_out
-        self.vof.set_boundary_mass(self.group, dm)
+        """Facet data (all coupling facets, every rank) to this rank's faces."""
+        f = self.local_facets
+        self.vof.set_dirichlet(self.group, p=p[f], u=u[f],
+                               alpha=alpha[f, 0] if self.n_fluids == 2 else None)
+        self.vof.set_boundary_mass(self.group, mass_out[f])
 
     # ------------------------------------------------------------------ protocol
     def stable_dt(self) -> float:
@@ -121,10 +168,14 @@ class VoFOuter:
 
     def facet_alpha(self) -> np.ndarray:
         """(F, fluids) volume fractions of the VoF cell on each coupled facet (coupling
-        facet order)."""
+        facet order, all facets on every rank)."""
         vof = self.vof
-        cells = vof.fv.bc[vof.flow.bd.faces(self.group)][self.order]
-        a = vof.alpha[cells]
+        a = np.zeros(self.n_facets)
+        a[self.local_facets] = vof.alpha[vof.fv.bc[vof.flow.bd.faces(self.group)]]
+        if self.comm.size > 1:
+            from mpi4py import MPI
+
+            self.comm.Allreduce(MPI.IN_PLACE, a, op=MPI.SUM)
         return np.column_stack([a, 1.0 - a]) if self.n_fluids == 2 else np.ones((len(a), 1))
 
     def net_inflow(self) -> np.ndarray:

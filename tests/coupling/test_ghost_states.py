@@ -66,4 +66,4 @@ def test_ghost_states_equal_the_all_cells_reconstruction(coupled):
     # the ghosts' cells are one row along each coupled boundary (2 x L/(3 dx) = 16 of
     # the 96 cells at L/24), not the whole mesh
     outer.ghost_states(xg)
-    assert len(outer._ghost_cache[2].cells) == 2 * 24 // 3 < outer.vof.fv.n_own
+    assert len(outer._ghost_cache[3].cells) == 2 * 24 // 3 < outer.vof.fv.n_own
