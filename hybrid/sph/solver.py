@@ -90,6 +90,10 @@ class SPHSolver:
         self.comm = comm
         self.halo = halo
         self.migrated = 0
+        # several ranks: the integrator's moved2/vmax/amax are already reduced over ranks
+        # (one fused reduction at the end of a step or in refresh), so the next stage-1
+        # rebuild decision and the step limits need no reduction of their own
+        self._reduced = False
         self.t = 0.0
         self.step_index = 0
         self.H2 = kernel.H**2
@@ -109,6 +113,7 @@ class SPHSolver:
     def invalidate_neighbours(self) -> None:
         """Force a neighbour rebuild (after changing ``x``, ``kind`` or ``n`` outside)."""
         self.nl.valid = False
+        self._reduced = False
         if self.integrator.capacity != self.particles.capacity:
             self.integrator.resize()
 
@@ -264,6 +269,7 @@ class SPHSolver:
             self._halo_update()
         self.integrator.moved2 = moved * moved
         self.integrator.vmax = 0.0
+        self._reduced = True
         self._walls_distributed()
 
     def _evaluate_distributed(self, dt: float, drho: np.ndarray, du: np.ndarray,
@@ -273,7 +279,12 @@ class SPHSolver:
         nl = self.nl
         it = self.integrator
         ok = nl.valid and nl.n == P.n and nl.rows == P.n_own
-        if self._global_max(moved2 if ok else math.inf) > self._half_skin2:
+        if self._reduced:  # stage 1: moved2 is the global value
+            self._reduced = False
+            moved2 = moved2 if ok else math.inf
+        else:
+            moved2 = self._global_max(moved2 if ok else math.inf)
+        if moved2 > self._half_skin2:
             names = [next(k for k in it.BUFFERS if getattr(it, k) is a) for a in (drho, du, ds)]
             self._rebuild_distributed()
             drho, du, ds = (getattr(it, k) for k in names)  # buffers may have grown
@@ -292,12 +303,14 @@ class SPHSolver:
         """The three step limits of :mod:`hybrid.sph.integrator` for the current state."""
         P = self.particles
         it = self.integrator
+        self._limits_reduced = False
         if self.step_index == 0 or it.vmax == 0.0:
             vmax, amax = max_speed_terms(P.n_own, P.kind, P.fluid, P.u, it.ds, it.du, P.rho,
                                          self.rho0_f, self.c_f, self.gamma_f)
             amax = max(amax, self._amax)
         else:
             vmax, amax = it.vmax, it.amax
+            self._limits_reduced = self.halo is not None
         out = {"dt_acoustic": self.cfl * self.dx / vmax if vmax > 0 else math.inf,
                "dt_viscous": (self.c_visc * self.dx**2 / self.nu_max
                               if self.nu_max > 0 else math.inf),
@@ -309,7 +322,7 @@ class SPHSolver:
         """``min(acoustic CFL, viscous, force)`` limit (see :mod:`hybrid.sph.integrator`)."""
         lim = self.dt_limits()
         dt = min(lim.values())
-        if self.comm is not None:
+        if self.comm is not None and not self._limits_reduced:
             from mpi4py import MPI
 
             dt = self.comm.allreduce(dt, op=MPI.MIN)
@@ -335,7 +348,7 @@ class SPHSolver:
         tm["update"] += (t1 - t0) - (sum(tm[k] for k in parts) - before)
         bad = self.integrator.bad
         if self.halo is not None:
-            bad = self.comm.allreduce(bad)
+            bad = self._reduce_step()
             tm["comm"] += _time.perf_counter() - t1
         if bad:
             P = self.particles
@@ -353,6 +366,20 @@ class SPHSolver:
         self.last_step = {"step": self.step_index, "t": self.t, "dt": dt, **lim,
                           "limit": min(lim, key=lim.get) if lim else "fixed"}
         self._limits = None
+
+    def _reduce_step(self) -> int:
+        """One reduction (max over ranks) of the final update's displacement, bad flag,
+        signal speed and acceleration; returns the global bad flag."""
+        from mpi4py import MPI
+
+        it = self.integrator
+        v = np.array([it.moved2, float(it.bad), it.vmax, it.amax])
+        g = np.empty_like(v)
+        self.comm.Allreduce(v, g, op=MPI.MAX)
+        it.moved2, it.vmax, it.amax = float(g[0]), float(g[2]), float(g[3])
+        it.bad = int(g[1])
+        self._reduced = True
+        return it.bad
 
     def _fail_distributed(self, i: int, code: int, dt: float) -> None:
         """Raise the failure of the lowest rank holding a bad particle on every rank."""
@@ -376,7 +403,8 @@ class SPHSolver:
         raise exc
 
     def _fail(self, i: int, code: int, dt: float) -> None:
-        """Raise the failure of local particle ``i`` (named by its global id)."""
+        """Raise the failure of local particle ``i`` (named by its row serially, by its
+        global id on several ranks)."""
         P = self.particles
         f = self.fluid_names[int(P.fluid[i])]
         if code == 1:
@@ -391,7 +419,7 @@ class SPHSolver:
                  else " is not finite")
         step = self.step_index + 1
         t = self.t + dt
-        gid = int(P.gid[i])
+        gid = int(P.gid[i]) if self.halo is not None else i
         msg = (f"SPH step {step} t={t:.6g}: particle {gid} (fluid {f!r}) "
                f"{_QUANTITY[code]} = {val}{extra}")
         exc = SolverFailure(msg, step, t)

@@ -49,3 +49,24 @@ def test_short_periodic_axis_rejected():
 
     with pytest.raises(ConfigError, match="periodic axis"):
         NeighbourList((0, 0), (0.2, 1.0), (True, True), 0.1)
+
+
+def test_visit_order_gives_the_rows_of_the_unpermuted_particles():
+    """Particles stored in a shuffled order and binned in their original order (as the
+    distributed solver bins in global-id order) get the original rows, entry by entry;
+    ``rows`` limits the rows built, not the candidates."""
+    rng = np.random.default_rng(11)
+    n = 600
+    x = rng.uniform(0, 1, (n, 2))
+    kind = np.full(n, FLUID, dtype=np.int32)
+    a = NeighbourList((0, 0), (1, 1), (True, True), 0.12)
+    a.build(x, kind, n)
+    perm = rng.permutation(n)  # stored row k holds original particle perm[k]
+    b = NeighbourList((0, 0), (1, 1), (True, True), 0.12)
+    b.build(x[perm], kind[perm], n, rows=n - 50, visit=np.argsort(perm))
+    for k in range(n - 50):
+        assert np.array_equal(perm[b.neighbours(k)], a.neighbours(perm[k]))
+    c = NeighbourList((0, 0), (1, 1), (True, True), 0.12)
+    c.build(x, kind, n, visit=np.arange(n))
+    for i in range(n):
+        assert np.array_equal(c.neighbours(i), a.neighbours(i))
