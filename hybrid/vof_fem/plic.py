@@ -328,6 +328,16 @@ def lvira_normals(alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, flag, n_own
         nrm[c, 1] = np.sin(x)
 
 
+@njit(cache=True)
+def pack_planes(flag, nrm, s, n_own, plic):
+    """``plic[c] = (flag, nx, ny, s)`` for the owned cells (one pass)."""
+    for c in range(n_own):
+        plic[c, 0] = flag[c]
+        plic[c, 1] = nrm[c, 0]
+        plic[c, 2] = nrm[c, 1]
+        plic[c, 3] = s[c]
+
+
 # ----------------------------------------------------------------- NumPy references
 def plane_constant_reference(poly: np.ndarray, n: np.ndarray, target: float) -> float:
     """Bisection on the clipped area (slow reference of :func:`plane_constant`)."""

@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from hybrid.vof_fem.faces import FVMesh
-from hybrid.vof_fem.plic import classify, lvira_normals, plane_constants, youngs_normals
+from hybrid.vof_fem.plic import (classify, lvira_normals, pack_planes, plane_constants,
+                                 youngs_normals)
 
 #: alpha within this of 0 or 1 is a pure cell (no reconstruction)
 PURE_TOL = 1e-12
@@ -75,9 +76,6 @@ class Reconstruction:
         plane_constants(alpha, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx, fv.cy, self.flag,
                         fv.n_own, self.nrm, self.s)
         p = self.plic
-        n = fv.n_own
-        p[:n, 0] = self.flag[:n]
-        p[:n, 1:3] = self.nrm
-        p[:n, 3] = self.s
+        pack_planes(self.flag, self.nrm, self.s, fv.n_own, p)
         fv.halo.update(p)
         return p

@@ -328,10 +328,11 @@ class VoFSolver:
         ia, ib = self._ia[:k], self._ib[:k]
         ne = adv.face_end_points(faces, self._end_a, self._end_b, self._slot,
                                  self._end_list, ia, ib)
-        back = trace_back(self._ends[self._end_list[:ne]], pf, self.t, dt)
-        m_back = trace_back(self._fm[faces], pf, self.t, dt)
+        # one trace of the end points and the midpoints (the points are independent)
+        back = trace_back(np.concatenate([self._ends[self._end_list[:ne]], self._fm[faces]]),
+                          pf, self.t, dt)
         adv.face_fluxes_listed(faces, fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
-                               back[ia], back[ib], m_back, vflux, self.alpha, plic, fv.cvx,
+                               back[ia], back[ib], back[ne:], vflux, self.alpha, plic, fv.cvx,
                                fv.cvy, fv.nvert, fv.cx, fv.cy, self.flux)
         self._update(vflux, None)
         self._u_stale = True

@@ -131,3 +131,16 @@ def test_prescribed_step_matches_the_all_faces_step():
     u = fast.prescribed.velocity(np.column_stack([fast.fv.cx, fast.fv.cy])) * \
         fast.prescribed.g(fast.t)
     np.testing.assert_array_equal(fast.u, u)  # evaluated when read, at the current t
+
+
+def test_pack_planes_against_numpy():
+    from hybrid.vof_fem.plic import pack_planes
+
+    rng = np.random.default_rng(4)
+    flag = rng.integers(0, 3, 12)
+    nrm = rng.normal(size=(9, 2))
+    s = rng.normal(size=9)
+    plic = np.full((12, 4), -7.0)
+    pack_planes(flag, nrm, s, 9, plic)
+    np.testing.assert_array_equal(plic[:9], np.column_stack([flag[:9], nrm, s]))
+    assert np.all(plic[9:] == -7.0)
