@@ -5,7 +5,7 @@ the distance ``min_s |x_i - r_s|`` to the nearest segment midpoint, for every pa
 A KD-tree query over all particles costs far more than the answer is worth (most
 particles are far from every segment); :class:`PointGrid` bins the midpoints once into a
 uniform grid of cells at least ``radius`` wide and :func:`nearest_d2` visits only the
-3x3 cells around each particle, in one ``prange`` pass.
+3x3 cells around each particle, in one pass.
 
 The squared distance ``d2 = (x_0 - r_0)^2 + (x_1 - r_1)^2`` is returned where it is
 below ``radius^2`` (``inf`` elsewhere): the same arithmetic as
@@ -25,7 +25,7 @@ only ones a Shepard sum at the segments can see).
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 
 @njit(cache=True)
@@ -74,15 +74,17 @@ def _near_cell(x0, x1, lo, inv_h, nx, ny, near):
     return cx, cy, ok
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def nearest_d2(x, n, r, lo, inv_h, nx, ny, order, start, near, r2max, out):
     """``out[i] = min_s |x_i - r_s|^2`` if below ``r2max``, else ``inf`` (``i < n``).
 
     ``r`` binned by :func:`_bin_points` into cells at least ``sqrt(r2max)`` wide, so the
     3x3 cells around ``x_i`` hold every point within that radius; ``near``
     (:func:`_near_map`) rejects a point whose 3x3 cells are empty with one look-up.
+    Serial on purpose: a few tens of microseconds of work, where waking worker threads
+    costs more than it saves on a shared machine (docs/BENCHMARKS.md).
     """
-    for i in prange(n):
+    for i in range(n):
         best = np.inf
         cx, cy, ok = _near_cell(x[i, 0], x[i, 1], lo, inv_h, nx, ny, near)
         if ok:

@@ -229,7 +229,7 @@ def _bin_rows(x, rows, lo, hi, tol, ncell, h_cell):
     return order, start, outside
 
 
-@njit(parallel=True)  # not cached: it takes the kernel shape as an argument
+@njit  # serial (little work: see nearest_d2); not cached: it takes the kernel shape
 def _shepard_states(targets, x, u, p, V, fluid, H, w, lo, ncell, h_cell, period, order, start,
                     out, wsum):
     """:func:`_shepard_binned` with the values ``[p, u_x, u_y, one-hot fluid]`` read from
@@ -240,7 +240,7 @@ def _shepard_states(targets, x, u, p, V, fluid, H, w, lo, ncell, h_cell, period,
     # q > 1 surely, so the pairs kept and their q are those of _shepard_binned
     skip2 = H * H * (1.0 + 1e-12)
     hx, hy = 0.5 * period[0], 0.5 * period[1]
-    for t in prange(targets.shape[0]):
+    for t in range(targets.shape[0]):
         tx, ty = targets[t, 0], targets[t, 1]
         cx = int(np.floor((tx - lo[0]) / h_cell[0]))
         cy = int(np.floor((ty - lo[1]) / h_cell[1]))
