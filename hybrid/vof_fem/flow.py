@@ -73,9 +73,10 @@ class Flow:
         #: the solver's own boundary flux (open faces) and as given by the coupling
         self.outflow_open = np.zeros(nk)
         self.outflow_given = np.zeros(nk)
-        self._eq = (np.array([f.rho0 for f in self.fluids] * (3 - nk)),
-                    np.array([f.c for f in self.fluids] * (3 - nk)),
-                    np.array([f.gamma for f in self.fluids] * (3 - nk)))
+        # EOS constants of the two phases of the equilibrium kernel (one fluid: twice the
+        # same; its second mass is zero, so the kernel takes the one-phase closed form)
+        pair = list(self.fluids) * (3 - nk)
+        self._eq = tuple(np.array([getattr(f, a) for f in pair]) for a in ("rho0", "c", "gamma"))
         self._g = np.zeros((nk, nf))
         self._mwork = np.zeros(n_own)
         self._palpha = np.zeros((2, n_own))
