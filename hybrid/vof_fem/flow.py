@@ -146,9 +146,6 @@ class Flow:
             out += fr[k] * eos.compressibility(r, f.rho0, f.c, f.gamma) / r
         return out
 
-    def phase_densities(self) -> list[np.ndarray]:
-        return [self.rho_k[k] for k in range(len(self.fluids))]
-
     # --------------------------------------------------------------- stepping
     def stable_dt(self) -> float:
         fv = self.fv
