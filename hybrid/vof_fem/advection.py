@@ -39,7 +39,7 @@ import numpy as np
 from numba import njit
 
 from hybrid.vof_fem.plic import FULL, MIXED
-from hybrid.vof_fem.polygon import MAXV, clip, signed_area
+from hybrid.vof_fem.polygon import MAXV, clip, clipped_area, signed_area
 
 #: |alpha - clamp(alpha)| above this after bounding is clipped and counted ...
 CLIP_TOL = 1e-12
@@ -49,7 +49,11 @@ CLIP_MAX = 1e-6
 
 @njit(cache=True)
 def _clip_to_cell(px, py, m, cvx, cvy, nv, d, bx, by, cx_, cy_):
-    """Clip polygon ``p[:m]`` to convex cell ``d``; result in ``b``; returns count."""
+    """Clip polygon ``p[:m]`` to convex cell ``d``; result in ``b``; returns count.
+
+    An edge with every vertex inside its half-plane is skipped (clipping would return
+    the same vertices in the same order); one with every vertex outside ends it.
+    """
     k = m
     for i in range(m):
         bx[i] = px[i]
@@ -60,7 +64,16 @@ def _clip_to_cell(px, py, m, cvx, cvy, nv, d, bx, by, cx_, cy_):
         ey = cvy[d, j1] - cvy[d, j]
         nx = ey
         ny = -ex
-        k = clip(bx, by, k, nx, ny, nx * cvx[d, j] + ny * cvy[d, j], cx_, cy_)
+        s = nx * cvx[d, j] + ny * cvy[d, j]
+        n_in = 0
+        for i in range(k):
+            if nx * bx[i] + ny * by[i] - s <= 0.0:
+                n_in += 1
+        if n_in == 0:
+            return 0
+        if n_in == k:
+            continue
+        k = clip(bx, by, k, nx, ny, s, cx_, cy_)
         for i in range(k):
             bx[i] = cx_[i]
             by[i] = cy_[i]
@@ -128,9 +141,7 @@ def _face_flux(f, fo, fn, fa, fb, k0, k1, cand, ax, ay, bxb, byb, mx, my, vf, al
             nx = plic[d, 1]
             ny = plic[d, 2]
             s = plic[d, 3] + nx * cx[d] + ny * cy[d]
-            q = clip(bx, by, m, nx, ny, s, tx, ty)
-            if q >= 3:
-                fluid += signed_area(tx, ty, q)
+            fluid += clipped_area(bx, by, m, nx, ny, s, tx, ty)
     up = fo[f] if vf >= 0.0 else fn[f]
     return fluid + (vf - covered) * alpha[up]
 
@@ -174,10 +185,21 @@ def split_faces(cand_ptr, cand, plic, vflux, out, faces):
     ``0`` (as in :func:`face_fluxes`); the remaining faces (near the interface) are
     written to ``faces``, ascending. Returns their count.
     """
+    # the flags as bytes: the candidates' look-ups stay in cache
+    flag = np.empty(plic.shape[0], dtype=np.int8)
+    for c in range(plic.shape[0]):
+        flag[c] = np.int8(plic[c, 0])
     k = 0
     for f in range(cand_ptr.shape[0] - 1):
-        fl = _uniform_flag(plic, cand, cand_ptr[f], cand_ptr[f + 1])
-        if fl >= 0:
+        k0 = cand_ptr[f]
+        k1 = cand_ptr[f + 1]
+        fl = flag[cand[k0]]
+        uniform = fl != MIXED
+        for j in range(k0 + 1, k1):
+            if not uniform:
+                break
+            uniform = flag[cand[j]] == fl
+        if uniform:
             out[f] = vflux[f] if fl == FULL else 0.0
         else:
             faces[k] = f

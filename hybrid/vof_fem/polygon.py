@@ -66,7 +66,20 @@ def clip(px, py, m, nx, ny, s, qx, qy):
 
 @njit(cache=True)
 def clipped_area(px, py, m, nx, ny, s, qx, qy):
-    """Signed area of the part of the polygon with ``nx x + ny y <= s``."""
+    """Signed area of the part of the polygon with ``nx x + ny y <= s``.
+
+    A polygon wholly inside (outside) the half-plane is not clipped: its own area
+    (zero) is what :func:`clip` and :func:`signed_area` give, bit for bit (the clipped
+    polygon would be the same vertices in the same order).
+    """
+    n_in = 0
+    for i in range(m):
+        if nx * px[i] + ny * py[i] - s <= 0.0:
+            n_in += 1
+    if n_in == 0:
+        return 0.0
+    if n_in == m:
+        return signed_area(px, py, m) if m >= 3 else 0.0
     k = clip(px, py, m, nx, ny, s, qx, qy)
     if k < 3:
         return 0.0

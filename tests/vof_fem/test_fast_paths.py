@@ -144,3 +144,25 @@ def test_pack_planes_against_numpy():
     pack_planes(flag, nrm, s, 9, plic)
     np.testing.assert_array_equal(plic[:9], np.column_stack([flag[:9], nrm, s]))
     assert np.all(plic[9:] == -7.0)
+
+
+def test_clipped_area_fast_paths_match_clip():
+    from hybrid.vof_fem.polygon import MAXV, clip, clipped_area, signed_area
+
+    rng = np.random.default_rng(5)
+    qx, qy = np.empty(MAXV), np.empty(MAXV)
+    kinds = set()
+    for _ in range(400):
+        m = int(rng.integers(3, 6))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, m))
+        px, py = np.cos(ang) + rng.normal(), np.sin(ang) + rng.normal()
+        th = rng.uniform(0, 2 * np.pi)
+        nx, ny = np.cos(th), np.sin(th)
+        proj = nx * px + ny * py
+        s = rng.choice([rng.uniform(proj.min() - 1, proj.max() + 1), proj.max(), proj.min()])
+        k = clip(px, py, m, nx, ny, s, qx, qy)
+        ref = signed_area(qx, qy, k) if k >= 3 else 0.0
+        assert clipped_area(px, py, m, nx, ny, s, qx, qy) == ref  # bit for bit
+        n_in = int(np.sum(nx * px + ny * py - s <= 0.0))
+        kinds.add("outside" if n_in == 0 else "inside" if n_in == m else "cut")
+    assert kinds == {"outside", "inside", "cut"}
