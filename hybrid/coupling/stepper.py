@@ -32,6 +32,7 @@ from hybrid.eos import density
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
 from hybrid.sph.particles import FLUID, GHOST
+from hybrid.sph.state import eos_pass_kind
 
 #: the particles the segment states are interpolated from
 _SHEPARD_KINDS = np.array([FLUID, GHOST], dtype=np.int32)
@@ -254,6 +255,10 @@ class CoupledStepper:
         merged = merge_light(P, self.exchange._tree, self.exchange.m0, 1.5 * s.dx)
         if res.n_removed or len(res.new_m) or merged:
             s.invalidate_neighbours()
+        # the exchange changed masses (and merging positions): volumes m / rho and
+        # pressures of the fluid particles for the next step's first stage
+        eos_pass_kind(P.n, FLUID, P.rho, P.m, P.p, P.V, P.fluid, P.kind, s.rho0_f, s.c_f,
+                      s.gamma_f, s.p_b)
         self.stats["merged"] += merged
         self._check_outside()
         self._check_mass(dt)

@@ -211,3 +211,20 @@ def test_transport_velocity_matches_reference_across_periodic_sides():
         fast = transport_velocity(x, x_old, 500, np.asarray(period), 1e-3, np.empty((500, 2)))
         assert np.array_equal(fast, transport_velocity_reference(x, x_old, period, 1e-3))
     assert np.abs(fast).max() > 100  # without wrap, the jumps are seen
+
+
+def test_volumes_follow_the_exchanged_masses():
+    """After each coupled step the fluid particles' stored volume is m / rho and their
+    pressure the EOS one, also for those whose mass the exchange changed (the next
+    step's first stage reads them)."""
+    from hybrid.eos import pressure
+
+    st, *_ = run_channel(20, 60)
+    P = st.sph.particles
+    f = np.flatnonzero(P.kind[: P.n] == FLUID)
+    s = st.sph
+    assert st.stats["created"] > 0
+    np.testing.assert_array_equal(P.V[f], P.m[f] / P.rho[f])
+    fl = P.fluid[f]
+    np.testing.assert_allclose(P.p[f], pressure(P.rho[f], s.rho0_f[fl], s.c_f[fl], s.gamma_f[fl],
+                                                s.p_b), rtol=0, atol=1e-12)
