@@ -332,11 +332,12 @@ def bound_transfer(alpha, vol, nvert, fo, fn, n_own, out):
 
 
 @njit(cache=True)
-def bound_sweep(alpha, vol, exact, tiny, nvert, fo, fn, n_own, cf_ptr, cf, fmark, cmark,
+def bound_sweep(alpha, vol, exact, tiny, winv, fo, fn, n_own, cf_ptr, cf, fmark, cmark,
                 cells, work):
     """:func:`bound_transfer` in place on ``alpha[:n_own]``, visiting only the faces
     of cells outside ``[0, 1]``.
 
+    ``winv = 1 / nvert`` (the face weights of :func:`bound_transfer`, same bits);
     ``cf_ptr, cf``: CSR of the interior faces of every extended cell. ``fmark`` (one
     per face) and ``cmark`` (one per owned cell) must be all ``False`` and are left
     so; ``cells`` (int, twice the owned cells) and ``work`` (owned cells) are scratch.
@@ -355,7 +356,7 @@ def bound_sweep(alpha, vol, exact, tiny, nvert, fo, fn, n_own, cf_ptr, cf, fmark
     for c in range(alpha.shape[0]):
         a = alpha[c]
         if 0.0 <= a <= 1.0:
-            if c < n_own and (not exact[c] or (a < tiny and a != 0.0)):
+            if (a < tiny and a != 0.0 or not exact[c]) and c < n_own:
                 cells[nt] = c  # rescaled below (unless a face touches it)
                 nt += 1
             continue
@@ -372,7 +373,7 @@ def bound_sweep(alpha, vol, exact, tiny, nvert, fo, fn, n_own, cf_ptr, cf, fmark
         fmark[f] = False
         o = fo[f]
         q = fn[f]
-        t = _transfer(alpha[o], alpha[q], vol[o], vol[q], 1.0 / nvert[o], 1.0 / nvert[q])
+        t = _transfer(alpha[o], alpha[q], vol[o], vol[q], winv[o], winv[q])
         if o < n_own:
             if not cmark[o]:
                 cmark[o] = True
@@ -409,7 +410,7 @@ def exact_rescale(vol: np.ndarray) -> tuple[np.ndarray, float]:
     Parameters
     ----------
     vol : ndarray
-        Cell volumes.
+        Volumes of the extended cells (all of them: the kernel reads ``exact`` there).
 
     Returns
     -------

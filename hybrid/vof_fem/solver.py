@@ -84,7 +84,8 @@ class VoFSolver:
         self._fmark = np.zeros(len(fv.fo), dtype=np.bool_)
         self._cmark = np.zeros(fv.n_own, dtype=np.bool_)
         self._cells = np.empty(2 * fv.n_own, dtype=np.int64)
-        self._exact, self._tiny = adv.exact_rescale(fv.vol[: fv.n_own])
+        self._exact, self._tiny = adv.exact_rescale(fv.vol)
+        self._winv = 1.0 / fv.nvert
         x = np.column_stack([fv.cx, fv.cy])
         self._u_stale = False
         self.u = np.asarray(scene.initial.velocity(x), dtype=float).copy()
@@ -386,7 +387,7 @@ class VoFSolver:
         for _ in range(BOUND_SWEEPS):
             if self.comm.allreduce(float(worst), op=op) <= 0.0:
                 break
-            worst = adv.bound_sweep(self.alpha, fv.vol, self._exact, self._tiny, fv.nvert,
+            worst = adv.bound_sweep(self.alpha, fv.vol, self._exact, self._tiny, self._winv,
                                     fv.fo, fv.fn, n, self._cf_ptr, self._cf, self._fmark,
                                     self._cmark, self._cells, self._work)
             fv.halo.update(self.alpha)

@@ -100,15 +100,15 @@ def test_bound_sweep_is_bound_transfer_bit_for_bit():
         alpha[:3] = [1e-310, -3e-320, 0.3]  # subnormal products alpha V
         ref = np.zeros(n)
         adv.bound_transfer(alpha, fv.vol, fv.nvert, fv.fo, fv.fn, n, ref)
-        for exact, tiny in (adv.exact_rescale(fv.vol[:n]), (np.zeros(n, bool), 0.0)):
+        for exact, tiny in (adv.exact_rescale(fv.vol), (np.zeros(fv.n_ext, bool), 0.0)):
             a = alpha.copy()
-            worst = adv.bound_sweep(a, fv.vol, exact, tiny, fv.nvert, fv.fo, fv.fn, n,
+            worst = adv.bound_sweep(a, fv.vol, exact, tiny, 1.0 / fv.nvert, fv.fo, fv.fn, n,
                                     s._cf_ptr, s._cf, s._fmark, s._cmark, s._cells, s._work)
             np.testing.assert_array_equal(a[:n], ref)
             np.testing.assert_array_equal(a[n:], alpha[n:])
             assert (worst > 0) == (adv.violation(a, n) > 0)
             assert not s._fmark.any() and not s._cmark.any()
-        assert adv.exact_rescale(fv.vol[:n])[0].all()  # structured: areas 2^-k
+        assert adv.exact_rescale(fv.vol)[0].all()  # structured: areas 2^-k
 
 
 def test_exact_rescale_flags_powers_of_two():
