@@ -68,7 +68,7 @@ def compact(P: Any, remove: np.ndarray) -> None:
     n = P.n
     keep = ~remove[:n]
     k = int(keep.sum())
-    for name in ("x", "u", "rho", "m", "p", "V", "fluid", "kind"):
+    for name in ("x", "u", "rho", "m", "p", "V", "fluid", "kind", "gid"):
         a = getattr(P, name)
         a[:k] = a[:n][keep]
     P.kind[k:n] = 3  # DEACTIVATED beyond n, as Particles.reserve leaves spare rows

@@ -438,6 +438,15 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
     n_ext = len(ext_cell)
     gid = np.array(ext_cell, dtype=np.int64)
     shifts = np.array(ext_shift).reshape(-1, 2)
+    # candidates in a rank-independent order (global cell, then periodic shift), so that
+    # a face on a partition boundary sums its swept pieces in the same order on both of
+    # its ranks and the two get the same flux to the bit (phase mass conserved exactly)
+    if cand:
+        ca = np.array(cand, dtype=np.int64)
+        face_of = np.repeat(np.arange(len(cand_ptr) - 1), np.diff(cand_ptr))
+        sk = np.round(shifts[ca] / tol).astype(np.int64)
+        order = np.lexsort((sk[:, 1], sk[:, 0], gid[ca], face_of))
+        cand = ca[order].tolist()
     epoly = gpoly[gid] + shifts[:, None, :]
     env = gnv[gid]
     cvx = np.ascontiguousarray(epoly[..., 0])

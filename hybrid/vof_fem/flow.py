@@ -37,6 +37,12 @@ from hybrid.vof_fem.boundary import DIRICHLET, BoundaryData
 from hybrid.vof_fem.pressure import PressureSystem, face_coefficients
 
 
+#: most floor sweeps per step and phase, and the negative mass (relative to the phase's
+#: total) below which the rest is clipped instead of swept (see Flow._floor)
+FLOOR_SWEEPS = 60
+FLOOR_DUST = 1e-17
+
+
 class Flow:
     """State and operators of the pressure-coupled solver (see module docstring)."""
 
@@ -346,7 +352,16 @@ class Flow:
             np.subtract.at(self.mk[k], fv.bc, out[:, k])
 
     def _floor(self) -> None:
-        """Conservative repair of negative phase masses; the rest clipped, counted."""
+        """Conservative repair of negative phase masses; the rest clipped, counted.
+
+        Sweeps (each moves up to a quarter of a deficit per face from a neighbour with
+        mass) run until the negative mass left is below ``FLOOR_DUST`` of the phase's
+        total: a deficit next to the interface is repaired to that level, while the
+        round-off dust of an absent phase (1e-19 in cells with no neighbour holding it,
+        which no sweep can repair) is clipped at once. Measured on the KH box (density
+        ratio 2, 160 steps): with 8 sweeps at most, a 5e-11 deficit was left at 4e-13 and
+        clipped, 2.5e-13 drift in all; now below 1e-15.
+        """
         from mpi4py import MPI
 
         fv = self.fv
@@ -354,9 +369,15 @@ class Flow:
         comm = fv.comm
         for k in range(len(self.fluids)):
             m = self.mk[k]
-            for _ in range(8):
-                worst = float(m[:n].min()) if n else 0.0
-                if comm.allreduce(worst, op=MPI.MIN) >= 0.0:
+            total = None
+            for _ in range(FLOOR_SWEEPS):
+                neg = float(-m[:n][m[:n] < 0.0].sum()) if n else 0.0
+                neg = comm.allreduce(neg)
+                if neg == 0.0:
+                    break
+                if total is None:
+                    total = comm.allreduce(float(np.abs(m[:n]).sum()))
+                if neg <= FLOOR_DUST * total:
                     break
                 fv.halo.update(m)
                 pm.mass_floor(m, fv.nvert, fv.fo, fv.fn, n, self._mwork)

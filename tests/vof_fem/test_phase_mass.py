@@ -63,19 +63,21 @@ def test_mass_floor_matches_reference_and_conserves():
 
 @pytest.mark.mpi
 def test_kh_phase_masses_conserved_to_round_off():
-    """Density ratio 2, 40 steps: per-phase mass drift at round-off (was 1e-8 per unit
-    time with EOS-derived masses), alpha in [0, 1], clipping at round-off only."""
+    """Density ratio 2, 160 steps: per-phase mass drift at round-off (measured 4e-16 and
+    9e-16; 1e-8 per unit time with EOS-derived masses, 2.5e-13 when the floor stopped
+    after 8 sweeps), alpha in [0, 1], clipping at round-off only."""
     s = _kh(16)
     m0 = s.mass()
-    for _ in range(40):
+    for _ in range(160):
         s.advance(0.01)
     m1 = s.mass()
     for k in m0:
-        assert abs(m1[k] - m0[k]) / m0[k] < 1e-13
+        assert abs(m1[k] - m0[k]) / m0[k] < 1e-14
     n = s.fv.n_own
     assert s.alpha[:n].min() >= 0.0 and s.alpha[:n].max() <= 1.0
-    # what the floor sweeps leave (round-off of the repairs) is clipped and counted
-    assert COMM.allreduce(float(s.flow.mass_clipped.max()), op=MPI.MAX) < 1e-15
+    # what the floor sweeps leave (below 1e-17 of the phase per step) is clipped and
+    # counted: measured 1.0e-15 of fluid mass ~2 over the 160 steps
+    assert COMM.allreduce(float(s.flow.mass_clipped.max()), op=MPI.MAX) < 160 * 2e-17
 
 
 @pytest.mark.mpi
