@@ -438,15 +438,24 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
     n_ext = len(ext_cell)
     gid = np.array(ext_cell, dtype=np.int64)
     shifts = np.array(ext_shift).reshape(-1, 2)
-    # candidates in a rank-independent order (global cell, then periodic shift), so that
-    # a face on a partition boundary sums its swept pieces in the same order on both of
-    # its ranks and the two get the same flux to the bit (phase mass conserved exactly)
-    if cand:
-        ca = np.array(cand, dtype=np.int64)
-        face_of = np.repeat(np.arange(len(cand_ptr) - 1), np.diff(cand_ptr))
-        sk = np.round(shifts[ca] / tol).astype(np.int64)
-        order = np.lexsort((sk[:, 1], sk[:, 0], gid[ca], face_of))
-        cand = ca[order].tolist()
+    # vertex rings and swept-region candidates in a partition-independent order, by cell
+    # centroid: sums over them (vertex velocities, Youngs gradients, swept pieces) run in
+    # the same order on any number of ranks, so a face on a partition boundary gets the
+    # same flux on both of its ranks and the serial one (phase mass conserved exactly)
+    ecx, ecy = _centroids(np.ascontiguousarray(gpoly[gid, :, 0] + shifts[:, None, 0]),
+                          np.ascontiguousarray(gpoly[gid, :, 1] + shifts[:, None, 1]),
+                          gnv[gid])[1:]
+    qx, qy = np.round(ecx / tol).astype(np.int64), np.round(ecy / tol).astype(np.int64)
+
+    def by_position(ptr: list[int] | np.ndarray, items: list[int]) -> list[int]:
+        if not items:
+            return items
+        it = np.array(items, dtype=np.int64)
+        seg = np.repeat(np.arange(len(ptr) - 1), np.diff(ptr))
+        return it[np.lexsort((qx[it], qy[it], seg))].tolist()
+
+    vc = np.array(by_position(vp, vc.tolist()), dtype=np.int64)
+    cand = by_position(cand_ptr, cand)
     epoly = gpoly[gid] + shifts[:, None, :]
     env = gnv[gid]
     cvx = np.ascontiguousarray(epoly[..., 0])

@@ -55,7 +55,8 @@ class Reconstruction:
             else:
                 cells = set(fv.vcells[fv.vptr[c * mx]:fv.vptr[(c + 1) * mx]].tolist())
             cells.discard(c)
-            scells.extend(sorted(cells))
+            # by centroid: the misfit sums run in the same order on any number of ranks
+            scells.extend(sorted(cells, key=lambda d: (float(fv.cy[d]), float(fv.cx[d]))))
             sptr.append(len(scells))
         self.sptr = np.array(sptr, dtype=np.int64)
         self.scells = np.array(scells, dtype=np.int64)

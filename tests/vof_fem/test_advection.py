@@ -153,11 +153,14 @@ def test_single_vortex_32_conserves_and_stays_bounded():
 
 @pytest.mark.mpi
 def test_single_vortex_steps_match_serial():
-    """Rank-agnostic to the reconstruction's tolerance over 40 steps.
+    """Bitwise the serial run over 40 steps.
 
-    LVIRA's minimiser ends anywhere in flat misfit valleys of cells holding ~1e-8 of
-    fluid, so round-off (different summation order on 2 ranks) moves alpha by ~1e-8;
-    over a whole period such differences can flip a minimum (E1 differs by ~1%).
+    Every sum over a cell's neighbours (vertex rings, swept-region candidates, LVIRA
+    stencils) runs in centroid order, the same on any partition. Before that, 2 ranks
+    differed from serial by 1.2e-8 from step 13 on (LVIRA's minimiser ends anywhere in
+    the flat misfit valley of a sliver cell, so round-off moved it). Later in the period
+    the runs still part (measured: bitwise to step 50, 1.3e-8 at 100, O(1) in single
+    cells of the thin filament at 150): see docs/VALIDATION.md.
     """
     import hybrid.scenes as S
 
@@ -175,7 +178,7 @@ def test_single_vortex_steps_match_serial():
     a = np.concatenate(COMM.allgather(fields(par)))
     b = fields(ser)
     key = lambda v: np.lexsort((np.round(v[:, 0], 9), np.round(v[:, 1], 9)))
-    np.testing.assert_allclose(a[key(a)], b[key(b)], rtol=0, atol=1e-6)
+    np.testing.assert_array_equal(a[key(a)], b[key(b)])
     assert par.volume() == pytest.approx(ser.volume(), rel=1e-13)
 
 
