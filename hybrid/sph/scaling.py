@@ -5,8 +5,9 @@ per rank (``NUMBA_NUM_THREADS=1``: the SPH kernels are ``prange``-threaded, and 
 2-core machine 1 rank x 1 thread against 2 ranks x 1 thread is the fair comparison):
 
 * strong: the same ``N`` on 1 and 2 ranks, speed-up ``t_1(N) / t_2(N)``;
-* weak: ``N/2`` on 1 rank and ``N`` on 2 ranks, the cost per particle-step
-  ``t / (N steps)`` of the two (flat means ratio 1).
+* weak: ``N/2`` on 1 rank and ``N`` on 2 ranks, the cost per particle-step in core
+  time, ``R t / (N steps)``, of the two (flat means ratio 1: the same wall time per step
+  with twice the particles on twice the ranks).
 
 Each configuration is run ``repeats`` times and the best (least disturbed) run is kept;
 the load average before each run is reported with it, since the machine may be shared.
@@ -77,7 +78,8 @@ def scaling(n_particles: int = 28800, steps: int = 50, repeats: int = 3) -> dict
         "threads_per_rank": 1,
         "runs": rows,
         "strong_speedup": one["wall_s"] / two["wall_s"],
-        "weak_cost_ratio": (rows["2_ranks_N"]["us_per_particle_step"]
+        # core time per particle-step: R x wall / (N steps)
+        "weak_cost_ratio": (2 * rows["2_ranks_N"]["us_per_particle_step"]
                             / rows["1_rank_N_half"]["us_per_particle_step"]),
         "load_average_end": list(os.getloadavg()),
         "cpus": os.cpu_count(),

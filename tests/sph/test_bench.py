@@ -61,5 +61,6 @@ def test_scaling_parses_the_runs(monkeypatch):
     monkeypatch.setattr(S, "run_ranks", fake)
     r = S.scaling(n_particles=1000, steps=10, repeats=2)
     assert r["strong_speedup"] == pytest.approx(1.8 / 1.0)
-    assert r["weak_cost_ratio"] == pytest.approx((1.0 / 1000) / (0.9 / 500))
+    # core time per particle-step: 2 ranks x 1.0 s / 1000 against 1 x 0.9 s / 500
+    assert r["weak_cost_ratio"] == pytest.approx((2 * 1.0 / 1000) / (0.9 / 500))
     assert r["runs"]["1_rank_N"]["wall_s_all"] == [2.0, 1.8]
