@@ -208,19 +208,9 @@ def test_kh_growth_rate_l128_density_ratio_1():
 @pytest.mark.mpi
 def test_dirichlet_inflow_fills_channel_at_the_imposed_rate():
     """Coupling entry point: u and alpha imposed on the left, p on the right."""
-    from vof_meshes import zero_velocity
+    from vof_meshes import channel_scene
 
-    from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, Regions, Resolution, Scene,
-                              Time)
-
-    sc = Scene(name="channel", domain=Domain((0, 0), (1, 1)),
-               fluids=(Fluid("in", 1.0, 10.0, 1.0), Fluid("old", 1.0, 10.0, 1.0)),
-               initial=Initial(fluid="old", velocity=lambda x: np.tile([1.0, 0.0], (len(x), 1))),
-               regions=Regions(mesh=MeshSpec("unit_square", {}),
-                               boundaries={"left": "coupled", "right": "dirichlet",
-                                           "bottom": "slip", "top": "slip"}),
-               resolution=Resolution(dx=1 / 16, h_over_dx=1.0),
-               time=Time(t_end=0.3, courant=0.5))
+    sc = channel_scene(gamma=1.0)
     s = _solver(sc, 16)
     k = len(s.boundary_facets("left"))
     s.set_dirichlet("left", u=np.tile([1.0, 0.0], (k, 1)), alpha=np.ones(k))

@@ -85,19 +85,9 @@ def test_prescribed_boundary_mass_is_what_the_domain_loses():
     """Open channel, u and alpha imposed on the left, fluid ``in`` entering: after 20
     steps (``in`` has travelled 0.2 of the channel, none left on the right) the domain
     holds exactly the ``in`` mass handed to it as the left boundary's mass."""
-    from vof_meshes import rectangle
+    from vof_meshes import channel_scene, rectangle
 
-    from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, Regions, Resolution, Scene,
-                              Time)
-
-    sc = Scene(name="channel", domain=Domain((0, 0), (1, 1)),
-               fluids=(Fluid("in", 1.0, 10.0, 7.0), Fluid("old", 1.0, 10.0, 7.0)),
-               initial=Initial(fluid="old", velocity=lambda x: np.tile([1.0, 0.0], (len(x), 1))),
-               regions=Regions(mesh=MeshSpec("unit_square", {}),
-                               boundaries={"left": "coupled", "right": "dirichlet",
-                                           "bottom": "slip", "top": "slip"}),
-               resolution=Resolution(dx=1 / 16, h_over_dx=1.0),
-               time=Time(t_end=0.3, courant=0.5))
+    sc = channel_scene(gamma=7.0)
     mesh, tags, groups = rectangle(16, "quad", comm=COMM)
     s = VoFSolver(sc, COMM, mesh, tags, groups)
     k = len(s.boundary_facets("left"))

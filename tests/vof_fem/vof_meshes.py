@@ -80,3 +80,22 @@ def pulse_scene(n: int, c: float = 1.0, cfl: float = 0.25, t_end: float = 0.25,
         regions=Regions(mesh=MeshSpec("periodic_box", {}),
                         boundaries={k: "periodic" for k in SIDES}),
         resolution=Resolution(dx=1 / n), time=Time(t_end=t_end, dt=cfl / n / c))
+
+
+def channel_scene(gamma: float = 1.0):
+    """Unit-square channel, fluid ``old`` moving at u = (1, 0), fluid ``in`` to be fed
+    through the ``left`` (coupled) side; ``right`` Dirichlet, slip top and bottom."""
+    import numpy as np
+
+    from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, Regions, Resolution, Scene,
+                              Time)
+
+    return Scene(name="channel", domain=Domain((0, 0), (1, 1)),
+                 fluids=(Fluid("in", 1.0, 10.0, gamma), Fluid("old", 1.0, 10.0, gamma)),
+                 initial=Initial(fluid="old",
+                                 velocity=lambda x: np.tile([1.0, 0.0], (len(x), 1))),
+                 regions=Regions(mesh=MeshSpec("unit_square", {}),
+                                 boundaries={"left": "coupled", "right": "dirichlet",
+                                             "bottom": "slip", "top": "slip"}),
+                 resolution=Resolution(dx=1 / 16, h_over_dx=1.0),
+                 time=Time(t_end=0.3, courant=0.5))
