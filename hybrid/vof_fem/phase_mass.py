@@ -18,8 +18,9 @@ Each step (after the pressure correction, with the step's final face volumes
    conservation per phase to round-off.
 2. *floor*: a donor's density differs from the receiver's, so a cell that the
    geometric flux empties can be left with a small negative mass; face-local transfers
-   from neighbours with positive mass repair it conservatively (:func:`mass_floor`);
-   what is left after the sweeps (none in the tests) is clipped and counted.
+   from neighbours with positive mass repair it conservatively (:func:`mass_floor`),
+   sweep after sweep until less than ``1e-17`` of the phase's mass is negative; that
+   rest (round-off dust where no neighbour holds the phase) is clipped and counted.
 3. *equilibrium*: one pressure per cell with ``sum_k m_k / rho_k(p) = V`` (Newton,
    :func:`equilibrium`), then ``alpha = m_0 / (rho_0(p) V)`` and ``rho_k = rho_k(p)``.
 
