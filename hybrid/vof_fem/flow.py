@@ -120,6 +120,7 @@ class Flow:
         self._va = np.zeros((nf, 2))
         self._vb = np.zeros((nf, 2))
         self._vm = np.zeros((nf, 2))
+        self._near = np.zeros(nf, dtype=np.int64)
         self._fm = np.column_stack([fv.fmx, fv.fmy])
 
     # -------------------------------------------------------------- properties
@@ -305,13 +306,19 @@ class Flow:
         if two:
             plic = S.recon(S.alpha)
             t1 = time.perf_counter()
-            mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fva, self._va)
-            mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fvb, self._vb)
-            mo.face_interp_vector(S.u, fv.fo, fv.fn, fv.fw, self._vm)
-            adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
-                            fv.fa - dt * self._va, fv.fb - dt * self._vb,
-                            self._fm - dt * self._vm, vflux, S.alpha, plic, fv.cvx, fv.cvy,
-                            fv.nvert, fv.cx, fv.cy, S.flux)
+            # faces between pure cells carry Phi dt or nothing; only those near the
+            # interface are traced back and clipped (the same bits as all faces)
+            k = adv.split_faces(fv.cand_ptr, fv.cand, plic, vflux, S.flux, self._near)
+            faces = self._near[:k]
+            va, vb, vm = self._va[:k], self._vb[:k], self._vm[:k]
+            mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fva[faces], va)
+            mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fvb[faces], vb)
+            w = fv.fw[faces][:, None]
+            vm[:] = w * S.u[fv.fo[faces]] + (1.0 - w) * S.u[fv.fn[faces]]
+            adv.face_fluxes_listed(faces, fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
+                                   fv.fa[faces] - dt * va, fv.fb[faces] - dt * vb,
+                                   self._fm[faces] - dt * vm, vflux, S.alpha, plic, fv.cvx,
+                                   fv.cvy, fv.nvert, fv.cx, fv.cy, S.flux)
             pm.donor_mass_fluxes(fv.fo, fv.fn, vflux, S.flux, self.rho_k[0], self.rho_k[1],
                                  self._g[0], self._g[1])
             S.timers["reconstruction"] += t1 - t0

@@ -107,3 +107,29 @@ def test_prescribed_boundary_mass_is_what_the_domain_loses():
     front = COMM.allreduce(float(np.max(np.where(s.alpha[:n] > 0.5, s.fv.cx[:n], 0.0))),
                            op=MPI.MAX)
     assert 0.15 < front < 0.3  # it is where the imposed flow has carried it
+
+
+def test_transport_traces_only_faces_near_the_interface_with_the_same_bits():
+    """The listed-face flux of the pressure-coupled transport equals ``face_fluxes`` of
+    all faces with every end point traced (the reference path)."""
+    from hybrid.vof_fem import advection as adv
+    from hybrid.vof_fem import momentum as mo
+
+    s = _kh(16, comm=MPI.COMM_SELF)
+    for _ in range(3):
+        s.advance(0.01)
+    fv, fl, dt = s.fv, s.flow, 0.01
+    nf = len(fv.fo)
+    va, vb, vm = np.zeros((nf, 2)), np.zeros((nf, 2)), np.zeros((nf, 2))
+    mo.vertex_velocity(s.u, fv.vol, fv.vptr, fv.vcells, fv.fva, va)
+    mo.vertex_velocity(s.u, fv.vol, fv.vptr, fv.vcells, fv.fvb, vb)
+    mo.face_interp_vector(s.u, fv.fo, fv.fn, fv.fw, vm)
+    plic = s.recon(s.alpha).copy()
+    ref = np.zeros(nf)
+    adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, fv.fa - dt * va,
+                    fv.fb - dt * vb, np.column_stack([fv.fmx, fv.fmy]) - dt * vm,
+                    fl.phi * dt, s.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy, ref)
+    fl._transport(dt)
+    near = np.count_nonzero(plic[:, 0] == 1)  # mixed cells exist: the list is not empty
+    assert near > 0
+    np.testing.assert_array_equal(s.flux, ref)
