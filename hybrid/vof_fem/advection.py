@@ -17,13 +17,12 @@ cell's ``alpha``:
     F_f = \sum_d A(Q \cap C_d \cap H_d)
           + \Big(\Phi_f \delta t - \sum_d A(Q \cap C_d)\Big)\,\alpha_{up}.
 
-Update of the owned cells, with the compressible source (``s = 0`` for a
-divergence-free flux, where the solver builds no source term):
+Update of the owned cells (prescribed flows; the pressure-coupled solver carries phase
+masses with these fluxes instead, :mod:`hybrid.vof_fem.phase_mass`):
 
 .. math::
 
-    \alpha_c^{n+1} = \alpha_c^n - \frac{1}{V_c}\sum_f \pm F_f
-                     + \frac{\beta_c}{V_c} \sum_f \pm \Phi_f \delta t .
+    \alpha_c^{n+1} = \alpha_c^n - \frac{1}{V_c}\sum_f \pm F_f .
 
 Conservative bounding: values outside ``[0, 1]`` are repaired by face-local transfers
 of the excess (deficit) to neighbours with room (content), each face moving at most
@@ -270,19 +269,6 @@ def apply_fluxes(alpha, vol, fo, fn, flux, n_own, out):
             out[q] += flux[f]
     for c in range(n_own):
         out[c] /= vol[c]
-
-
-@njit(cache=True)
-def apply_divergence_source(alpha_old, beta, vol, fo, fn, vflux, n_own, out):
-    """Compressible source ``+ beta_c alpha_c^n sum_f (+-) Phi_f dt / V_c``."""
-    div = np.zeros(n_own)
-    for f in range(fo.shape[0]):
-        if fo[f] < n_own:
-            div[fo[f]] += vflux[f]
-        if fn[f] < n_own:
-            div[fn[f]] -= vflux[f]
-    for c in range(n_own):
-        out[c] += beta[c] * alpha_old[c] * div[c] / vol[c]
 
 
 @njit(cache=True)

@@ -335,20 +335,16 @@ class VoFSolver:
         adv.face_fluxes_listed(faces, fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
                                back[ia], back[ib], back[ne:], vflux, self.alpha, plic, fv.cvx,
                                fv.cvy, fv.nvert, fv.cx, fv.cy, self.flux)
-        self._update(vflux, None)
+        self._update()
         self._u_stale = True
         self.timers["reconstruction"] += t1 - t0
         self.timers["advection"] += time.perf_counter() - t1
 
     def advect(self, vflux: np.ndarray, a_back: np.ndarray, b_back: np.ndarray,
-               m_back: np.ndarray, beta: np.ndarray | None, bflux: np.ndarray | None = None,
-               bvflux: np.ndarray | None = None) -> None:
-        """One geometric advection step of ``alpha`` with face volumes ``vflux``.
-
-        ``beta`` (owned cells) switches on the compressible source
-        ``beta alpha div(u)``; ``bflux``/``bvflux`` are the fluid/total volumes through
-        the boundary faces (open boundaries only).
-        """
+               m_back: np.ndarray) -> None:
+        """One geometric advection step of ``alpha`` with face volumes ``vflux``, every
+        face traced (``a_back, b_back, m_back``): the reference of the prescribed step,
+        which traces only the faces near the interface."""
         fv = self.fv
         t0 = time.perf_counter()
         plic = self.recon(self.alpha)
@@ -356,25 +352,15 @@ class VoFSolver:
         adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, a_back, b_back,
                         m_back, vflux, self.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy,
                         self.flux)
-        self._update(vflux, beta, bflux, bvflux)
+        self._update()
         self.timers["reconstruction"] += t1 - t0
         self.timers["advection"] += time.perf_counter() - t1
 
-    def _update(self, vflux: np.ndarray, beta: np.ndarray | None,
-                bflux: np.ndarray | None = None, bvflux: np.ndarray | None = None) -> None:
-        """Apply ``self.flux`` (and the sources of :meth:`advect`) to ``alpha``, then
-        the halo exchange and the bounding."""
+    def _update(self) -> None:
+        """Apply ``self.flux`` to ``alpha``, then the halo exchange and the bounding."""
         fv = self.fv
         new = self._work
         adv.apply_fluxes(self.alpha, fv.vol, fv.fo, fv.fn, self.flux, fv.n_own, new)
-        if bflux is not None:
-            np.subtract.at(new, fv.bc, bflux / fv.vol[fv.bc])
-        if beta is not None:
-            adv.apply_divergence_source(self.alpha, beta, fv.vol, fv.fo, fv.fn, vflux,
-                                        fv.n_own, new)
-            if bvflux is not None:
-                a = self.alpha[fv.bc]
-                np.add.at(new, fv.bc, beta[fv.bc] * a * bvflux / fv.vol[fv.bc])
         self.alpha[: fv.n_own] = new
         fv.halo.update(self.alpha)
         self._bound()

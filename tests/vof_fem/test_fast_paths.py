@@ -125,7 +125,7 @@ def test_prescribed_step_matches_the_all_faces_step():
     for _ in range(30):
         fast.advance(dt)
         vflux, ab, bb, mb = slow._prescribed_geometry(dt)
-        slow.advect(vflux, ab, bb, mb, None)
+        slow.advect(vflux, ab, bb, mb)
         slow.t += dt
     np.testing.assert_array_equal(fast.alpha, slow.alpha)
     u = fast.prescribed.velocity(np.column_stack([fast.fv.cx, fast.fv.cy])) * \
