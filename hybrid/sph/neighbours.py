@@ -168,15 +168,11 @@ class NeighbourList:
             self.stride = 16
         rows = n if rows is None else int(rows)
         self._ensure(len(x), self.stride)
-        if visit is None:
-            _bin_rect(x, kind, n, self.lo, 1.0 / self.cell_x, 1.0 / self.cell_y, self.ncx,
-                      self.ncy, self.per[0], self.per[1], self.cell_of, self.cell_start,
-                      self.order)
-        else:
-            _bin_rect_visit(x, kind, n, np.ascontiguousarray(visit, dtype=np.int64), self.lo,
-                            1.0 / self.cell_x, 1.0 / self.cell_y, self.ncx, self.ncy,
-                            self.per[0], self.per[1], self.cell_of, self.cell_start,
-                            self.order)
+        visit = np.arange(n, dtype=np.int64) if visit is None else \
+            np.ascontiguousarray(visit, dtype=np.int64)
+        _bin_rect(x, kind, n, visit, self.lo, 1.0 / self.cell_x, 1.0 / self.cell_y, self.ncx,
+                  self.ncy, self.per[0], self.per[1], self.cell_of, self.cell_start,
+                  self.order)
         r2 = self.radius * self.radius
         while True:
             most = _fill(x, rows, self.cell_of, self.cell_start, self.order, self.ncx, self.ncy,
@@ -209,43 +205,10 @@ class NeighbourList:
 
 
 @njit(cache=True)
-def _bin_rect(x, kind, n, lo, inv_cx, inv_cy, ncx, ncy, per_x, per_y, cell_of, cell_start,
-              order):
-    """Counting sort into ``ncx x ncy`` cells of size ``1/inv_cx x 1/inv_cy``."""
-    ncell = ncx * ncy
-    for c in range(ncell + 1):
-        cell_start[c] = 0
-    for i in range(n):
-        if kind[i] == DEACTIVATED:
-            cell_of[i] = -1
-            continue
-        cx = int(np.floor((x[i, 0] - lo[0]) * inv_cx))
-        cy = int(np.floor((x[i, 1] - lo[1]) * inv_cy))
-        if per_x:
-            cx = cx % ncx
-        else:
-            cx = min(max(cx, 0), ncx - 1)
-        if per_y:
-            cy = cy % ncy
-        else:
-            cy = min(max(cy, 0), ncy - 1)
-        c = cy * ncx + cx
-        cell_of[i] = c
-        cell_start[c + 1] += 1
-    for c in range(ncell):
-        cell_start[c + 1] += cell_start[c]
-    fill = cell_start[:ncell].copy()
-    for i in range(n):
-        c = cell_of[i]
-        if c >= 0:
-            order[fill[c]] = i
-            fill[c] += 1
-
-
-@njit(cache=True)
-def _bin_rect_visit(x, kind, n, visit, lo, inv_cx, inv_cy, ncx, ncy, per_x, per_y, cell_of,
-                    cell_start, order):
-    """:func:`_bin_rect` with particles entering their cells in the order ``visit``."""
+def _bin_rect(x, kind, n, visit, lo, inv_cx, inv_cy, ncx, ncy, per_x, per_y, cell_of,
+              cell_start, order):
+    """Counting sort into ``ncx x ncy`` cells of size ``1/inv_cx x 1/inv_cy``, the
+    particles entering their cells in the order ``visit``."""
     ncell = ncx * ncy
     for c in range(ncell + 1):
         cell_start[c] = 0
