@@ -438,14 +438,16 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
     n_ext = len(ext_cell)
     gid = np.array(ext_cell, dtype=np.int64)
     shifts = np.array(ext_shift).reshape(-1, 2)
+    epoly = gpoly[gid] + shifts[:, None, :]
+    env = gnv[gid]
+    cvx = np.ascontiguousarray(epoly[..., 0])
+    cvy = np.ascontiguousarray(epoly[..., 1])
+    vol, cx, cy = _centroids(cvx, cvy, env)
     # vertex rings and swept-region candidates in a partition-independent order, by cell
     # centroid: sums over them (vertex velocities, Youngs gradients, swept pieces) run in
     # the same order on any number of ranks, so a face on a partition boundary gets the
     # same flux on both of its ranks and the serial one (phase mass conserved exactly)
-    ecx, ecy = _centroids(np.ascontiguousarray(gpoly[gid, :, 0] + shifts[:, None, 0]),
-                          np.ascontiguousarray(gpoly[gid, :, 1] + shifts[:, None, 1]),
-                          gnv[gid])[1:]
-    qx, qy = np.round(ecx / tol).astype(np.int64), np.round(ecy / tol).astype(np.int64)
+    qx, qy = np.round(cx / tol).astype(np.int64), np.round(cy / tol).astype(np.int64)
 
     def by_position(ptr: list[int] | np.ndarray, items: list[int]) -> list[int]:
         if not items:
@@ -456,11 +458,6 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
 
     vc = np.array(by_position(vp, vc.tolist()), dtype=np.int64)
     cand = by_position(cand_ptr, cand)
-    epoly = gpoly[gid] + shifts[:, None, :]
-    env = gnv[gid]
-    cvx = np.ascontiguousarray(epoly[..., 0])
-    cvy = np.ascontiguousarray(epoly[..., 1])
-    vol, cx, cy = _centroids(cvx, cvy, env)
 
     fo = np.array(F["fo"], dtype=np.int64)
     fn = np.array(F["fn"], dtype=np.int64)
