@@ -166,6 +166,7 @@ class CoupledStepper:
         self.period = period
         self._period = np.asarray(period, dtype=float)
         self.H = sph.kernel.H
+        self._cell_area = sph.dx ** 2
         # the particles a segment's Shepard sum can see: within H of a segment or of
         # one of its periodic images
         self._shepard_grid = PointGrid(periodic_images(self.seg_x, period), self.H)
@@ -232,6 +233,7 @@ class CoupledStepper:
         P.u[g] = u_g
         P.fluid[g] = fl_g
         P.rho[g] = self._rho(p_g, fl_g)
+        P.m[g] = P.rho[g] * self._cell_area
         n = P.n
         x_old = P.x[:n].copy()
         # 2. SPH step

@@ -134,13 +134,10 @@ def test_curved_interface_with_a_crossing_flow(steps):
         assert abs(b / a - 1) < 0.05
 
 
-def test_two_fluids_interface_perpendicular_to_the_boundary():
-    """A vertical interface between two fluids advected along a horizontal coupled
-    boundary: the SPH interface follows the outer one (offset below dx) and each
-    fluid's mass is conserved."""
-    nx = 40
-    dx, U = 1.0 / nx, 0.5
-    x0 = 0.5
+def two_fluid_strip(nx=40, U=0.5, x0=0.5):
+    """Light fluid on ``x < x0``, heavy on the rest of the periodic channel, both moving
+    with ``U`` along the two horizontal coupled boundaries (no normal flow)."""
+    dx = 1.0 / nx
     fluids = (Fluid("light", 1.0, 10.0, 7.0, 0.01), Fluid("heavy", 2.0, 10.0, 7.0, 0.02))
     which = lambda x: np.where((x[:, 0] % 1.0) < x0, "light", "heavy")  # noqa: E731
     scene = make_scene(Box((0.0, 0.25), (1.0, 0.75)), dx, fluids,
@@ -154,7 +151,29 @@ def test_two_fluids_interface_perpendicular_to_the_boundary():
     outer = FieldOuter(p=lambda x, tt: np.zeros(len(x)),
                        u=lambda x, tt: np.tile([U, 0.0], (len(x), 1)), alpha=alpha,
                        n_fluids=2, m0=np.array([1.0, 1.0]))
-    st = stepper(scene, outer, r, n, t)
+    return stepper(scene, outer, r, n, t), dx, U, x0
+
+
+def test_ghosts_keep_the_lattice_volume_when_their_fluid_changes():
+    """A ghost whose outer cell changes fluid takes that fluid's density and mass
+    ``rho dx^2``: its volume stays the lattice's ``dx^2`` (with the first fluid's mass it
+    would be ``dx^2 rho_old / rho_new``, and the shifting and the Shepard sums would see
+    a hole or a crowd where the outer interface meets the boundary)."""
+    st, dx, U, x0 = two_fluid_strip(20)
+    g = st.ghosts
+    P = st.sph.particles
+    fl0 = P.fluid[g].copy()
+    while st.t * U < 2 * dx:  # the outer interface passes two ghost columns
+        st.advance(st.stable_dt())
+    assert np.count_nonzero(P.fluid[g] != fl0) > 0
+    np.testing.assert_allclose(P.V[g], dx * dx, rtol=1e-12, atol=0)
+
+
+def test_two_fluids_interface_perpendicular_to_the_boundary():
+    """A vertical interface between two fluids advected along a horizontal coupled
+    boundary: the SPH interface follows the outer one (offset below dx) and each
+    fluid's mass is conserved."""
+    st, dx, U, x0 = two_fluid_strip(40)
     m0 = st.mass()
     for _ in range(300):
         st.advance(st.stable_dt())
@@ -179,12 +198,12 @@ def test_two_fluids_interface_perpendicular_to_the_boundary():
         left, right = centre - 0.5 * width + 0.25, centre + 0.5 * width + 0.25
         assert abs(left - 0.0) < dx and abs(right - 0.5) < dx
     # edge by edge in the boundary rows: the midpoint between the last particle of one
-    # fluid and the first of the other, against the outer interface. Measured: 0.22 dx
-    # in the third row, 1.07 dx in the second, 1.49 dx in the row touching the boundary,
-    # where the shifting next to ghosts of the other fluid drives an exchange with no
-    # normal flow (394 particles created, 360 removed); docs/VALIDATION.md
+    # fluid and the first of the other, against the outer interface. Measured 0.00 dx in
+    # every row (it was 1.49 dx in the boundary row while ghosts that changed fluid kept
+    # their first fluid's mass, hence a wrong volume m / rho; docs/VALIDATION.md)
     worst = 0.0
-    for y_row in (0.25 + 0.5 * dx, 0.25 + 1.5 * dx, 0.75 - 0.5 * dx, 0.75 - 1.5 * dx):
+    for y_row in (0.25 + 0.5 * dx, 0.25 + 1.5 * dx, 0.25 + 2.5 * dx,
+                  0.75 - 0.5 * dx, 0.75 - 1.5 * dx, 0.75 - 2.5 * dx):
         row = np.abs(x[:, 1] - y_row) < 0.5 * dx
         o = np.argsort(x[row, 0])
         xr, fr = x[row, 0][o], fl[row][o]
@@ -195,7 +214,9 @@ def test_two_fluids_interface_perpendicular_to_the_boundary():
             xm = (0.5 * (xr[i] + xr[j] + (1.0 if j == 0 else 0.0))) % 1.0
             ref = front if fr[j] == 1 else (front + 0.5) % 1.0
             worst = max(worst, abs((xm - ref + 0.5) % 1.0 - 0.5))
-    assert worst < 2 * dx
+    assert worst < 0.5 * dx
+    # no normal flow, so no mass crosses the boundary and no particle comes or goes
+    assert st.stats["created"] == 0 and st.stats["removed"] == 0
 
 
 def test_transport_velocity_matches_reference_across_periodic_sides():
