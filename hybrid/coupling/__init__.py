@@ -29,14 +29,19 @@ def build(scene: Any, comm: Any = None) -> Any:
     comm = MPI.COMM_WORLD if comm is None else comm
     group = scene.regions.coupled
     md = load_mesh(scene.regions.mesh, comm)
-    # On several ranks the VoF is distributed (dolfinx, PETSc) and the SPH region is
-    # replicated: every rank steps the same particles, so segments and ghosts come from
-    # the whole mesh (built on each rank) and are the serial ones (see vof_outer.py).
+    # On several ranks the VoF is distributed (dolfinx, PETSc) and the SPH band is cut
+    # into slabs (hybrid/coupling/decomposition.py); segments and ghost positions come
+    # from the whole mesh (built on each rank) and are the serial ones.
     whole = md if comm.size == 1 else load_mesh(scene.regions.mesh, MPI.COMM_SELF)
     seg = build_segments(whole, scene.resolution.dx, scene.regions.sph, group)
     ghosts = ghosts_for_scene(whole, scene)
     vof = VoFSolver(scene, comm, md.mesh, md.facet_tags, md.groups)
-    sph = build_sph(scene, None)
+    if comm.size > 1:
+        from hybrid.coupling.decomposition import coupled_slabs
+
+        sph = build_sph(scene, comm, slabs=lambda size, width: coupled_slabs(scene, size, width))
+    else:
+        sph = build_sph(scene, None)
     # coupling facets numbered 0..F-1 in the segments' facet order
     facets, seg_facet = np.unique(seg.facet, return_inverse=True)
     per = np.bincount(seg_facet)

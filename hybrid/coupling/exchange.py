@@ -111,6 +111,15 @@ class InterfaceExchange:
         full = need2 * (1.0 + 1e-6) >= self._grid.radius**2
         return self._grid.lists(xc, full)
 
+    def candidates(self, x_old: np.ndarray, active: np.ndarray) -> np.ndarray:
+        """Indices (ascending) of the ``active`` points of ``x_old`` within
+        ``reach + max A_s`` of a segment midpoint: the particles an exchange step may
+        change (the grid's ``d2 < bound^2`` is the KD-tree query with
+        ``distance_upper_bound = bound``)."""
+        bound = self.reach + self.area.max()
+        d2 = self._grid.d2(x_old)
+        return np.flatnonzero((d2 < bound * bound) & active).astype(np.int64)
+
     def pending_mass(self) -> np.ndarray:
         return pending_mass(self.pending)
 
@@ -138,9 +147,7 @@ class InterfaceExchange:
         # candidates: active particles within reach of the interface (first row); the
         # grid's d2 < bound^2 is the KD-tree query with distance_upper_bound = bound
         reach = self.reach
-        bound = reach + self.area.max()
-        d2 = self._grid.d2(x_old)
-        cand = np.flatnonzero((d2 < bound * bound) & active).astype(np.int64)
+        cand = self.candidates(x_old, active)
         vol = m / rho
         dm_star = np.zeros(len(cand))
         share = np.zeros((S, F))

@@ -24,6 +24,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from hybrid.coupling.decomposition import gather_layer, layer_rows, merge_light_distributed
 from hybrid.coupling.exchange import InterfaceExchange
 from hybrid.coupling.proximity import PointGrid, periodic_images
 from hybrid.coupling.region import rows_outside_box
@@ -148,8 +149,10 @@ class CoupledStepper:
                  period: tuple[float, float], fluid_names: tuple[str, ...],
                  comm: Any = None) -> None:
         self.sph = sph
-        #: the outer domain's communicator; the SPH region is replicated on its ranks
-        #: (every rank steps the same particles), so only rank 0 reports them
+        #: several ranks: the SPH band is decomposed in slabs (``sph.halo``, see
+        #: :mod:`hybrid.coupling.decomposition`); the interface work is replicated on a
+        #: gathered boundary layer. ``comm`` is the outer domain's communicator.
+        self.comm = sph.comm if sph.halo is not None else None
         self.rank = 0 if comm is None else comm.rank
         self.outer = outer
         self.fluid_names = fluid_names
@@ -171,16 +174,31 @@ class CoupledStepper:
         # one of its periodic images
         self._shepard_grid = PointGrid(periodic_images(self.seg_x, period), self.H)
         # ghosts go first, so that removing and appending fluid particles never moves
-        # them: their rows stay [0, G)
+        # them: their rows stay [0, G) (migration keeps the order of the rows it keeps,
+        # and ghosts never leave their slab). Global ids: ghosts N..N+G-1, then the SPH
+        # build's particles N+G+gid, then created particles (N the build's count)
+        self.ghost_x = np.ascontiguousarray(ghost_x, dtype=float)
         G = len(ghost_x)
-        p_g, u_g, a_g = outer.ghost_states(ghost_x)
+        if self.comm is None:
+            self.ghost_idx = np.arange(G, dtype=np.int64)
+        else:
+            self.ghost_idx = np.flatnonzero(sph.halo.slabs.owner(self.ghost_x) == self.comm.rank)
+        p_g, u_g, a_g = outer.ghost_states(self.ghost_x)
         fl_g = self._ghost_fluid(a_g)
         rho_g = self._rho(p_g, fl_g)
+        gi = self.ghost_idx
+        P.n = P.n_own
+        P.n_halo = 0
         n = P.n
-        saved = [getattr(P, k)[:n].copy() for k in ("x", "u", "rho", "m", "fluid", "kind")]
+        base = int(P.next_gid)
+        self.gid0 = base
+        saved = [getattr(P, k)[:n].copy() for k in ("x", "u", "rho", "m", "fluid", "kind", "gid")]
         P.n = 0
-        self.ghosts = P.append(ghost_x, u_g, rho_g, rho_g * sph.dx**2, fl_g, GHOST)
-        P.append(*saved)
+        self.ghosts = P.append(self.ghost_x[gi], u_g[gi], rho_g[gi], rho_g[gi] * sph.dx**2,
+                               fl_g[gi], GHOST, gid=base + gi)
+        saved[-1] = saved[-1] + base + G
+        P.append(*saved[:-1], gid=saved[-1])
+        P.next_gid = 2 * base + G
         sph.invalidate_neighbours()
         sph.refresh()
         self.t = 0.0
@@ -198,14 +216,19 @@ class CoupledStepper:
         s = self.sph
         return np.asarray(density(p, s.rho0_f[fl], s.c_f[fl], s.gamma_f[fl], s.p_b), float)
 
-    def segment_states(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Shepard ``p, u, alpha`` at the segments (fluid particles and ghosts)."""
+    def segment_states(self, layer: Any = None
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Shepard ``p, u, alpha`` at the segments (fluid particles and ghosts) from the
+        particle arrays, or from a boundary ``layer``
+        (:class:`~hybrid.coupling.decomposition.Layer`, the same rows in the same
+        order, hence the same sums)."""
         s = self.sph
-        P = s.particles
+        Q = s.particles if layer is None else layer
+        n = Q.n
         # the solver's p and V are those of the state after the step: its final update
         # evaluates the EOS of every fluid particle, and the ghosts' at the step's start
-        rows = self._shepard_grid.rows(P.x, P.n, P.kind, _SHEPARD_KINDS)
-        out, wsum = shepard_particles(self.seg_x, rows, P.x, P.u, P.p, P.V, P.fluid, self.F,
+        rows = self._shepard_grid.rows(Q.x, n, Q.kind, _SHEPARD_KINDS)
+        out, wsum = shepard_particles(self.seg_x, rows, Q.x, Q.u, Q.p, Q.V, Q.fluid, self.F,
                                       self.H, self.box, self.period)
         if np.any(wsum <= 0):
             bad = int(np.flatnonzero(wsum <= 0)[0])
@@ -217,6 +240,47 @@ class CoupledStepper:
                                  for k in range(self.F)])
         return p_s, u_s, a_s, rho_s
 
+    def _set_ghosts(self) -> None:
+        """Ghost ``u, fluid, rho`` (and mass ``rho dx^2``: the volume stays ``dx^2``
+        when the fluid changes) from the outer domain at ``t_n`` (all ghosts on every
+        rank; this rank's ghosts and, on several ranks, its halo copies of others')."""
+        P = self.sph.particles
+        p_g, u_g, a_g = self.outer.ghost_states(self.ghost_x)
+        fl_g = self._ghost_fluid(a_g)
+        rho_g = self._rho(p_g, fl_g)
+        g = self.ghosts
+        gi = self.ghost_idx
+        P.u[g] = u_g[gi]
+        P.fluid[g] = fl_g[gi]
+        P.rho[g] = rho_g[gi]
+        P.m[g] = P.rho[g] * self._cell_area
+        if P.n_halo:
+            h = P.n_own + np.flatnonzero(P.kind[P.n_own:P.n] == GHOST)
+            k = P.gid[h] - self.gid0
+            P.u[h] = u_g[k]
+            P.fluid[h] = fl_g[k]
+            P.rho[h] = rho_g[k]
+            P.m[h] = P.rho[h] * self._cell_area
+
+    def _drop_halo(self) -> None:
+        """Forget the halo copies (before rows are removed or appended; the next stage
+        rebuilds the halo, on every rank since the decision is replicated)."""
+        P = self.sph.particles
+        P.n = P.n_own
+        P.n_halo = 0
+
+    def _raise_first(self, exc: SolverFailure | None) -> None:
+        """Raise ``exc`` (serially), or on several ranks the failure of the lowest rank
+        that has one, on every rank (collective)."""
+        if self.comm is None:
+            if exc is not None:
+                raise exc
+            return
+        found = self.comm.allgather(None if exc is None else (str(exc), exc.step, exc.t))
+        for f in found:
+            if f is not None:
+                raise SolverFailure(f[0], f[1], f[2])
+
     # --------------------------------------------------------------- stepping
     def stable_dt(self) -> float:
         return min(self.sph.stable_dt(), self.outer.stable_dt())
@@ -224,47 +288,63 @@ class CoupledStepper:
     def advance(self, dt: float) -> None:
         s = self.sph
         P = s.particles
-        g = self.ghosts
-        self._check_mass(0.0)
+        self._raise_first(self._check_mass(0.0))
         t0 = _time.perf_counter()
         # 1. ghosts at t_n
-        p_g, u_g, a_g = self.outer.ghost_states(P.x[g])
-        fl_g = self._ghost_fluid(a_g)
-        P.u[g] = u_g
-        P.fluid[g] = fl_g
-        P.rho[g] = self._rho(p_g, fl_g)
-        P.m[g] = P.rho[g] * self._cell_area
-        n = P.n
-        x_old = P.x[:n].copy()
+        self._set_ghosts()
         # 2. SPH step
         t1 = _time.perf_counter()
         s.advance(dt)
         t2 = _time.perf_counter()
+        # the boundary layer: the rows the interface kernels read, with their positions
+        # at t_n (the integrator's saved state, which migrates with its particles)
+        n = P.n_own
+        x_old = s.integrator.x0
+        rows = layer_rows(P, n, x_old, self._shepard_grid, _SHEPARD_KINDS, self.exchange)
+        L = gather_layer(self.comm, P, rows, x_old)
         # transport velocity over the step, minimum image across periodic sides
-        ut = transport_velocity(P.x, x_old, n, self._period, dt, np.empty((n, 2)))
+        ut = transport_velocity(L.x, L.x_old, L.n, self._period, dt, np.empty((L.n, 2)))
         # 3. segment states at t_n+1
-        p_s, u_s, a_s, rho_s = self.segment_states()
-        # 4. mass exchange
-        active = P.kind[:n] == FLUID
-        res = self.exchange.step(x_old, P.x[:n], ut, P.rho[:n], P.m[:n], P.fluid[:n].astype(np.int64),
-                                 active, a_s, rho_s, u_s, dt, self._alpha_in())
-        P.m[:n] = res.m
+        p_s, u_s, a_s, rho_s = self.segment_states(L)
+        # 4. mass exchange (the same on every rank), applied to this rank's particles
+        res = self.exchange.step(L.x_old, L.x, ut, L.rho, L.m, L.fluid.astype(np.int64),
+                                 L.kind == FLUID, a_s, rho_s, u_s, dt, self._alpha_in())
+        P.m[rows] = res.m[L.mine]
+        n_new = len(res.new_m)
+        changed = bool(res.n_removed or n_new)
+        if P.n_halo and not changed:
+            # halo copies of layer particles take their new masses (m is not among the
+            # per-stage halo values)
+            h = P.n_own + np.arange(P.n_halo)
+            k = np.minimum(np.searchsorted(L.gid, P.gid[h]), max(L.n - 1, 0))
+            hit = L.gid[k] == P.gid[h] if L.n else np.zeros(len(h), dtype=bool)
+            P.m[h[hit]] = res.m[k[hit]]
+        if changed:
+            self._drop_halo()
         if res.n_removed:
-            compact(P, res.remove)
-        if len(res.new_m):
-            P.append(res.new_x, res.new_u, res.new_rho, res.new_m,
-                     res.new_fluid.astype(np.int32), FLUID)
-        merged = merge_light(P, self.exchange._tree, self.exchange.m0, 1.5 * s.dx)
-        if res.n_removed or len(res.new_m) or merged:
+            remove = np.zeros(n, dtype=bool)
+            remove[rows] = res.remove[L.mine]
+            compact(P, remove)
+        if n_new:
+            gid = P.next_gid + np.arange(n_new, dtype=np.int64)
+            own = (np.ones(n_new, dtype=bool) if self.comm is None
+                   else s.halo.slabs.owner(res.new_x) == self.comm.rank)
+            P.append(res.new_x[own], res.new_u[own], res.new_rho[own], res.new_m[own],
+                     res.new_fluid[own].astype(np.int32), FLUID, gid=gid[own])
+            P.next_gid = int(gid[-1]) + 1
+        if self.comm is None:
+            merged = merge_light(P, self.exchange._tree, self.exchange.m0, 1.5 * s.dx)
+        else:
+            merged = self._merge_distributed()
+        if changed or merged:
             s.invalidate_neighbours()
         # the exchange changed masses (and merging positions): volumes m / rho and
         # pressures of the fluid particles for the next step's first stage
         eos_pass_kind(P.n, FLUID, P.rho, P.m, P.p, P.V, P.fluid, P.kind, s.rho0_f, s.c_f,
                       s.gamma_f, s.p_b)
         self.stats["merged"] += merged
-        self._check_outside()
-        self._check_mass(dt)
-        self.stats["created"] += len(res.new_m)
+        self._raise_first(self._check_outside() or self._check_mass(dt))
+        self.stats["created"] += n_new
         self.stats["removed"] += res.n_removed
         self.stats["exchanged"] += res.prescribed
         # 5. the outer domain: facet Dirichlet data and the mass it gives up
@@ -285,21 +365,51 @@ class CoupledStepper:
         self.t += dt
         self.step_index += 1
 
-    def _check_mass(self, dt: float) -> None:
-        """Stop on a particle of negative mass (a bookkeeping error, never physics)."""
+    def _merge_distributed(self) -> int:
+        """:func:`merge_light` over ranks (:func:`merge_light_distributed`); returns the
+        number of merges on all ranks (collective)."""
+        s = self.sph
+        P = s.particles
+        n0 = P.n_own
+        remove, moved = merge_light_distributed(self.comm, P, self.exchange._tree,
+                                                self.exchange.m0, 1.5 * s.dx)
+        merged = self.comm.allreduce(len(remove))
+        if not merged:
+            return 0
+        self._drop_halo()
+        for r, v in moved.items():
+            P.x[r] = v[0:2]
+            P.u[r] = v[2:4]
+            P.m[r] = v[4]
+        if len(remove):
+            mask = np.zeros(n0, dtype=bool)
+            mask[remove] = True
+            compact(P, mask)
+        return int(merged)
+
+    def _name(self, i: int) -> int:
+        """How a failure names particle row ``i``: its row serially, its global id on
+        several ranks."""
+        return i if self.comm is None else int(self.sph.particles.gid[i])
+
+    def _check_mass(self, dt: float) -> SolverFailure | None:
+        """A particle of negative mass (a bookkeeping error, never physics) stops the
+        run: the failure to raise, or None."""
         P = self.sph.particles
-        negative = np.flatnonzero(P.m[: P.n] < 0)
+        negative = np.flatnonzero(P.m[: P.n_own] < 0)
         if len(negative):
             i = int(negative[0])
-            raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t + dt:.6g}: "
-                                f"particle {i} at {tuple(P.x[i])} has negative mass "
-                                f"{P.m[i]!r}", self.step_index + 1, self.t + dt)
+            return SolverFailure(f"coupled step {self.step_index + 1} t={self.t + dt:.6g}: "
+                                 f"particle {self._name(i)} at {tuple(P.x[i])} has negative "
+                                 f"mass {P.m[i]!r}", self.step_index + 1, self.t + dt)
+        return None
 
-    def _check_outside(self) -> None:
+    def _check_outside(self) -> SolverFailure | None:
         """A fluid particle outside the SPH region and farther than ``H`` from every
-        segment is stuck there (the exchange removes those within reach): stop."""
+        segment is stuck there (the exchange removes those within reach): the failure
+        to raise, or None."""
         P = self.sph.particles
-        n = P.n
+        n = P.n_own
         box = getattr(self.exchange.inside, "box", None)
         if box is not None:  # only rows outside the closed box can be outside the region
             rows = rows_outside_box(P.x, P.kind, n, FLUID, box[0], box[1])
@@ -307,24 +417,29 @@ class CoupledStepper:
             rows = np.flatnonzero(P.kind[:n] == FLUID)
         out = rows[~np.asarray(self.exchange.inside(P.x[rows]), dtype=bool)]
         if len(out) == 0:
-            return
+            return None
         d, _ = self.exchange._tree.query(P.x[out], k=1)
         far = out[d > self.H]
         if len(far):
             i = int(far[0])
-            raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t:.6g}: particle "
-                                f"{i} (fluid {self.fluid_names[P.fluid[i]]!r}) at "
+            return SolverFailure(f"coupled step {self.step_index + 1} t={self.t:.6g}: particle "
+                                f"{self._name(i)} (fluid {self.fluid_names[P.fluid[i]]!r}) at "
                                 f"{tuple(np.round(P.x[i], 9))} is outside the SPH region, "
                                 f"farther than H from the coupled interface",
                                 self.step_index + 1, self.t)
+        return None
 
     # --------------------------------------------------------------- bookkeeping
     def sph_mass(self) -> np.ndarray:
         """SPH mass per fluid including the mass pending on segments."""
         P = self.sph.particles
-        n = P.n
+        n = P.n_own
         own = P.kind[:n] == FLUID
         m = np.bincount(P.fluid[:n][own], weights=P.m[:n][own], minlength=self.F)
+        if self.comm is not None:
+            from mpi4py import MPI
+
+            self.comm.Allreduce(MPI.IN_PLACE, m, op=MPI.SUM)
         return m + self.exchange.pending_mass()
 
     def mass(self) -> dict[str, float]:
@@ -353,9 +468,10 @@ class CoupledStepper:
             self.outer.restore_last_good()
 
     def sample(self) -> Sample:
-        """This rank's share: the particles on rank 0 (replicated), the VoF cells it owns."""
+        """This rank's share: its particles (on rank 0 only when the SPH is replicated),
+        the VoF cells it owns."""
         parts = [self.sph.sample()]
-        if self.rank != 0:
+        if self.rank != 0 and self.comm is None:
             parts = [Sample.concatenate(parts).take(np.zeros(0, dtype=np.int64))]
         if hasattr(self.outer, "sample"):
             parts.append(self.outer.sample())
@@ -368,7 +484,8 @@ class CoupledStepper:
         return c
 
     def write_fields(self, directory: Path, index: int) -> None:
-        if self.rank == 0:  # the particles are the same on every rank
+        # decomposed: gathered to rank 0 (collective); replicated: rank 0 writes its copy
+        if self.rank == 0 or self.comm is not None:
             self.sph.write_fields(directory, index)
         if hasattr(self.outer, "write_fields"):
             self.outer.write_fields(directory, index)

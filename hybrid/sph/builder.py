@@ -14,7 +14,7 @@ the longer axis) and gets a :class:`~hybrid.sph.halo.Halo`; walls are supported.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -88,8 +88,13 @@ def _wall_sides(scene: Scene) -> tuple[bool, bool]:
     return out[0], out[1]
 
 
-def build(scene: Scene, comm: Any = None) -> SPHSolver:
-    """The SPH solver of ``scene`` (SPH-only scenes; the coupling adds ghosts later)."""
+def build(scene: Scene, comm: Any = None,
+          slabs: Callable[[int, float], Slabs] | None = None) -> SPHSolver:
+    """The SPH solver of ``scene`` (SPH-only scenes; the coupling adds ghosts later).
+
+    On several ranks ``slabs(size, halo_width)`` (default: :meth:`Slabs.for_domain` of
+    the domain) decides which rank owns which particle; the coupling passes slabs
+    across its SPH band."""
     if scene.regions.sph is None:
         raise ConfigError("regions.sph = None is not allowed: the SPH solver needs an SPH region")
     scene.validate(check_mesh=False)
@@ -144,9 +149,12 @@ def build(scene: Scene, comm: Any = None) -> SPHSolver:
     nl = NeighbourList(lo - pad, hi + pad, d.periodic, kernel.H)
     halo = None
     if comm is not None and comm.size > 1:
-        slabs = Slabs.for_domain(lo, hi, d.periodic, comm.size, nl.radius)
-        P = _own_part(P, slabs, int(comm.rank))
-        halo = Halo(comm, slabs)
+        if slabs is None:
+            cut = Slabs.for_domain(lo, hi, d.periodic, comm.size, nl.radius)
+        else:
+            cut = slabs(comm.size, nl.radius)
+        P = _own_part(P, cut, int(comm.rank))
+        halo = Halo(comm, cut)
     period = np.array([hi[a] - lo[a] if d.periodic[a] else 0.0 for a in range(2)])
     terms = terms_for(scene)
     rates = make_rates(terms, kernel.f)
