@@ -11,7 +11,7 @@ def run_bench(what: str, n: int | None = None, steps: int | None = None,
 
     ``n`` is the particle count (sph, skip, scaling), cells per side (vof) or ``L/dx``
     (coupled); None takes the benchmark's default. ``case`` picks the SPH box (``tg`` or
-    ``kh``); ``comm`` distributes the SPH benchmark over its ranks.
+    ``kh``); ``comm`` distributes the SPH and coupled benchmarks over its ranks.
     """
     kwargs: dict[str, Any] = {}
     if steps is not None:
@@ -43,6 +43,8 @@ def run_bench(what: str, n: int | None = None, steps: int | None = None,
 
         if n is not None:
             kwargs["resolution"] = n
+        if comm is not None and comm.size > 1:
+            kwargs["comm"] = comm
         return coupled_bench(**kwargs)
     if what == "skip":
         from hybrid.sph.bench import skip_bench

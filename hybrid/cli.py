@@ -75,7 +75,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
     from hybrid.bench import run_bench
 
     comm = None
-    if args.what == "sph":
+    if args.what in ("sph", "coupled"):
         from mpi4py import MPI
 
         comm = MPI.COMM_WORLD

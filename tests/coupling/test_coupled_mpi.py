@@ -1,11 +1,20 @@
-"""Coupled KH on 2 ranks against serial: the VoF distributed, the SPH replicated."""
+"""Coupled runs on 2 ranks against serial: the VoF distributed by dolfinx, the SPH band
+cut into slabs (hybrid/coupling/decomposition.py)."""
 
 import numpy as np
 import pytest
 from mpi4py import MPI
 
 from hybrid.coupling import build
+from hybrid.coupling.decomposition import coupled_slabs
+from hybrid.coupling.ghosts import band_lattice
+from hybrid.coupling.outer import uniform_outer
+from hybrid.coupling.stepper import CoupledStepper
+from hybrid.scene import Box, Domain, Fluid, Initial, Regions, Resolution, Scene, Time
 from hybrid.scenes import make
+from hybrid.sph import build as build_sph
+from hybrid.sph.gather import gather_rows
+from hybrid.sph.particles import FLUID
 
 COMM = MPI.COMM_WORLD
 
@@ -19,32 +28,99 @@ def _vof_fields(st, comm):
     return allv[np.lexsort((np.round(allv[:, 0], 9), np.round(allv[:, 1], 9)))]
 
 
+def _particles(st):
+    """Every rank's owned particles ``[gid, kind, fluid, x, u, rho, m]`` in gid order."""
+    P = st.sph.particles
+    n = P.n_own
+    rows = np.column_stack([P.gid[:n], P.kind[:n], P.fluid[:n], P.x[:n], P.u[:n], P.rho[:n],
+                            P.m[:n]])
+    if st.comm is not None:
+        rows = gather_rows(st.comm, rows, root=None)
+    return rows[np.argsort(rows[:, 0], kind="stable")]
+
+
 @pytest.mark.mpi
-def test_coupled_kh_on_all_ranks_equals_serial():
-    """30 steps at L/36 with the same dt: particles (every rank holds all of them), VoF
-    fields gathered by centroid and the per-fluid masses agree with the serial run."""
+def test_coupled_kh_decomposed_equals_serial():
+    """30 steps at L/36 with the same dt: each rank steps about half of the particles,
+    and the particles (by global id), the VoF fields (by centroid) and the masses agree
+    with the serial run. Not bitwise: the VoF's pressure solve on 2 ranks differs in the
+    last bits (its Krylov reductions), which the ghost states pass on; measured 1.3e-13
+    after 40 steps."""
     scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36})
     par = build(scene, COMM)
     ser = build(scene, MPI.COMM_SELF)
+    assert par.sph.halo is not None and ser.sph.halo is None
+    total = ser.sph.particles.n
+    own = COMM.allgather(par.sph.particles.n_own)
+    assert sum(own) == total
+    assert max(abs(k - total / COMM.size) for k in own) <= 0.05 * total
+    worst = 0.0
     for _ in range(30):
         dt = ser.stable_dt()
         assert par.stable_dt() == pytest.approx(dt, rel=1e-12)
         par.advance(dt)
         ser.advance(dt)
-    P, Q = par.sph.particles, ser.sph.particles
-    assert P.n == Q.n
-    for k in ("x", "u", "rho", "m"):
-        np.testing.assert_allclose(getattr(P, k)[: P.n], getattr(Q, k)[: Q.n], rtol=0,
-                                   atol=1e-10, err_msg=k)
-    assert np.array_equal(P.fluid[: P.n], Q.fluid[: Q.n])
-    a, b = _vof_fields(par, COMM), _vof_fields(ser, MPI.COMM_SELF)
-    np.testing.assert_allclose(a, b, rtol=0, atol=1e-10)
-    worst = max(np.abs(getattr(P, k)[: P.n] - getattr(Q, k)[: Q.n]).max()
-                for k in ("x", "u", "rho", "m"))
-    print(f"max particle difference {worst:.3e}, VoF {np.abs(a - b).max():.3e}")
+        a, b = _particles(par), _particles(ser)
+        assert np.array_equal(a[:, :3], b[:, :3])  # the same particles, kinds, fluids
+        worst = max(worst, float(np.abs(a - b).max()))
+    assert worst <= 1e-10
+    # the halo is a strip along the cuts, not the band
+    assert par.sph.particles.n_halo < 0.5 * par.sph.particles.n_own
+    v_par, v_ser = _vof_fields(par, COMM), _vof_fields(ser, MPI.COMM_SELF)
+    np.testing.assert_allclose(v_par, v_ser, rtol=0, atol=1e-10)
     m_par, m_ser = par.mass(), ser.mass()
     for k in m_ser:
         assert m_par[k] == pytest.approx(m_ser[k], rel=1e-13)
-    # the particles are reported once (rank 0 samples them, every rank its own cells)
+    # each particle reported once (by its owner), each cell by its owner
     assert COMM.allreduce(len(par.sample().x)) == len(ser.sample().x)
     assert par.counts() == ser.counts()
+    if COMM.rank == 0:
+        print(f"max particle difference {worst:.3e}, VoF {np.abs(v_par - v_ser).max():.3e}")
+
+
+def _channel(comm, nx, U):
+    """A band y in [1/4, 3/4] crossed by a uniform oblique stream (analytic outer flow:
+    every rank computes the same ghost states), decomposed on ``comm`` when given."""
+    dx = 1.0 / nx
+    band = Box((0.0, 0.25), (1.0, 0.75))
+    scene = Scene(name="channel", domain=Domain((0.0, 0.0), (1.0, 1.0), (True, True)),
+                  fluids=(Fluid("water", 1.0, 10.0, 7.0, 0.01),),
+                  initial=Initial("water", lambda x: np.tile(U, (len(x), 1))),
+                  regions=Regions(sph=band), resolution=Resolution(dx=dx), time=Time(t_end=10.0))
+    xs = (np.arange(nx) + 0.5) * dx
+    r = np.concatenate([np.column_stack([xs, np.full(nx, y)]) for y in (0.25, 0.75)])
+    n_in = np.concatenate([np.tile([0.0, s], (nx, 1)) for s in (1.0, -1.0)])
+    t = np.column_stack([n_in[:, 1], -n_in[:, 0]])
+    slabs = (lambda size, width: coupled_slabs(scene, size, width)) if comm else None
+    sph = build_sph(scene, comm, slabs=slabs)
+    d, res = scene.domain, scene.resolution
+    idx, _ = band_lattice(band, d.lo, d.hi, d.periodic, dx, res.H)
+    gx = np.asarray(d.lo) + (idx + 0.5) * dx
+    outer = uniform_outer(0.0, U, (1.0,), m0=np.array([1.0]))
+    return CoupledStepper(sph, outer, r, n_in, t, np.full(len(r), dx), np.arange(len(r)), len(r),
+                          gx, lambda p: band.signed_distance(p) <= 0.0, (d.lo, d.hi), d.size,
+                          ("water",), comm=comm)
+
+
+@pytest.mark.mpi
+def test_channel_with_creation_removal_and_merging_is_bitwise():
+    """An oblique stream through the band: particles are created at the inflow side,
+    removed at the outflow side, migrate across the cut and the periodic wrap, and
+    light ones merge; with an analytic outer flow everything is deterministic, and the
+    2-rank run equals the serial one bit for bit at every step (by global id)."""
+    U = (0.3, 0.5)
+    par, ser = _channel(COMM, 20, U), _channel(None, 20, U)
+    for step in range(300):
+        dt = ser.stable_dt()
+        assert par.stable_dt() == dt
+        par.advance(dt)
+        ser.advance(dt)
+        a, b = _particles(par), _particles(ser)
+        assert a.shape == b.shape and np.array_equal(a, b), step
+    for k in ("created", "removed", "merged"):
+        assert par.stats[k] == ser.stats[k]
+    assert ser.stats["created"] > 40 and ser.stats["removed"] > 40 and ser.stats["merged"] >= 1
+    assert par.sph.migrated > 0
+    assert COMM.allreduce(int(np.count_nonzero(par.sph.particles.kind[: par.sph.particles.n_own]
+                                               == FLUID))) == ser.counts()["n_particles"]
+    assert np.array_equal(par.exchange.pending, ser.exchange.pending)
