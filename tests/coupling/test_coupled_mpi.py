@@ -49,7 +49,7 @@ def test_coupled_kh_decomposed_equals_serial():
     scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36})
     par = build(scene, COMM)
     ser = build(scene, MPI.COMM_SELF)
-    assert par.sph.halo is not None and ser.sph.halo is None
+    assert (par.sph.halo is not None) == (COMM.size > 1) and ser.sph.halo is None
     total = ser.sph.particles.n
     own = COMM.allgather(par.sph.particles.n_own)
     assert sum(own) == total
@@ -65,7 +65,7 @@ def test_coupled_kh_decomposed_equals_serial():
         worst = max(worst, float(np.abs(a - b).max()))
     assert worst <= 1e-10
     # the halo is a strip along the cuts, not the band
-    assert par.sph.particles.n_halo < 0.5 * par.sph.particles.n_own
+    assert par.sph.particles.n_halo < 0.5 * par.sph.particles.n_own or COMM.size == 1
     v_par, v_ser = _vof_fields(par, COMM), _vof_fields(ser, MPI.COMM_SELF)
     np.testing.assert_allclose(v_par, v_ser, rtol=0, atol=1e-10)
     m_par, m_ser = par.mass(), ser.mass()
@@ -120,7 +120,7 @@ def test_channel_with_creation_removal_and_merging_is_bitwise():
     for k in ("created", "removed", "merged"):
         assert par.stats[k] == ser.stats[k]
     assert ser.stats["created"] > 40 and ser.stats["removed"] > 40 and ser.stats["merged"] >= 1
-    assert par.sph.migrated > 0
+    assert par.sph.migrated > 0 or COMM.size == 1
     assert COMM.allreduce(int(np.count_nonzero(par.sph.particles.kind[: par.sph.particles.n_own]
                                                == FLUID))) == ser.counts()["n_particles"]
     assert np.array_equal(par.exchange.pending, ser.exchange.pending)
