@@ -25,7 +25,7 @@ import math
 import os
 import platform
 import time
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -81,6 +81,25 @@ def _kh_scene(n_particles: int):
 
     r = max(30, 3 * int(round(math.sqrt(n_particles / 2.0) / 3.0)))
     return make("kelvin_helmholtz", {"mode": "sph", "resolution": r, "t_end": 1.0})
+
+
+def _kh_wide_scene(n_particles: int):
+    """The KH box made two periods of the seeded mode wide: ``[0, 2L] x [-L, L]``, a
+    square of ``(2L/dx)^2`` particles (``L/dx`` a multiple of 3 as in the KH scene).
+
+    It is the weak-scaling reference of :mod:`hybrid.sph.scaling`: a square of ``M^2``
+    particles on one rank has the shape and count of each rank's slab of the KH box
+    ``L x 2L`` with ``2 M^2`` particles on two ranks (cut across its long axis), and the
+    same flow (shear layers at ``y = +-L/2``, the same terms and lattice).
+    """
+    from hybrid.scene import Box, Domain, Regions
+    from hybrid.scenes import make
+    from hybrid.scenes.kelvin_helmholtz import L
+
+    r = max(30, 3 * int(round(math.sqrt(n_particles) / 2.0 / 3.0)))
+    sc = make("kelvin_helmholtz", {"mode": "sph", "resolution": r, "t_end": 1.0})
+    return sc.replace(domain=Domain((0.0, -L), (2.0 * L, L), (True, True)),
+                      regions=Regions(sph=Box((0.0, -L), (2.0 * L, L))))
 
 
 def _time_steps(s: Any, steps: int, cpu: list | None = None) -> float:
@@ -165,7 +184,8 @@ def term_split(s: Any, repeat: int = 7) -> dict[str, float]:
 
 
 def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
-          term_split_on: bool = True, comm: Any = None) -> dict[str, Any]:
+          term_split_on: bool = True, comm: Any = None,
+          barrier: Callable[[], None] | None = None) -> dict[str, Any]:
     """Time ``steps`` steps of the ``case`` box with about ``n_particles`` particles.
 
     Returns ``particle_steps_per_s``, ``n_particles``, ``steps``, ``wall_s``, ``cpu_s``
@@ -179,6 +199,11 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
     ranks and ``time_split_per_rank_s``, ``comm_fraction`` (largest ``comm`` share of
     a rank's wall time), ``halo_particles`` (summed over ranks), ``bytes_per_step``
     (particle data sent, all ranks) and ``migrated_per_step``; no term split.
+
+    ``case``: ``"tg"``, ``"kh"`` or ``"kh_wide"`` (the KH box two periods wide, square;
+    see :func:`_kh_wide_scene`). ``barrier``, if given, is called after the warm-up,
+    just before the timed steps (:mod:`hybrid.sph.scaling` lines up independent
+    processes with it).
     """
     import numba
 
@@ -188,15 +213,19 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
         sc = _tg_scene(n_particles)
     elif case == "kh":
         sc = _kh_scene(n_particles)
+    elif case == "kh_wide":
+        sc = _kh_wide_scene(n_particles)
     else:
         from hybrid.errors import ConfigError
 
-        raise ConfigError(f"case = {case!r} is not allowed: 'tg' or 'kh'")
+        raise ConfigError(f"case = {case!r} is not allowed: 'tg', 'kh' or 'kh_wide'")
     distributed = comm is not None and comm.size > 1
     s = build(sc, comm if distributed else None)
     n = s.counts()["n_particles"]
     _time_steps(s, 2)  # JIT and first neighbour build
     cpu: list[float] = []
+    if barrier is not None:
+        barrier()
     if distributed:
         bytes0, mig0 = s.halo.bytes_sent, s.migrated
         comm.Barrier()
