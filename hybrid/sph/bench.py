@@ -106,6 +106,8 @@ def _time_steps(s: Any, steps: int, cpu: list | None = None) -> float:
     """Wall seconds of ``steps`` steps; appends the process CPU seconds to ``cpu``."""
     for k in s.timers:
         s.timers[k] = 0.0
+    for k in getattr(s, "comm_split", {}):
+        s.comm_split[k] = 0.0
     c0 = time.process_time()
     t0 = time.perf_counter()
     for _ in range(steps):
@@ -197,7 +199,8 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
 
     On ``comm`` of several ranks also ``ranks``, ``time_split_s`` as the maximum over
     ranks and ``time_split_per_rank_s``, ``comm_fraction`` (largest ``comm`` share of
-    a rank's wall time), ``halo_particles`` (summed over ranks), ``bytes_per_step``
+    a rank's wall time), ``comm_split_per_rank_s`` (``comm`` as halo updates,
+    reductions and rebuilds), ``halo_particles`` (summed over ranks), ``bytes_per_step``
     (particle data sent, all ranks) and ``migrated_per_step``; no term split.
 
     ``case``: ``"tg"``, ``"kh"`` or ``"kh_wide"`` (the KH box two periods wide, square;
@@ -262,6 +265,7 @@ def bench(n_particles: int = 40000, steps: int = 50, case: str = "tg",
         out["particle_steps_per_cpu_s"] = n * steps / out["cpu_s"]
         out["time_split_s"] = {k: max(d[k] for d in split) for k in split[0]}
         out["time_split_per_rank_s"] = split
+        out["comm_split_per_rank_s"] = comm.allgather(dict(s.comm_split))
         out["comm_fraction"] = comm.allreduce(s.timers["comm"] / local_wall, op=MPI.MAX)
         out["halo_particles"] = comm.allreduce(s.particles.n_halo)
         out["bytes_per_step"] = comm.allreduce(s.halo.bytes_sent - bytes0) / steps

@@ -4,9 +4,12 @@ Particle data travel as one ``float64`` buffer of shape ``(rows, columns)`` per
 neighbour: :func:`pack` gathers the selected rows of a list of per-particle arrays
 (float and integer; integers below ``2**53`` are exact in ``float64``) into it,
 :func:`unpack` scatters a received buffer into rows ``[start, start + k)`` of the same
-arrays. Messages use the uppercase (buffer) mpi4py calls, ``Irecv``/``Isend`` and
-``Waitall``; with two periodic ranks both sides of a slab are the same rank and there
-is one message each way.
+arrays; :func:`pack_update` / :func:`unpack_update` do the same for the halo update's
+fixed columns ``(x, u, rho, p, V)`` into preallocated buffers (compiled, no
+temporaries: it runs twice a step). Messages use the uppercase (buffer) mpi4py calls,
+``Irecv``/``Isend`` and ``Waitall`` (:func:`post_rows` returns the requests, so a
+caller can complete them together with other requests); with two periodic ranks both
+sides of a slab are the same rank and there is one message each way.
 """
 
 from __future__ import annotations
@@ -14,6 +17,7 @@ from __future__ import annotations
 from typing import Any, Sequence
 
 import numpy as np
+from numba import njit
 
 
 def columns(arrays: Sequence[np.ndarray]) -> int:
@@ -49,6 +53,35 @@ def unpack(arrays: Sequence[np.ndarray], buf: np.ndarray, start: int) -> None:
         c += w
 
 
+@njit(cache=True)
+def pack_update(idx, x, u, rho, p, V, out):
+    """:func:`pack` of ``(x, u, rho, p, V)`` (the halo update's 7 columns) into the
+    preallocated ``out`` (len(idx), 7), without temporaries."""
+    for t in range(len(idx)):
+        i = idx[t]
+        out[t, 0] = x[i, 0]
+        out[t, 1] = x[i, 1]
+        out[t, 2] = u[i, 0]
+        out[t, 3] = u[i, 1]
+        out[t, 4] = rho[i]
+        out[t, 5] = p[i]
+        out[t, 6] = V[i]
+
+
+@njit(cache=True)
+def unpack_update(buf, start, x, u, rho, p, V):
+    """:func:`unpack` of a :func:`pack_update` buffer into rows ``[start, start + k)``."""
+    for t in range(buf.shape[0]):
+        i = start + t
+        x[i, 0] = buf[t, 0]
+        x[i, 1] = buf[t, 1]
+        u[i, 0] = buf[t, 2]
+        u[i, 1] = buf[t, 3]
+        rho[i] = buf[t, 4]
+        p[i] = buf[t, 5]
+        V[i] = buf[t, 6]
+
+
 def exchange_counts(comm: Any, nbrs: Sequence[int], counts: Sequence[int],
                     tag: int) -> np.ndarray:
     """Send ``counts[i]`` to ``nbrs[i]`` and return what each neighbour sent (int64)."""
@@ -65,10 +98,10 @@ def exchange_counts(comm: Any, nbrs: Sequence[int], counts: Sequence[int],
     return recv
 
 
-def exchange_rows(comm: Any, nbrs: Sequence[int], send: Sequence[np.ndarray],
-                  recv: Sequence[np.ndarray], tag: int) -> int:
-    """Send ``send[i]`` to ``nbrs[i]`` and receive ``recv[i]`` (preallocated to the
-    announced sizes) from it; returns the bytes sent."""
+def post_rows(comm: Any, nbrs: Sequence[int], send: Sequence[np.ndarray],
+              recv: Sequence[np.ndarray], tag: int) -> list:
+    """Post the receives of ``recv[i]`` from and the sends of ``send[i]`` to ``nbrs[i]``
+    (non-blocking); returns the requests (complete them with ``Waitall``)."""
     from mpi4py import MPI
 
     reqs = []
@@ -76,5 +109,14 @@ def exchange_rows(comm: Any, nbrs: Sequence[int], send: Sequence[np.ndarray],
         reqs.append(comm.Irecv([b, MPI.DOUBLE], source=int(r), tag=tag))
     for b, r in zip(send, nbrs):
         reqs.append(comm.Isend([b, MPI.DOUBLE], dest=int(r), tag=tag))
-    MPI.Request.Waitall(reqs)
+    return reqs
+
+
+def exchange_rows(comm: Any, nbrs: Sequence[int], send: Sequence[np.ndarray],
+                  recv: Sequence[np.ndarray], tag: int) -> int:
+    """Send ``send[i]`` to ``nbrs[i]`` and receive ``recv[i]`` (preallocated to the
+    announced sizes) from it; returns the bytes sent."""
+    from mpi4py import MPI
+
+    MPI.Request.Waitall(post_rows(comm, nbrs, send, recv, tag))
     return int(sum(b.nbytes for b in send))

@@ -19,6 +19,12 @@ arrays and offsets) are plain arrays, so a checkpoint (:mod:`hybrid.io.checkpoin
 restores them and a resumed run continues with the same halo.
 
 Volume per exchange, per neighbour: ``n_halo x 7`` doubles (update) or ``x 11`` (build).
+
+The update's buffers are allocated once per :meth:`Halo.plan` (the sizes are fixed
+until the next rebuild) and packed by a compiled kernel; :meth:`Halo.start_update`
+posts the messages and returns their requests, :meth:`Halo.finish_update` completes
+them and scatters the rows, so a caller can wait for them together with a
+non-blocking reduction (:meth:`hybrid.sph.solver.SPHSolver._evaluate_distributed`).
 """
 
 from __future__ import annotations
@@ -28,7 +34,8 @@ from typing import Any
 import numpy as np
 
 from hybrid.sph.decomposition import Slabs
-from hybrid.sph.exchange import exchange_counts, exchange_rows, pack, unpack
+from hybrid.sph.exchange import (exchange_counts, exchange_rows, pack, pack_update, post_rows,
+                                 unpack, unpack_update)
 from hybrid.sph.particles import Particles
 
 #: particle arrays sent when a halo is built
@@ -77,6 +84,30 @@ class Halo:
         self.recv_off = np.zeros(len(self.nbrs) + 1, dtype=np.int64)
         self.bytes_sent = 0
         self.messages = 0
+        self._send_buf: list[np.ndarray] = []
+        self._recv_buf: list[np.ndarray] = []
+        self._buffers()
+        self._pending: list = []
+
+    def _buffers(self) -> None:
+        """(Re)allocate the update buffers for the current send and receive counts."""
+        k = len(self.nbrs)
+        ncol = 7  # x, u, rho, p, V
+        self._send_buf = [np.empty((int(self.send_off[i + 1] - self.send_off[i]), ncol))
+                          for i in range(k)]
+        self._recv_buf = [np.empty((int(self.recv_off[i + 1] - self.recv_off[i]), ncol))
+                          for i in range(k)]
+        # views: a checkpoint restore copies into send_idx in place, or replaces it
+        self._send_idx = [self.send_idx[self.send_off[i]:self.send_off[i + 1]]
+                          for i in range(k)]
+        self._planned = (self.send_off.copy(), self.recv_off.copy(), id(self.send_idx))
+
+    def _check_buffers(self) -> None:
+        """Reallocate the buffers if the send lists changed behind them (restore)."""
+        so, ro, ident = self._planned
+        if (ident != id(self.send_idx) or not np.array_equal(so, self.send_off)
+                or not np.array_equal(ro, self.recv_off)):
+            self._buffers()
 
     def plan(self, P: Particles) -> int:
         """Select the rows to send and learn the incoming counts; returns the halo size.
@@ -87,6 +118,7 @@ class Halo:
         recv = exchange_counts(self.comm, self.nbrs, np.diff(self.send_off), _TAG_COUNT)
         self.recv_off = np.zeros(len(self.nbrs) + 1, dtype=np.int64)
         self.recv_off[1:] = np.cumsum(recv)
+        self._buffers()
         return int(self.recv_off[-1])
 
     def _swap(self, P: Particles, names: tuple[str, ...], tag: int) -> None:
@@ -112,6 +144,47 @@ class Halo:
         P.n_halo = int(self.recv_off[-1])
         P.n = n_own + P.n_halo
 
+    def start_update(self, P: Particles) -> list:
+        """Pack ``x, u, rho, p, V`` of the sent rows and post the update's messages;
+        returns the requests (complete with :meth:`finish_update`)."""
+        if self._pending:
+            raise RuntimeError("Halo.start_update: the previous update was not finished")
+        self._check_buffers()
+        for i, b in enumerate(self._send_buf):
+            pack_update(self._send_idx[i], P.x, P.u, P.rho, P.p, P.V, b)
+            self.bytes_sent += b.nbytes
+        self.messages += len(self.nbrs)
+        self._pending = post_rows(self.comm, self.nbrs, self._send_buf, self._recv_buf,
+                                  _TAG_UPDATE)
+        return self._pending
+
+    def post_stale(self) -> list:
+        """Post the update's messages without packing (the buffers' old contents), for
+        a rank whose rows no longer match its send lists when every rank is about to
+        rebuild: the partners' messages are matched and nothing is read. Complete
+        with :meth:`finish_update` (``write=False``)."""
+        if self._pending:
+            raise RuntimeError("Halo.post_stale: the previous update was not finished")
+        self._check_buffers()
+        self._pending = post_rows(self.comm, self.nbrs, self._send_buf, self._recv_buf,
+                                  _TAG_UPDATE)
+        return self._pending
+
+    def finish_update(self, P: Particles, done: bool = False, write: bool = True) -> None:
+        """Complete the posted update (``done``: its requests were already completed by
+        the caller) and, with ``write``, put the received rows into the halo."""
+        from mpi4py import MPI
+
+        if not done:
+            MPI.Request.Waitall(self._pending)
+        self._pending = []
+        if not write:
+            return
+        base = P.n_own
+        for i, b in enumerate(self._recv_buf):
+            unpack_update(b, base + int(self.recv_off[i]), P.x, P.u, P.rho, P.p, P.V)
+
     def update(self, P: Particles) -> None:
         """Refresh ``x, u, rho, p, V`` of the halo rows from their owners."""
-        self._swap(P, UPDATE, _TAG_UPDATE)
+        self.start_update(P)
+        self.finish_update(P)

@@ -117,8 +117,9 @@ def _row(runs: list[dict[str, Any]]) -> dict[str, Any]:
            "load_before": [q["load_before"] for q in runs]}
     if "wall_s_each" in r:
         out["wall_s_each"] = r["wall_s_each"]
-    if "time_split_per_rank_s" in r:
-        out["time_split_per_rank_s"] = r["time_split_per_rank_s"]
+    for k in ("time_split_per_rank_s", "comm_split_per_rank_s"):
+        if k in r:
+            out[k] = r[k]
     return out
 
 

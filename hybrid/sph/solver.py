@@ -103,6 +103,10 @@ class SPHSolver:
         self.last_step: dict[str, Any] = {}
         self.timers = {"neighbours": 0.0, "eos": 0.0, "walls": 0.0, "rates": 0.0,
                        "update": 0.0, "check": 0.0, "comm": 0.0}
+        #: ``comm`` split: halo updates (``halo``), reductions (``reduce``; the
+        #: stage-2 one completes with the halo update and counts there), migration and
+        #: halo builds (``rebuild``)
+        self.comm_split = {"halo": 0.0, "reduce": 0.0, "rebuild": 0.0}
         self._half_skin2 = (0.5 * neighbours.skin) ** 2
         self.integrator = Heun(particles, self._evaluate, neighbours, lo, period,
                                (rho0_f, c_f, gamma_f, self.p_b, self.band[0], self.band[1]))
@@ -219,20 +223,56 @@ class SPHSolver:
         self.nl.build(P.x, P.kind, P.n, rows=n_own, visit=visit)
         tm = self.timers
         tm["comm"] += t1 - t0
+        self.comm_split["rebuild"] += t1 - t0
         tm["neighbours"] += _time.perf_counter() - t1
 
     def _halo_update(self) -> None:
         t0 = _time.perf_counter()
         self.halo.update(self.particles)
-        self.timers["comm"] += _time.perf_counter() - t0
+        dt = _time.perf_counter() - t0
+        self.timers["comm"] += dt
+        self.comm_split["halo"] += dt
 
     def _global_max(self, v: float) -> float:
         from mpi4py import MPI
 
         t0 = _time.perf_counter()
         v = self.comm.allreduce(v, op=MPI.MAX)
-        self.timers["comm"] += _time.perf_counter() - t0
+        dt = _time.perf_counter() - t0
+        self.timers["comm"] += dt
+        self.comm_split["reduce"] += dt
         return v
+
+    def _halo_update_and_max(self, v: float, fresh: bool) -> float:
+        """The halo update and the global maximum of ``v`` in one wait: the update's
+        messages and a non-blocking ``Iallreduce`` are posted together and completed
+        together (one synchronisation instead of two in a row). ``fresh``: this rank's
+        list and halo are current; if not, its stale buffers are sent unpacked and
+        nothing is written (the caller's ``v = inf`` forces a rebuild everywhere, and
+        every rank posts the same messages, so none waits for a missing one). The
+        received rows are written only when no rank needs a rebuild.
+
+        Returns the global maximum (collective).
+        """
+        from mpi4py import MPI
+
+        P = self.particles
+        halo = self.halo
+        t0 = _time.perf_counter()
+        if fresh:
+            reqs = halo.start_update(P)
+        else:
+            reqs = halo.post_stale()
+        mine = np.array([v])
+        glob = np.empty(1)
+        red = self.comm.Iallreduce(mine, glob, op=MPI.MAX)
+        MPI.Request.Waitall(reqs + [red])
+        g = float(glob[0])
+        halo.finish_update(P, done=True, write=fresh and g <= self._half_skin2)
+        dt = _time.perf_counter() - t0
+        self.timers["comm"] += dt
+        self.comm_split["halo"] += dt
+        return g
 
     def _walls_distributed(self) -> None:
         """Adami states of the owned wall particles, then to the halo copies."""
@@ -282,13 +322,15 @@ class SPHSolver:
         if self._reduced:  # stage 1: moved2 is the global value
             self._reduced = False
             moved2 = moved2 if ok else math.inf
-        else:
-            moved2 = self._global_max(moved2 if ok else math.inf)
+            updated = False
+        else:  # stage 2: the rebuild decision's reduction completes with the halo update
+            moved2 = self._halo_update_and_max(moved2 if ok else math.inf, ok)
+            updated = True
         if moved2 > self._half_skin2:
             names = [next(k for k in it.BUFFERS if getattr(it, k) is a) for a in (drho, du, ds)]
             self._rebuild_distributed()
             drho, du, ds = (getattr(it, k) for k in names)  # buffers may have grown
-        else:
+        elif not updated:
             self._halo_update()
         self._walls_distributed()
         t0 = _time.perf_counter()

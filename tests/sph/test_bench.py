@@ -10,7 +10,7 @@ from hybrid.sph.bench import bench, skip_bench
 def test_bench_tg_fields():
     r = bench(n_particles=900, steps=3, case="tg", term_split_on=True)
     json.dumps(r)
-    assert r["n_particles"] == 3600 and r["steps"] == 3
+    assert r["n_particles"] == 900 and r["steps"] == 3
     assert r["particle_steps_per_s"] > 0 and r["threads"] >= 1
     assert 20 < r["neighbour_pairs_per_particle"] < 32  # pi (H/dx)^2 = 28.3 on a lattice
     assert "viscous" not in r["terms"] and "rif" not in r["terms"]

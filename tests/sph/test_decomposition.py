@@ -100,6 +100,27 @@ def test_pack_unpack_round_trip():
     assert np.array_equal(k[2:], kind[idx]) and np.array_equal(g[2:], gid[idx])
 
 
+def test_compiled_update_pack_matches_the_generic_one():
+    """pack_update / unpack_update (the halo update's kernels) against pack / unpack
+    of ``(x, u, rho, p, V)``, bit for bit."""
+    from hybrid.sph.exchange import pack_update, unpack_update
+
+    rng = np.random.default_rng(1)
+    x, u = rng.normal(size=(30, 2)), rng.normal(size=(30, 2))
+    rho, p, V = rng.normal(size=30), rng.normal(size=30), rng.normal(size=30)
+    idx = np.array([0, 4, 5, 17, 29], dtype=np.int64)
+    ref = pack([x, u, rho, p, V], idx)
+    out = np.full((5, 7), np.nan)
+    pack_update(idx, x, u, rho, p, V, out)
+    assert np.array_equal(out, ref)
+    a = [np.zeros((9, 2)), np.zeros((9, 2)), np.zeros(9), np.zeros(9), np.zeros(9)]
+    b = [q.copy() for q in a]
+    unpack(a, ref, 3)
+    unpack_update(ref, 3, *b)
+    assert all(np.array_equal(q, r) for q, r in zip(a, b))
+    assert np.array_equal(b[0][3:8], x[idx]) and not np.any(b[2][:3])
+
+
 # ------------------------------------------------------------------- on the ranks
 def _solver(comm, n=24, periodic=(True, True)):
     from helpers import box_scene
