@@ -17,14 +17,21 @@ Rules (documented reasoning):
    discrete interface, so it is moved to the closest segment, in the direction of the
    interface normal pointing into ``chi`` (the direction along the boundary in which
    ``alpha_chi`` grows), with ``alpha_chi >= 0.5``. Without any such segment it stays.
-2. *Target*: the *front* of the segment's column — the particle of fluid ``chi`` whose
-   projection on the interface falls on the segment and that is nearest to the boundary
-   (the seed's "nearest eligible particle"). Inflow fills it up to the nominal mass
-   ``m_max = m_0 = rho_0 dx^d``; outflow drains it, and a front drained below ``m_min``
-   is removed (its rest waits in ``pending``). Keeping every particle at most ``m_0``
-   keeps the resolution uniform: in a uniform inflow a front grows from nearly nothing to
-   ``m_0`` while it travels about ``dx``, so the created rows are ``dx`` apart, like the
-   lattice.
+2. *Target*: the seed's "nearest eligible particle". The *column* of a segment and fluid
+   ``chi`` is its particles of ``chi`` whose projection on the interface falls on the
+   segment, in order of depth; the *front* is the first. Inflow fills the column's
+   particles up to the nominal mass ``m_max = m_0 = rho_0 dx^d`` in that order (the front
+   first, then a particle behind it that is not yet full); outflow drains the front, and
+   a front drained below ``m_min`` is removed (its rest waits in ``pending``). Keeping
+   every particle at most ``m_0`` keeps the resolution uniform: in a uniform inflow a
+   front grows from nearly nothing to ``m_0`` while it travels about ``dx``, so the
+   created rows are ``dx`` apart, like the lattice. Filling past a full front matters
+   where the flow crosses the boundary obliquely (a curved interface): a front that
+   slides tangentially out of its column before it is full would otherwise carry its
+   deficit into the interior for good, and the particle count then creeps up at a
+   constant mass (measured on the disc of ``tests/coupling/test_stepper.py``: the count
+   of the two halves of the steady run 1.6-3.2 % apart with the front alone, 0.4 % with
+   the column filled; docs/VALIDATION.md).
 3. *Creation*: what a full front cannot take creates a particle of fluid ``chi`` on the
    segment, half its cuboid height inside the SPH region (its cuboid touches the
    boundary, the state eq. (8) assumes), with the segment's velocity and phase density —
@@ -132,10 +139,11 @@ def place_increments(imbalance, pending, cand, col, depth, fluid, m, m_min, m_ma
                      min_depth, create_seg, create_fluid, create_mass, drained):
     r"""Rules 2–4 per segment ``s`` and fluid ``k``; return the number of particles to create.
 
-    The *front* of ``(s, k)`` is the candidate of fluid ``k`` in the segment's column
-    nearest to the boundary (smallest depth). ``dm = imbalance + pending``:
+    The column of ``(s, k)`` is its candidates of fluid ``k`` in depth order (ties in
+    candidate order); the *front* is the first. ``dm = imbalance + pending``:
 
-    - ``dm > 0``: the front fills up to ``m_max``; the rest creates a new particle when
+    - ``dm > 0``: the column's particles fill up to ``m_max`` in depth order (the
+      nearest eligible particles: not yet full); the rest creates a new particle when
       there is no front or the front is at least ``min_depth`` deep (else the front takes
       it too, and hands its excess over once it is deep enough: :func:`split_excess`),
       provided the rest reaches ``m_create`` (else it waits in ``pending``);
@@ -148,31 +156,43 @@ def place_increments(imbalance, pending, cand, col, depth, fluid, m, m_min, m_ma
     S, F = imbalance.shape
     C = cand.shape[0]
     n_new = 0
-    # fronts in one pass: a candidate is in one column and of one fluid, so draining the
-    # front of (s, k) below never changes the front of another pair; ties go to the
-    # first candidate, as a scan per pair would
-    front = np.full((S, F), -1, dtype=np.int64)
+    # the columns as CSR lists over (s, k): a candidate is in one column and of one
+    # fluid, so draining the front of (s, k) never changes another pair's column
+    ptr = np.zeros(S * F + 1, dtype=np.int64)
     for c in range(C):
-        s = col[c]
-        if s < 0 or drained[c]:
-            continue
-        k = fluid[cand[c]]
-        f = front[s, k]
-        if f < 0 or depth[c] < depth[f]:
-            front[s, k] = c
+        if col[c] >= 0 and not drained[c]:
+            ptr[col[c] * F + fluid[cand[c]] + 1] += 1
+    for g in range(S * F):
+        ptr[g + 1] += ptr[g]
+    order = np.empty(ptr[S * F], dtype=np.int64)
+    fill = ptr[:-1].copy()
+    for c in range(C):
+        if col[c] >= 0 and not drained[c]:
+            g = col[c] * F + fluid[cand[c]]
+            # insertion by depth; equal depths keep candidate order
+            a = fill[g]
+            while a > ptr[g] and depth[order[a - 1]] > depth[c]:
+                order[a] = order[a - 1]
+                a -= 1
+            order[a] = c
+            fill[g] += 1
     for s in range(S):
         for k in range(F):
             dm = imbalance[s, k] + pending[s, k]
             pending[s, k] = 0.0
             if dm == 0.0:
                 continue
-            f = front[s, k]
+            g0 = ptr[s * F + k]
+            g1 = ptr[s * F + k + 1]
+            f = order[g0] if g1 > g0 else -1
             if dm > 0.0:
-                if f >= 0:
-                    i = cand[f]
+                for a in range(g0, g1):
+                    i = cand[order[a]]
                     put = min(dm, max(m_max[k] - m[i], 0.0))
                     m[i] += put
                     dm -= put
+                    if dm <= 0.0:
+                        break
                 if dm > 0.0:
                     if f >= 0 and depth[f] < min_depth:
                         m[cand[f]] += dm

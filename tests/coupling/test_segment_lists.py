@@ -93,7 +93,8 @@ def test_boundary_exchange_and_columns_near_equal_all(curved):
 
 def place_increments_scan(imbalance, pending, cand, col, depth, fluid, m, m_min, m_max,
                           m_create, min_depth, cs, cf, cm, drained):
-    """Reference: the front of (s, k) by a scan of all candidates for every pair."""
+    """Reference: the column of (s, k) by a scan of all candidates for every pair, sorted
+    by (depth, candidate index); inflow fills it in that order, the first is the front."""
     S, F = imbalance.shape
     n_new = 0
     for s in range(S):
@@ -102,16 +103,17 @@ def place_increments_scan(imbalance, pending, cand, col, depth, fluid, m, m_min,
             pending[s, k] = 0.0
             if dm == 0.0:
                 continue
-            f = -1
-            for c in range(len(cand)):
-                if col[c] == s and fluid[cand[c]] == k and not drained[c]:
-                    if f < 0 or depth[c] < depth[f]:
-                        f = c
+            column = sorted((depth[c], c) for c in range(len(cand))
+                            if col[c] == s and fluid[cand[c]] == k and not drained[c])
+            column = [c for _, c in column]
+            f = column[0] if column else -1
             if dm > 0.0:
-                if f >= 0:
-                    put = min(dm, max(m_max[k] - m[cand[f]], 0.0))
-                    m[cand[f]] += put
+                for c in column:
+                    put = min(dm, max(m_max[k] - m[cand[c]], 0.0))
+                    m[cand[c]] += put
                     dm -= put
+                    if dm <= 0.0:
+                        break
                 if dm > 0.0:
                     if f >= 0 and depth[f] < min_depth:
                         m[cand[f]] += dm
@@ -155,3 +157,26 @@ def test_place_increments_fronts_equal_a_scan_per_segment(seed):
     for a, b in zip(*res):
         assert np.array_equal(a, b)
     assert res[0][0] > 0 and res[0][6].any()  # creations and drains both happened
+
+
+def test_inflow_fills_the_nearest_particle_that_is_not_full():
+    """A full front and a half-filled particle behind it in the same column: an inflow of
+    0.3 m0 goes to the half-filled one (the nearest eligible particle), nothing is
+    created; 0.7 m0 fills it and the 0.2 m0 left creates a particle (the front is
+    0.6 dx deep)."""
+    m0 = DX * DX
+    cand = np.array([0, 1], dtype=np.int64)
+    col = np.array([0, 0], dtype=np.int64)
+    depth = np.array([0.7, 1.2]) * DX
+    fluid = np.zeros(2, dtype=np.int64)
+    args = (np.array([0.01 * m0]), np.array([m0]), np.array([0.1 * m0]), 0.6 * DX)
+    for inflow, m_back, created in ((0.3, 0.8, 0), (0.7, 1.0, 1)):
+        for fn in (place_increments, place_increments_scan):
+            m = np.array([1.0, 0.5]) * m0
+            buf = (np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros(1))
+            k = fn(np.array([[inflow * m0]]), np.zeros((1, 1)), cand, col, depth, fluid, m,
+                   *args, *buf, np.zeros(2, dtype=np.bool_))
+            assert k == created
+            np.testing.assert_allclose(m / m0, [1.0, m_back], rtol=1e-14)
+            if created:
+                np.testing.assert_allclose(buf[2][0] / m0, 0.2, rtol=1e-12)

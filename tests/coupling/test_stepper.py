@@ -120,18 +120,17 @@ def test_curved_interface_with_a_crossing_flow(steps):
         masses.append(float(P.m[: P.n][fl].sum()))
     assert st.stats["created"] > 20 and st.stats["removed"] > 20
     assert abs(sum(st.mass().values()) - m0) / m0 <= 1e-10
-    assert np.allclose(st.outer.interface["u"][:, 0], U, rtol=0.02)
-    assert np.allclose(st.outer.interface["u"][:, 1], 0.0, atol=0.02 * U)
+    assert np.allclose(st.outer.interface["u"][:, 0], U, rtol=0.01)
+    assert np.allclose(st.outer.interface["u"][:, 1], 0.0, atol=0.01 * U)
+    assert np.max(np.abs(st.outer.interface["p"])) < 0.01 * 1.0 * U**2
     if steps >= 2000:  # steady after the start-up (one flow-through)
-        # the SPH mass is steady (measured: 0.06 % between the windows); the particle
-        # count is not within the 1 % the issue asks: partially filled boundary
-        # particles come and go on the curved boundary, and the count of the two windows
-        # differs by 3.2 % (fluctuations of +-5 % over a few hundred steps,
-        # docs/VALIDATION.md)
+        # mass and count of the two halves of the steady part (measured: 0.21 % and
+        # 0.37 %; the count was 1.6-3.2 % apart while inflow filled only the front of a
+        # column, correction.py rule 2; docs/VALIDATION.md)
         a, b = np.mean(masses[700:1350]), np.mean(masses[1350:])
         assert abs(b / a - 1) < 0.01
         a, b = np.mean(counts[700:1350]), np.mean(counts[1350:])
-        assert abs(b / a - 1) < 0.05
+        assert abs(b / a - 1) < 0.01
 
 
 def two_fluid_strip(nx=40, U=0.5, x0=0.5):
