@@ -75,3 +75,60 @@ class CellSubset:
     def where(self, cells: np.ndarray) -> np.ndarray:
         """Row of each of ``cells`` (all in the subset) in the gradient array."""
         return self.slot[np.asarray(cells, dtype=np.int64)]
+
+
+@njit(cache=True)
+def linear_states(u, p, alpha, fo, fn, cx, cy, minv, cells, faces, slot, c, row, r, work,
+                  out_p, out_u, out_a):
+    r"""Linear reconstruction of ``u, p, alpha`` at points ``g`` in cells ``c[g]``:
+
+    .. math:: q_g = q_{c_g} + \nabla q_{c_g} \cdot \vec r_g ,
+
+    ``alpha`` clipped to ``[0, 1]``, with the least-squares gradients of
+    :func:`ls_gradient_cells` over the subset (``cells``, ``faces``, ``slot``; ``row[g]``
+    the subset row of ``c[g]``, ``work`` a (cells, 4, 2) buffer). One pass instead of
+    two gradient calls and three ``einsum``; the same arithmetic per column (tested
+    against the NumPy formula, bit for bit).
+    """
+    for j in range(cells.shape[0]):
+        for k in range(4):
+            work[j, k, 0] = 0.0
+            work[j, k, 1] = 0.0
+    for a in range(faces.shape[0]):
+        f = faces[a]
+        o = fo[f]
+        s = fn[f]
+        dx = cx[s] - cx[o]
+        dy = cy[s] - cy[o]
+        jo = slot[o]
+        js = slot[s]
+        for k in range(4):
+            if k < 2:
+                dq = u[s, k] - u[o, k]
+            elif k == 2:
+                dq = p[s] - p[o]
+            else:
+                dq = alpha[s] - alpha[o]
+            if jo >= 0:
+                work[jo, k, 0] += dx * dq
+                work[jo, k, 1] += dy * dq
+            if js >= 0:
+                work[js, k, 0] += dx * dq
+                work[js, k, 1] += dy * dq
+    for j in range(cells.shape[0]):
+        cc = cells[j]
+        for k in range(4):
+            bx = work[j, k, 0]
+            by = work[j, k, 1]
+            work[j, k, 0] = minv[cc, 0, 0] * bx + minv[cc, 0, 1] * by
+            work[j, k, 1] = minv[cc, 1, 0] * bx + minv[cc, 1, 1] * by
+    for g in range(c.shape[0]):
+        cg = c[g]
+        j = row[g]
+        r0 = r[g, 0]
+        r1 = r[g, 1]
+        for k in range(2):
+            out_u[g, k] = u[cg, k] + (work[j, k, 0] * r0 + work[j, k, 1] * r1)
+        out_p[g] = p[cg] + (work[j, 2, 0] * r0 + work[j, 2, 1] * r1)
+        a0 = alpha[cg] + (work[j, 3, 0] * r0 + work[j, 3, 1] * r1)
+        out_a[g] = a0 if a0 != a0 else min(max(a0, 0.0), 1.0)  # NaN kept, as np.clip

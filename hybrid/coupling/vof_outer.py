@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from hybrid.coupling.cell_gradient import CellSubset, ls_gradient_cells
+from hybrid.coupling.cell_gradient import CellSubset, linear_states, ls_gradient_cells
 from hybrid.solver import Sample
 
 
@@ -97,8 +97,11 @@ class VoFOuter:
                 mine = np.flatnonzero(owner[g] == self.comm.rank)
                 c = index[g[mine]]
             sub = CellSubset(c, fv.fo, fv.fn, fv.n_ext)
-            cache = self._ghost_cache = (np.array(x, dtype=float), mine, c, sub, sub.where(c),
-                                         np.zeros((len(sub.cells), 2, 2)))
+            xc = np.array(x, dtype=float)
+            cache = self._ghost_cache = (xc, mine, c, sub, sub.where(c),
+                                         np.zeros((len(sub.cells), 2, 2)),
+                                         np.ascontiguousarray(xc[mine] - self.centroids[c]),
+                                         np.zeros((len(sub.cells), 4, 2)))
         return cache[1], cache[2], cache[3], cache[4]
 
     def _gradients(self, field: np.ndarray, sub: CellSubset) -> np.ndarray:
@@ -111,22 +114,26 @@ class VoFOuter:
 
     def ghost_states(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Linear reconstruction of ``p, u, alpha`` at ``x`` from the nearest cell
-        (gradients only in the cells that hold points of ``x``); on several ranks each
+        (gradients only in the cells that hold points of ``x``,
+        :func:`~hybrid.coupling.cell_gradient.linear_states`); on several ranks each
         point is reconstructed by the rank owning its cell and the results are summed
         over ranks (the others contribute zeros), so every rank gets them all."""
         vof = self.vof
+        fv = vof.fv
         mine, c, sub, row = self._ghost_cells(x)
-        r = x[mine] - self.centroids[c]
-        gu = self._gradients(np.ascontiguousarray(vof.u), sub)
-        self._pa[:, 0] = vof.p
-        self._pa[:, 1] = vof.alpha
-        gpa = self._gradients(self._pa, sub)
-        u = vof.u[c] + np.einsum("gij,gj->gi", gu[row], r)
-        p = vof.p[c] + np.einsum("gj,gj->g", gpa[row, 0], r)
-        a0 = np.clip(vof.alpha[c] + np.einsum("gj,gj->g", gpa[row, 1], r), 0.0, 1.0)
+        r, work = self._ghost_cache[6], self._ghost_cache[7]
+        G = len(mine)
+        p, u, a0 = np.empty(G), np.empty((G, 2)), np.empty(G)
+        linear_states(np.ascontiguousarray(vof.u), vof.p, vof.alpha, fv.fo, fv.fn, fv.cx, fv.cy, self._minv,
+                      sub.cells, sub.faces, sub.slot, c, row, r, work, p, u, a0)
         if self.comm.size > 1:
             p, u, a0 = self._gather_rows(len(x), mine, (p, u, a0))
-        alpha = np.column_stack([a0, 1.0 - a0]) if self.n_fluids == 2 else np.ones((len(x), 1))
+        if self.n_fluids == 2:
+            alpha = np.empty((len(x), 2))
+            alpha[:, 0] = a0
+            np.subtract(1.0, a0, out=alpha[:, 1])
+        else:
+            alpha = np.ones((len(x), 1))
         return p, u, alpha
 
     def _gather_rows(self, n: int, mine: np.ndarray, parts: tuple) -> list[np.ndarray]:

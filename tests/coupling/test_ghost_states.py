@@ -67,3 +67,36 @@ def test_ghost_states_equal_the_all_cells_reconstruction(coupled):
     # the 96 cells at L/24), not the whole mesh
     outer.ghost_states(xg)
     assert len(outer._ghost_cache[3].cells) == 2 * 24 // 3 < outer.vof.fv.n_own
+
+
+def test_linear_states_kernel_equals_numpy_formula(coupled):
+    """The fused kernel against the two gradient calls and the einsum formula, on a
+    random field (NaN alpha kept as np.clip keeps it)."""
+    from hybrid.coupling.cell_gradient import linear_states
+
+    vof = coupled.outer.vof
+    fv = vof.fv
+    rng = np.random.default_rng(5)
+    u = rng.normal(size=(fv.n_ext, 2))
+    p = rng.normal(size=fv.n_ext)
+    a = rng.uniform(-0.2, 1.2, size=fv.n_ext)
+    a[3] = np.nan
+    c = np.concatenate([[3], rng.choice(fv.n_own, 40)])
+    r = rng.normal(scale=0.01, size=(len(c), 2))
+    sub = CellSubset(c, fv.fo, fv.fn, fv.n_ext)
+    row = sub.where(c)
+    gu = np.zeros((len(sub.cells), 2, 2))
+    gpa = np.zeros((len(sub.cells), 2, 2))
+    args = (fv.fo, fv.fn, fv.cx, fv.cy, vof.flow.ls_minv, sub.cells, sub.faces, sub.slot)
+    ls_gradient_cells(u, *args, gu)
+    ls_gradient_cells(np.column_stack([p, a]), *args, gpa)
+    ref_u = u[c] + np.einsum("gij,gj->gi", gu[row], r)
+    ref_p = p[c] + np.einsum("gj,gj->g", gpa[row, 0], r)
+    ref_a = np.clip(a[c] + np.einsum("gj,gj->g", gpa[row, 1], r), 0.0, 1.0)
+    out_p, out_u, out_a = np.empty(len(c)), np.empty((len(c), 2)), np.empty(len(c))
+    linear_states(u, p, a, *args, c, row, r, np.zeros((len(sub.cells), 4, 2)),
+                  out_p, out_u, out_a)
+    assert np.array_equal(out_u, ref_u)
+    assert np.array_equal(out_p, ref_p)
+    assert np.array_equal(out_a, ref_a, equal_nan=True)
+    assert np.isnan(out_a[0]) and (out_a[1:] == 0).any() and (out_a[1:] == 1).any()
