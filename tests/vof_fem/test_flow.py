@@ -223,3 +223,34 @@ def test_dirichlet_inflow_fills_channel_at_the_imposed_rate():
     assert s.volume() == pytest.approx(0.3, rel=1e-10)
     m = s.mass()
     assert m["in"] == pytest.approx(0.3, rel=1e-6) and m["old"] == pytest.approx(0.7, rel=1e-6)
+
+
+def test_pressure_matrix_direct_values_equal_set_values():
+    """One rank: the matrix on our value array equals the one filled by
+    setValuesLocalCSR, entry for entry and in its solution; a row with one global
+    column twice keeps the general path."""
+    from hybrid.vof_fem.pressure import PressureSystem
+
+    sc, s = _kh(6, 2.0, comm=MPI.COMM_SELF, cell="tri")
+    fv = s.fv
+    n = fv.n_own
+    rng = np.random.default_rng(3)
+    coef = rng.uniform(0.5, 2.0, len(fv.fo))
+    cdiag = rng.uniform(0.1, 1.0, n)
+    bc_cell = np.array([0, 5, 5], dtype=np.int64)
+    bcoef = rng.uniform(0.1, 1.0, 3)
+    rhs = rng.normal(size=n)
+    out = []
+    for direct in (True, False):
+        ps = PressureSystem(fv, direct=direct)
+        assert ps.direct == direct
+        for _ in range(2):  # refilled: the second fill must replace, not add
+            ps.assemble(coef, cdiag, bc_cell, bcoef)
+        indptr, cols, vals = ps.A.getValuesCSR()
+        out.append((indptr, cols, vals, ps.solve(rhs, np.zeros(n), 0, 0.0)))
+    for a, b in zip(*out):
+        assert np.array_equal(a, b)
+    ps = PressureSystem(fv)
+    gcols = fv.gid[ps.cols].copy()
+    gcols[ps.indptr[0] + 1] = gcols[ps.indptr[0]]
+    assert not ps._direct_pattern(gcols)
