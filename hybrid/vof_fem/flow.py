@@ -31,6 +31,7 @@ import numpy as np
 
 from hybrid import eos
 from hybrid.vof_fem import advection as adv
+from hybrid.vof_fem import flow_kernels as fk
 from hybrid.vof_fem import momentum as mo
 from hybrid.vof_fem import phase_mass as pm
 from hybrid.vof_fem.boundary import DIRICHLET, BoundaryData
@@ -83,6 +84,9 @@ class Flow:
         # same; its second mass is zero, so the kernel takes the one-phase closed form)
         pair = list(self.fluids) * (3 - nk)
         self._eq = tuple(np.array([getattr(f, a) for f in pair]) for a in ("rho0", "c", "gamma"))
+        #: EOS constants per fluid, for the fused kernels
+        self._eos_k = tuple(np.array([float(getattr(f, a)) for f in self.fluids])
+                            for a in ("rho0", "c", "gamma"))
         self._g = np.zeros((nk, nf))
         self._mwork = np.zeros(n_own)
         self._palpha = np.zeros((2, n_own))
@@ -144,38 +148,36 @@ class Flow:
         return np.full_like(a, self.fluids[0].mu)
 
     def _compressibility(self) -> np.ndarray:
-        """``C = sum_k alpha_k psi_k / rho_k`` per extended cell."""
+        """``C = sum_k alpha_k psi_k / rho_k`` per extended cell (one fused pass,
+        :func:`~hybrid.vof_fem.flow_kernels.mixture_compressibility`)."""
         a = self.S.alpha
-        out = np.zeros_like(a)
-        fr = (a, 1.0 - a) if len(self.fluids) == 2 else (np.ones_like(a),)
-        for k, f in enumerate(self.fluids):
-            r = self.rho_k[k]
-            out += fr[k] * eos.compressibility(r, f.rho0, f.c, f.gamma) / r
-        return out
+        return fk.mixture_compressibility(a, self.rho_k, *self._eos_k, len(self.fluids) == 2,
+                                          np.empty_like(a))
 
     # --------------------------------------------------------------- stepping
     def stable_dt(self) -> float:
         fv = self.fv
         n = fv.n_own
-        if not hasattr(self, "_own_o"):
-            self._own_o, self._own_n = np.flatnonzero(fv.fo < n), np.flatnonzero(fv.fn < n)
-        own_o, own_n = self._own_o, self._own_n
-        ap = np.abs(self.phi)
-        # |Phi| summed per owned cell (bincount: ten times faster than np.add.at)
-        s = (np.bincount(fv.fo[own_o], weights=ap[own_o], minlength=n)
-             + np.bincount(fv.fn[own_n], weights=ap[own_n], minlength=n))
-        if len(fv.bc):
-            s += np.bincount(fv.bc, weights=np.abs(self.bphi), minlength=n)
-        co = 0.5 * s / fv.vol[:n]
-        from mpi4py import MPI
+        if not hasattr(self, "_co_work"):
+            self._co_work = tuple(np.zeros(n) for _ in range(3))
+        # |Phi| summed per owned cell, the largest convective Courant number per unit dt
+        cmax = fk.courant_max(self.phi, fv.fo, fv.fn, fv.bc, self.bphi, fv.vol, n,
+                              *self._co_work) if n else 0.0
+        comm = fv.comm
+        if comm.size > 1:
+            from mpi4py import MPI
 
-        cmax = fv.comm.allreduce(float(co.max()) if n else 0.0, op=MPI.MAX)
+            cmax = comm.allreduce(float(cmax), op=MPI.MAX)
         tm = self.S.scene.time
         dt = tm.courant / cmax if cmax > 0 else tm.t_end
         if self.viscous:
+            if not hasattr(self, "_h2"):
+                from mpi4py import MPI
+
+                self._h2 = comm.allreduce(float(np.min(fv.vol[:n])) if n else np.inf,
+                                          op=MPI.MIN)
             nu = np.max([f.mu / f.rho0 for f in self.fluids])
-            h2 = fv.comm.allreduce(float(np.min(fv.vol[:n])) if n else np.inf, op=MPI.MIN)
-            dt = min(dt, 0.2 * h2 / nu)
+            dt = min(dt, 0.2 * self._h2 / nu)
         return float(min(dt, tm.t_end))
 
     def _H_of(self, u: np.ndarray, rho: np.ndarray, mu_f: np.ndarray | None) -> np.ndarray:
@@ -335,28 +337,23 @@ class Flow:
 
     def _boundary_mass(self, dt: float) -> None:
         """Mass through open boundary faces (outward positive): donor density and
-        volume fraction; faces given :meth:`set_boundary_mass` take that mass."""
+        volume fraction; faces given :meth:`set_boundary_mass` take that mass
+        (:func:`~hybrid.vof_fem.flow_kernels.boundary_masses`)."""
         S, fv, bd = self.S, self.fv, self.bd
-        bv = self.bphi * dt
-        inflow = bv < 0.0
-        nk = len(self.fluids)
-        if nk == 2:
-            a = np.where(inflow, bd.alpha, S.alpha[fv.bc])
-            fr = (a, 1.0 - a)
+        nb = len(fv.bc)
+        if not hasattr(self, "bmass"):
+            self.bmass = np.zeros((nb, len(self.fluids)))
+            self.has_bmass = np.zeros(nb, dtype=bool)
+        given = self.has_bmass
+        out = fk.boundary_masses(self.bphi, dt, fv.bc, S.alpha, bd.alpha, self.p, bd.p,
+                                 bd.has_p, given, self.bmass, len(self.fluids) == 2,
+                                 *self._eos_k, self.pb, self.mk,
+                                 np.empty((nb, len(self.fluids))))
+        if given.all():
+            self.outflow_given += out.sum(axis=0)
         else:
-            fr = (np.ones(len(bv)),)
-        pb = np.where(inflow & bd.has_p, bd.p, self.p[fv.bc])
-        out = np.zeros((len(bv), nk))
-        for k, f in enumerate(self.fluids):
-            rk = eos.density(pb, f.rho0, f.c, f.gamma, self.pb)
-            out[:, k] = fr[k] * rk * bv
-        given = self.has_bmass if hasattr(self, "bmass") else np.zeros(len(bv), dtype=bool)
-        if given.any():
-            out[given] = self.bmass[given]
-        self.outflow_open += out[~given].sum(axis=0)
-        self.outflow_given += out[given].sum(axis=0)
-        for k in range(nk):
-            np.subtract.at(self.mk[k], fv.bc, out[:, k])
+            self.outflow_open += out[~given].sum(axis=0)
+            self.outflow_given += out[given].sum(axis=0)
 
     def _floor(self) -> None:
         """Conservative repair of negative phase masses; the rest clipped, counted.
@@ -369,21 +366,21 @@ class Flow:
         ratio 2, 160 steps): with 8 sweeps at most, a 5e-11 deficit was left at 4e-13 and
         clipped, 2.5e-13 drift in all; now below 1e-15.
         """
-        from mpi4py import MPI
-
         fv = self.fv
         n = fv.n_own
         comm = fv.comm
+        parallel = comm.size > 1
         for k in range(len(self.fluids)):
             m = self.mk[k]
             total = None
             for _ in range(FLOOR_SWEEPS):
                 neg = float(-m[:n][m[:n] < 0.0].sum()) if n else 0.0
-                neg = comm.allreduce(neg)
+                neg = comm.allreduce(neg) if parallel else neg
                 if neg == 0.0:
                     break
                 if total is None:
-                    total = comm.allreduce(float(np.abs(m[:n]).sum()))
+                    total = float(np.abs(m[:n]).sum())
+                    total = comm.allreduce(total) if parallel else total
                 if neg <= FLOOR_DUST * total:
                     break
                 fv.halo.update(m)
@@ -429,6 +426,10 @@ class Flow:
     def check(self):
         """(quantity, cell, value) of the first bad value on this rank, or None."""
         n = self.fv.n_own
+        lo, hi = self.band
+        if self._solve_bad is None and fk.flow_state_ok(self.p, self.S.u, self.rho_k,
+                                                        self._eos_k[0], lo, hi, n):
+            return None
         if self._solve_bad is not None:
             i, v = self._solve_bad
             k = int(np.argmax([self.pb - f.rho0 * f.c**2 / f.gamma for f in self.fluids]))

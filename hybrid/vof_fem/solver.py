@@ -22,6 +22,7 @@ from hybrid.errors import ConfigError, SolverFailure
 from hybrid.solver import Sample
 from hybrid.vof_fem import advection as adv
 from hybrid.vof_fem.faces import FVMesh, build_fv_mesh
+from hybrid.vof_fem.flow_kernels import alpha_ok
 from hybrid.vof_fem.initial import cell_fractions
 from hybrid.vof_fem.prescribed import PRESCRIBED, PrescribedFlow, trace_back
 from hybrid.vof_fem.reconstruction import Reconstruction
@@ -388,9 +389,10 @@ class VoFSolver:
         """Raise :class:`SolverFailure` on NaN/inf or alpha out of bounds."""
         n = self.fv.n_own
         a = self.alpha[:n]
-        bad = ~np.isfinite(a)
         where = None
-        if bad.any():
+        if alpha_ok(self.alpha, n, ALPHA_TOL):
+            pass
+        elif (bad := ~np.isfinite(a)).any():
             i = int(np.flatnonzero(bad)[0])
             where = ("alpha", i, a[i])
         else:
@@ -406,7 +408,7 @@ class VoFSolver:
             q, i, v = where
             msg = (f"VoF step {self.step_index}, t = {self.t:.6g}: {q} = {v!r} in cell at "
                    f"({self.fv.cx[i]:.6g}, {self.fv.cy[i]:.6g})")
-        msgs = self.comm.allgather(msg)
+        msgs = self.comm.allgather(msg) if self.comm.size > 1 else [msg]
         first = next((m for m in msgs if m is not None), None)
         if first is not None:
             raise SolverFailure(first, step=self.step_index, t=self.t)
