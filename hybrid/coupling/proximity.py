@@ -103,51 +103,70 @@ def nearest_d2(x, n, r, lo, inv_h, nx, ny, order, start, near, r2max, out):
 
 
 @njit(cache=True)
-def near_lists(xc, r, lo, inv_h, nx, ny, order, start, r2max, full):
+def block_max(start, nx, ny):
+    """Most points in any 3x3 block of cells: the longest list :func:`near_lists` can
+    give a query that is not ``full``."""
+    best = 0
+    for cx in range(nx):
+        for cy in range(ny):
+            k = 0
+            for ix in range(max(cx - 1, 0), min(cx + 2, nx)):
+                for iy in range(max(cy - 1, 0), min(cy + 2, ny)):
+                    c = ix * ny + iy
+                    k += start[c + 1] - start[c]
+            best = max(best, k)
+    return best
+
+
+@njit(cache=True)
+def near_lists(xc, r, lo, inv_h, nx, ny, order, start, r2max, full, cap):
     """For each ``xc[c]``: the points of ``r`` within ``sqrt(r2max)`` (every point when
     ``full[c]``), ascending, as a CSR list ``idx[ptr[c]:ptr[c+1]]``.
 
-    ``r`` binned by :func:`_bin_points` into cells at least ``sqrt(r2max)`` wide.
+    ``r`` binned by :func:`_bin_points` into cells at least ``sqrt(r2max)`` wide; one
+    pass into a buffer of ``cap`` entries, enough for the longest lists
+    (``S`` per full query, :func:`block_max` per other one).
     """
     C = xc.shape[0]
     S = r.shape[0]
     ptr = np.zeros(C + 1, dtype=np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            for c in range(C):
-                ptr[c + 1] += ptr[c]
-            idx = np.empty(ptr[C], dtype=np.int64)
+    idx = np.empty(cap, dtype=np.int64)
+    k = 0
+    for c in range(C):
+        if full[c]:
+            for s in range(S):
+                idx[k] = s
+                k += 1
         else:
-            idx = np.empty(0, dtype=np.int64)
-        for c in range(C):
-            k = 0
-            if full[c]:
-                for s in range(S):
-                    if sweep == 1:
-                        idx[ptr[c] + k] = s
-                    k += 1
-            else:
-                cx = int(np.floor((xc[c, 0] - lo[0]) * inv_h[0]))
-                cy = int(np.floor((xc[c, 1] - lo[1]) * inv_h[1]))
-                for ix in range(max(cx - 1, 0), min(cx + 2, nx)):
-                    for iy in range(max(cy - 1, 0), min(cy + 2, ny)):
-                        cell = ix * ny + iy
-                        for a in range(start[cell], start[cell + 1]):
-                            s = order[a]
-                            d0 = xc[c, 0] - r[s, 0]
-                            d1 = xc[c, 1] - r[s, 1]
-                            if d0 * d0 + d1 * d1 < r2max:
-                                if sweep == 1:
-                                    # insertion into the ascending row
-                                    b = ptr[c] + k
-                                    while b > ptr[c] and idx[b - 1] > s:
-                                        idx[b] = idx[b - 1]
-                                        b -= 1
-                                    idx[b] = s
-                                k += 1
-            if sweep == 0:
-                ptr[c + 1] = k
-    return ptr, idx
+            k0 = k
+            cx = int(np.floor((xc[c, 0] - lo[0]) * inv_h[0]))
+            cy = int(np.floor((xc[c, 1] - lo[1]) * inv_h[1]))
+            for ix in range(max(cx - 1, 0), min(cx + 2, nx)):
+                for iy in range(max(cy - 1, 0), min(cy + 2, ny)):
+                    cell = ix * ny + iy
+                    for a in range(start[cell], start[cell + 1]):
+                        s = order[a]
+                        d0 = xc[c, 0] - r[s, 0]
+                        d1 = xc[c, 1] - r[s, 1]
+                        if d0 * d0 + d1 * d1 < r2max:
+                            # insertion into the ascending row
+                            b = k
+                            while b > k0 and idx[b - 1] > s:
+                                idx[b] = idx[b - 1]
+                                b -= 1
+                            idx[b] = s
+                            k += 1
+        ptr[c + 1] = k
+    return ptr, idx[:k]
+
+
+def near_lists_reference(xc: np.ndarray, r: np.ndarray, r2max: float,
+                         full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """All-pairs NumPy reference of :func:`near_lists`."""
+    d = np.asarray(xc, float)[:, None, :] - np.asarray(r, float)[None, :, :]
+    hit = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1] < r2max) | np.asarray(full)[:, None]
+    ptr = np.concatenate([[0], np.cumsum(hit.sum(axis=1))]).astype(np.int64)
+    return ptr, np.nonzero(hit)[1].astype(np.int64)
 
 
 @njit(cache=True)
@@ -208,6 +227,7 @@ class PointGrid:
         self.inv_h = 1.0 / h
         self.order, self.start = _bin_points(self.r, self.lo, self.inv_h, self.nx, self.ny)
         self.near = _near_map(self.start, self.nx, self.ny)
+        self.block_max = int(block_max(self.start, self.nx, self.ny))
         self._out = np.zeros(0)
 
     def d2(self, x: np.ndarray, n: int | None = None) -> np.ndarray:
@@ -236,8 +256,10 @@ class PointGrid:
         points where ``full``): see :func:`near_lists`."""
         xc = np.ascontiguousarray(xc, dtype=float)
         full = np.zeros(len(xc), dtype=np.bool_) if full is None else full
+        n_full = int(np.count_nonzero(full))
+        cap = n_full * len(self.r) + (len(xc) - n_full) * self.block_max
         return near_lists(xc, self.r, self.lo, self.inv_h, self.nx, self.ny, self.order,
-                          self.start, self.radius**2, full)
+                          self.start, self.radius**2, full, cap)
 
 
 def nearest_d2_reference(x: np.ndarray, r: np.ndarray, radius: float) -> np.ndarray:

@@ -77,3 +77,21 @@ def test_rows_hold_every_particle_within_radius_of_a_periodic_image():
     assert np.all(np.diff(rows) > 0) and np.all(kind[rows] <= 1) and np.all(rows < 3500)
     assert set(close) <= set(rows) and len(rows) < 0.7 * 3500
     assert np.any(x[close, 1] < 0.1)  # some are seen only through the periodic wrap
+
+
+def test_near_lists_one_pass_equals_reference_and_fits_its_buffer():
+    """The one-pass lists against the all-pairs reference, on clustered points (the
+    buffer bound is the fullest 3x3 block) with some full rows."""
+    from hybrid.coupling.proximity import PointGrid, block_max, near_lists_reference
+
+    rng = np.random.default_rng(7)
+    r = np.concatenate([rng.uniform(0, 1, (150, 2)), 0.5 + 0.01 * rng.normal(size=(50, 2))])
+    g = PointGrid(r, 0.07)
+    xc = np.concatenate([rng.uniform(-0.1, 1.1, (400, 2)), 0.5 + 0.02 * rng.normal(size=(60, 2))])
+    full = rng.random(len(xc)) < 0.05
+    ptr, idx = g.lists(xc, full)
+    ref_ptr, ref_idx = near_lists_reference(xc, r, g.radius**2, full)
+    assert np.array_equal(ptr, ref_ptr) and np.array_equal(idx, ref_idx)
+    counts = np.diff(ptr)[~full]
+    assert counts.max() <= g.block_max == block_max(g.start, g.nx, g.ny)
+    assert counts.max() >= 40  # the cluster's block is the fullest: the bound is reached
