@@ -114,6 +114,19 @@ class Layer:
         self.mine = where[start:start + n_mine]
 
 
+class WholeLayer:
+    """One rank: the live particles themselves as the layer (views, no copy; rows are
+    in global-id order already), ``mine`` the slice of all of them."""
+
+    def __init__(self, P: Any, x_old: np.ndarray) -> None:
+        n = P.n
+        self.n = n
+        for name in ("gid", "kind", "fluid", "x", "u", "rho", "m", "p", "V"):
+            setattr(self, name, getattr(P, name)[:n])
+        self.x_old = x_old[:n]
+        self.mine = slice(0, n)
+
+
 def gather_layer(comm: Any, P: Any, rows: np.ndarray, x_old: np.ndarray) -> Layer:
     """Every rank's layer rows, on every rank, in global-id order (``Allgatherv``;
     serially just this rank's rows)."""
@@ -147,14 +160,16 @@ def _rows_of(gid_sorted_order: np.ndarray, gid_local: np.ndarray, want: np.ndarr
 
 
 def merge_light_distributed(comm: Any, P: Any, seg_tree: Any, m0: np.ndarray, reach: float,
-                            light: float = 0.5, k_near: int = 8
-                            ) -> tuple[np.ndarray, dict[int, np.ndarray]]:
+                            light: float = 0.5, k_near: int = 8, note: Any = None
+                            ) -> tuple[np.ndarray, dict[int, np.ndarray], int, list]:
     """The merges of :func:`~hybrid.coupling.stepper.merge_light` over ranks.
 
-    Each rank holds the fluid particles ``[0, P.n_own)``. Returns ``(remove, changed)``:
-    this rank's rows to delete, and for this rank's rows that received mass their new
-    ``[x0, x1, u0, u1, m]``. Collective; the same merges on every rank and, with one
-    rank, the serial function's (tested).
+    Each rank holds the fluid particles ``[0, P.n_own)``. Returns ``(remove, changed,
+    merged, notes)``: this rank's rows to delete, for this rank's rows that received
+    mass their new ``[x0, x1, u0, u1, m]``, the number of merges on all ranks, and every
+    rank's ``note`` (any picklable object, carried by the first gather so that the
+    caller needs no collective of its own). Collective; the same merges on every rank
+    and, with one rank, the serial function's (tested).
 
     The serial rule, replayed on a replicated table: for each light fluid particle
     farther than ``reach`` from every segment, in global-id order, merge it into the
@@ -177,10 +192,15 @@ def merge_light_distributed(comm: Any, P: Any, seg_tree: Any, m0: np.ndarray, re
         away = rows[lt][d_seg > reach]
     # gid, x, u, m, fluid of the light particles, on every rank, in gid order
     mine = np.column_stack([P.gid[away], P.x[away], P.u[away], P.m[away], P.fluid[away]])
-    table_rows = mine if comm is None or comm.size == 1 else gather_rows(comm, mine, None)
+    if comm is None or comm.size == 1:
+        table_rows, notes = mine, [note]
+    else:
+        both = comm.allgather((mine, note))
+        table_rows = np.concatenate([b[0] for b in both])
+        notes = [b[1] for b in both]
     remove_out = np.zeros(0, dtype=np.int64)
     if len(table_rows) == 0:
-        return remove_out, {}
+        return remove_out, {}, 0, notes
     table_rows = table_rows[np.argsort(table_rows[:, 0], kind="stable")]
     # the replicated table: gid -> current [x0, x1, u0, u1, m, fluid]
     table: dict[int, np.ndarray] = {int(r[0]): r[1:].copy() for r in table_rows}
@@ -237,4 +257,4 @@ def merge_light_distributed(comm: Any, P: Any, seg_tree: Any, m0: np.ndarray, re
     keep = np.array(sorted(changed - removed), dtype=np.int64)
     r_keep = _rows_of(order, P.gid[:n], keep)
     out = {int(r): table[int(g)][:5].copy() for r, g in zip(r_keep, keep) if r >= 0}
-    return remove_out, out
+    return remove_out, out, len(removed), notes

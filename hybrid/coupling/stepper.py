@@ -24,7 +24,8 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from hybrid.coupling.decomposition import gather_layer, layer_rows, merge_light_distributed
+from hybrid.coupling.decomposition import (WholeLayer, gather_layer, layer_rows,
+                                           merge_light_distributed)
 from hybrid.coupling.exchange import InterfaceExchange
 from hybrid.coupling.proximity import PointGrid, periodic_images
 from hybrid.coupling.region import rows_outside_box
@@ -300,8 +301,12 @@ class CoupledStepper:
         # at t_n (the integrator's saved state, which migrates with its particles)
         n = P.n_own
         x_old = s.integrator.x0
-        rows = layer_rows(P, n, x_old, self._shepard_grid, _SHEPARD_KINDS, self.exchange)
-        L = gather_layer(self.comm, P, rows, x_old)
+        if self.comm is None:  # all particles, in global-id order
+            rows: Any = slice(0, n)
+            L: Any = WholeLayer(P, x_old)
+        else:
+            rows = layer_rows(P, n, x_old, self._shepard_grid, _SHEPARD_KINDS, self.exchange)
+            L = gather_layer(self.comm, P, rows, x_old)
         # transport velocity over the step, minimum image across periodic sides
         ut = transport_velocity(L.x, L.x_old, L.n, self._period, dt, np.empty((L.n, 2)))
         # 3. segment states at t_n+1
@@ -334,8 +339,9 @@ class CoupledStepper:
             P.next_gid = int(gid[-1]) + 1
         if self.comm is None:
             merged = merge_light(P, self.exchange._tree, self.exchange.m0, 1.5 * s.dx)
+            failure = None
         else:
-            merged = self._merge_distributed()
+            merged, failure = self._merge_distributed(dt)
         if changed or merged:
             s.invalidate_neighbours()
         # the exchange changed masses (and merging positions): volumes m / rho and
@@ -343,7 +349,10 @@ class CoupledStepper:
         eos_pass_kind(P.n, FLUID, P.rho, P.m, P.p, P.V, P.fluid, P.kind, s.rho0_f, s.c_f,
                       s.gamma_f, s.p_b)
         self.stats["merged"] += merged
-        self._raise_first(self._check_outside() or self._check_mass(dt))
+        if self.comm is None or merged:
+            self._raise_first(self._check_outside() or self._check_mass(dt))
+        elif failure is not None:
+            raise failure
         self.stats["created"] += n_new
         self.stats["removed"] += res.n_removed
         self.stats["exchanged"] += res.prescribed
@@ -365,17 +374,21 @@ class CoupledStepper:
         self.t += dt
         self.step_index += 1
 
-    def _merge_distributed(self) -> int:
+    def _merge_distributed(self, dt: float) -> tuple[int, SolverFailure | None]:
         """:func:`merge_light` over ranks (:func:`merge_light_distributed`); returns the
-        number of merges on all ranks (collective)."""
+        number of merges on all ranks and, when there were none, the failure of the
+        end-of-step checks of the lowest rank with one (their messages travel with the
+        merge's gather; after merges the caller checks again). Collective."""
         s = self.sph
         P = s.particles
         n0 = P.n_own
-        remove, moved = merge_light_distributed(self.comm, P, self.exchange._tree,
-                                                self.exchange.m0, 1.5 * s.dx)
-        merged = self.comm.allreduce(len(remove))
+        bad = self._check_outside() or self._check_mass(dt)
+        note = None if bad is None else (str(bad), bad.step, bad.t)
+        remove, moved, merged, notes = merge_light_distributed(
+            self.comm, P, self.exchange._tree, self.exchange.m0, 1.5 * s.dx, note=note)
         if not merged:
-            return 0
+            first = next((f for f in notes if f is not None), None)
+            return 0, None if first is None else SolverFailure(first[0], first[1], first[2])
         self._drop_halo()
         for r, v in moved.items():
             P.x[r] = v[0:2]
@@ -385,7 +398,7 @@ class CoupledStepper:
             mask = np.zeros(n0, dtype=bool)
             mask[remove] = True
             compact(P, mask)
-        return int(merged)
+        return int(merged), None
 
     def _name(self, i: int) -> int:
         """How a failure names particle row ``i``: its row serially, its global id on

@@ -41,8 +41,9 @@ def test_replicated_merge_is_the_serial_merge(seed):
     m0 = np.array([1e-3, 1e-3])
     merged = merge_light(P, tree, m0, reach=0.05)
     assert merged > 20
-    remove, changed = merge_light_distributed(None, Q, tree, m0, reach=0.05)
-    assert len(remove) == merged
+    remove, changed, total, notes = merge_light_distributed(None, Q, tree, m0, reach=0.05,
+                                                            note="x")
+    assert len(remove) == total == merged and notes == ["x"]
     for r, v in changed.items():
         Q.x[r], Q.u[r], Q.m[r] = v[0:2], v[2:4], v[4]
     keep = np.ones(Q.n, dtype=bool)
@@ -53,8 +54,9 @@ def test_replicated_merge_is_the_serial_merge(seed):
 
 def test_merge_with_nothing_light_changes_nothing():
     P, tree = light_cloud(5, light_share=0.0)
-    remove, changed = merge_light_distributed(None, P, tree, np.array([1e-3, 1e-3]), 0.05)
-    assert len(remove) == 0 and changed == {}
+    remove, changed, total, _ = merge_light_distributed(None, P, tree, np.array([1e-3, 1e-3]),
+                                                        0.05)
+    assert len(remove) == 0 and changed == {} and total == 0
 
 
 def test_layer_orders_rows_by_global_id():
