@@ -391,7 +391,9 @@ class SPHSolver:
         bad = self.integrator.bad
         if self.halo is not None:
             bad = self._reduce_step()
-            tm["comm"] += _time.perf_counter() - t1
+            t2 = _time.perf_counter()
+            tm["comm"] += t2 - t1
+            self.comm_split["reduce"] += t2 - t1
         if bad:
             P = self.particles
             t2 = _time.perf_counter()
