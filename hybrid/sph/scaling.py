@@ -23,8 +23,8 @@ comparison); 2 ranks under ``mpirun -n 2``, 1 rank without MPI:
   left to the decomposition (halo, migration, waits at the synchronisation points).
 
 Configurations are interleaved repeat by repeat (drift of the machine hits all
-alike) and the best (least disturbed) repeat of each is kept; the load average before
-each run is reported with it, since the machine may be shared.
+alike) and the best (least disturbed) repeat of each is kept, with the median; the
+load average before each run is reported with it, since the machine may be shared.
 """
 
 from __future__ import annotations
@@ -39,6 +39,8 @@ import tempfile
 import time
 from pathlib import Path
 from typing import Any, Sequence
+
+import numpy as np
 
 
 def _env() -> dict[str, str]:
@@ -106,9 +108,10 @@ def run_pair(n_particles: int, steps: int, case: str = "kh_wide",
 def _row(runs: list[dict[str, Any]]) -> dict[str, Any]:
     """The best (fastest) of ``runs`` with every repeat's wall time and load."""
     r = min(runs, key=lambda r: r["wall_s"])
+    walls = [q["wall_s"] for q in runs]
     out = {"case": r.get("case", "kh"), "ranks": r["ranks"], "n_particles": r["n_particles"],
-           "steps": r["steps"], "wall_s": r["wall_s"],
-           "wall_s_all": [q["wall_s"] for q in runs],
+           "steps": r["steps"], "wall_s": r["wall_s"], "wall_s_all": walls,
+           "wall_s_median": float(np.median(walls)),
            "particle_steps_per_s": r["particle_steps_per_s"],
            "us_per_particle_step": 1e6 * r["wall_s"] / (r["n_particles"] * r["steps"]),
            "comm_fraction": r.get("comm_fraction", 0.0),
@@ -123,9 +126,12 @@ def _row(runs: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def scaling(n_particles: int = 28800, steps: int = 50, repeats: int = 3) -> dict[str, Any]:
+def scaling(n_particles: int = 28800, steps: int = 50, repeats: int = 5) -> dict[str, Any]:
     """Strong (``N`` on 1 and 2 ranks), weak (``N/2`` on 1 like with like, ``N`` on 2)
-    and the hardware floor (two independent ``N/2`` runs at once against one)."""
+    and the hardware floor (two independent ``N/2`` runs at once against one).
+
+    The figures use each configuration's best repeat; the ``*_median`` ones the
+    medians (less optimistic when short foreign jobs disturb some repeats)."""
     half = n_particles // 2
     runs: dict[str, list[dict[str, Any]]] = {"1_rank_N": [], "2_ranks_N": [],
                                              "1_rank_N_half": [], "concurrent_pair": []}
@@ -140,6 +146,10 @@ def scaling(n_particles: int = 28800, steps: int = 50, repeats: int = 3) -> dict
     # core time per particle-step: R x wall / (N steps)
     weak = 2 * two["us_per_particle_step"] / ref["us_per_particle_step"]
     floor = pair["us_per_particle_step"] / ref["us_per_particle_step"]
+
+    def med(row: dict[str, Any]) -> float:  # core us per particle-step, median repeat
+        return row["ranks"] * row["wall_s_median"] / (row["n_particles"] * row["steps"])
+
     return {
         "case": "kh",
         "weak_reference_case": "kh_wide",
@@ -149,6 +159,9 @@ def scaling(n_particles: int = 28800, steps: int = 50, repeats: int = 3) -> dict
         "weak_cost_ratio": weak,
         "weak_floor_ratio": floor,
         "weak_over_floor": weak / floor,
+        "strong_speedup_median": one["wall_s_median"] / two["wall_s_median"],
+        "weak_cost_ratio_median": med(two) / med(ref),
+        "weak_floor_ratio_median": med(pair) / med(ref),
         "load_average_end": list(os.getloadavg()),
         "cpus": os.cpu_count(),
     }

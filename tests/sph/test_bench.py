@@ -82,6 +82,9 @@ def test_scaling_parses_the_runs(monkeypatch):
     assert r["weak_over_floor"] == pytest.approx(r["weak_cost_ratio"] / (0.97 / 0.9))
     assert r["runs"]["1_rank_N"]["wall_s_all"] == [2.0, 1.8]
     assert r["runs"]["concurrent_pair"]["wall_s_each"] == [0.97, 0.96]
+    # medians of two repeats: the means
+    assert r["strong_speedup_median"] == pytest.approx(1.9 / 1.1)
+    assert r["weak_floor_ratio_median"] == pytest.approx(((1.1 + 0.97) / 2) / 0.95)
 
 
 def test_scaling_pair_runs_two_processes_at_one_barrier():
