@@ -19,7 +19,7 @@ def build(scene: Any, comm: Any = None) -> Any:
 
     from hybrid.coupling.ghosts import ghosts_for_scene
     from hybrid.coupling.region import inside_test
-    from hybrid.coupling.segments import build_segments
+    from hybrid.coupling.segments import build_segments, check_lattice_fit
     from hybrid.coupling.stepper import CoupledStepper
     from hybrid.coupling.vof_outer import VoFOuter
     from hybrid.sph import build as build_sph
@@ -34,6 +34,7 @@ def build(scene: Any, comm: Any = None) -> Any:
     # from the whole mesh (built on each rank) and are the serial ones.
     whole = md if comm.size == 1 else load_mesh(scene.regions.mesh, MPI.COMM_SELF)
     seg = build_segments(whole, scene.resolution.dx, scene.regions.sph, group)
+    check_lattice_fit(seg, scene.domain.lo, scene.resolution.dx)
     ghosts = ghosts_for_scene(whole, scene)
     vof = VoFSolver(scene, comm, md.mesh, md.facet_tags, md.groups)
     if comm.size > 1:

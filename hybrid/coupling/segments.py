@@ -23,6 +23,11 @@ from hybrid.vof_fem import mesh as vm
 
 #: a facet must hold an integer number of segments to this (absolute) tolerance
 TILE_TOL = 1e-9
+#: a coupled facet's ends and midpoint lie within this many ``dx`` of the SPH region's
+#: boundary (a chord of a circle of ``n >= 8`` facets of ``3 dx`` bows by < 0.31 dx)
+ON_BOUNDARY_TOL = 0.5
+#: lattice positions are matched to this fraction of ``dx``
+LATTICE_TOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -102,6 +107,16 @@ def build_segments(meshdata: vm.MeshData, dx: float, sph: Any, group: str = "cou
     eps = 1e-3 * length[:, None]
     into = sph.signed_distance(mid + eps * normal) < sph.signed_distance(mid - eps * normal)
     normal = np.where(into[:, None], normal, -normal)
+    if problem is None and len(facets):
+        off = np.maximum.reduce([np.abs(sph.signed_distance(q)) for q in
+                                 (ends[:, 0], ends[:, 1], mid)]) / dx
+        far = np.flatnonzero(off > ON_BOUNDARY_TOL)
+        if len(far):
+            problem = (
+                f"regions.coupled = {group!r} is not the SPH region's boundary: the facet "
+                f"at {tuple(np.round(mid[far[0]], 12))} is {off[far[0]]:.3g} dx from the "
+                f"boundary of regions.sph = {sph!r} (at most {ON_BOUNDARY_TOL} dx allowed)"
+            )
     cells = vm.boundary_facet_cells(meshdata, facets)
     if problem is None and len(facets):
         side = np.einsum("ij,ij->i", vm.cell_centroids(meshdata, cells) - mid, normal)
@@ -132,3 +147,41 @@ def build_segments(meshdata: vm.MeshData, dx: float, sph: Any, group: str = "cou
         offset=int(comm.exscan(count) or 0),
         total=int(comm.allreduce(count)),
     )
+
+
+def check_lattice_fit(seg: Segments, lo: Any, dx: float) -> None:
+    """Refuse segments that do not sit on the SPH lattice ``lo + (i + 1/2) dx``.
+
+    An interface made only of facets parallel to the lattice axes (the KH bands, boxes)
+    must fit it: for a segment with normal along axis ``a`` the interface lies on a
+    lattice line, ``(r_a - lo_a) / dx`` an integer, and the midpoint on a lattice
+    column, ``(r_b - lo_b) / dx - 1/2`` an integer (``b`` the other axis). Then every
+    column of particles meets one segment and the boundary particles' cuboids (eq. (8))
+    touch it. An interface with any oblique facet (a polygonal circle) cannot fit a
+    Cartesian lattice and is not checked, not even on its axis-parallel facets.
+
+    Raises
+    ------
+    ConfigError
+        Naming the first segment that does not fit.
+    """
+    lo = np.asarray(lo, float)[:2]
+    axis_parallel = np.abs(np.abs(seg.normal) - 1.0).min(axis=1) < 1e-12
+    if not axis_parallel.all():
+        return
+    for a in range(2):
+        b = 1 - a
+        along = np.flatnonzero(np.abs(np.abs(seg.normal[:, a]) - 1.0) < 1e-12)
+        if not len(along):
+            continue
+        q = (seg.midpoint[along, a] - lo[a]) / dx
+        c = (seg.midpoint[along, b] - lo[b]) / dx - 0.5
+        miss = np.maximum(np.abs(q - np.rint(q)), np.abs(c - np.rint(c)))
+        bad = np.flatnonzero(miss > LATTICE_TOL)
+        if len(bad):
+            i = along[bad[0]]
+            raise ConfigError(
+                f"the SPH lattice does not fit the coupled interface: the segment at "
+                f"{tuple(np.round(seg.midpoint[i], 12))} is {miss[bad[0]]:.3g} dx off the "
+                f"lattice lo + (i + 1/2) dx (lo = {tuple(lo)}, dx = {dx!r}); the interface "
+                f"must lie on lattice lines and its segments on lattice columns")

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from hybrid.coupling.segments import build_segments
+from hybrid.coupling.segments import build_segments, check_lattice_fit
 from hybrid.errors import ConfigError
 from hybrid.scene import Box, Disc, MeshSpec
 from hybrid.vof_fem import dolfinx_compat as compat
@@ -124,3 +124,33 @@ def test_dx_that_does_not_tile_is_rejected(kh):
     md, _ = kh
     with pytest.raises(ConfigError, match="segments do not tile the facets"):
         build_segments(md, 0.4 * 3 * DX, BAND)
+
+
+def test_sph_region_off_the_coupled_facets_is_rejected_on_every_rank(kh):
+    """The SPH band starts 3 dx above the coupled curve at y = 0.25: refused, naming a
+    facet and its distance (the ghost band check would report it only indirectly)."""
+    md, _ = kh
+    with pytest.raises(ConfigError, match=r"is not the SPH region's boundary.* 3 dx from"):
+        build_segments(md, DX, Box((0.0, 0.25 + 3 * DX), (1.0, 0.75)))
+
+
+def test_unknown_coupled_group_is_rejected(kh):
+    md, _ = kh
+    with pytest.raises(ConfigError, match="'interface' does not exist"):
+        build_segments(md, DX, BAND, group="interface")
+
+
+def test_lattice_that_does_not_fit_the_interface_is_rejected():
+    """The KH segments fit the lattice of the domain ``[0, 1] x [-1, 1]``; shifted by
+    half a spacing along either axis the lattice misses them."""
+    md = vm.load_mesh(MeshSpec("kh_coupled_strip", {"dx": DX}), MPI.COMM_SELF)
+    seg = build_segments(md, DX, BAND)
+    check_lattice_fit(seg, (0.0, -1.0), DX)
+    for lo in ((0.5 * DX, -1.0), (0.0, -1.0 + 0.5 * DX), (0.0, -1.0 + 0.01 * DX)):
+        with pytest.raises(ConfigError, match="lattice does not fit the coupled interface"):
+            check_lattice_fit(seg, lo, DX)
+
+
+def test_curved_segments_are_not_held_to_the_lattice(disc):
+    _, seg, _ = disc
+    check_lattice_fit(seg, (0.013 * DX, 0.0), DX)
