@@ -3,7 +3,8 @@
 One step ``t_n -> t_n+1`` with one ``dt`` for both domains:
 
 1. ghost particles take the outer domain's state at ``t_n`` (``u``; ``rho`` from ``p`` by
-   their fluid's EOS; fluid where ``alpha >= 0.5``);
+   their fluid's EOS; fluid where ``alpha >= 0.5``; mass ``rho dx^2``, so that a ghost's
+   volume ``m / rho`` stays the lattice's ``dx^2`` when its fluid changes);
 2. the SPH advances (ghosts static, part of every sum);
 3. Shepard interpolation of ``p, u, alpha`` at the segments from the SPH state at
    ``t_n+1`` (fluid particles and ghosts) gives the segment states ``X_s^{n+1}``;
