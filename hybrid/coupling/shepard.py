@@ -229,11 +229,14 @@ def _bin_rows(x, rows, lo, hi, tol, ncell, h_cell):
     return order, start, outside
 
 
-@njit  # serial (little work: see nearest_d2); not cached: it takes the kernel shape
-def _shepard_states(targets, x, u, p, V, fluid, H, w, lo, ncell, h_cell, period, order, start,
+@njit(cache=True)  # serial (little work: see nearest_d2)
+def _shepard_states(targets, x, u, p, V, fluid, H, lo, ncell, h_cell, period, order, start,
                     out, wsum):
-    """:func:`_shepard_binned` with the values ``[p, u_x, u_y, one-hot fluid]`` read from
-    the particle arrays (same sums, in the same order)."""
+    """:func:`_shepard_binned` with the quintic shape and the values
+    ``[p, u_x, u_y, one-hot fluid]`` read from the particle arrays (same sums, in the
+    same order). The shape is bound at compile time, not passed: the kernel is cached,
+    and no dispatcher argument is typed at every call (about 25 us each)."""
+    w = quintic_w
     nx, ny = ncell[0], ncell[1]
     nc = out.shape[1]
     # pairs beyond H are skipped before the square root: r^2 > H^2 (1 + 1e-12) means
@@ -294,11 +297,12 @@ def _shepard_states(targets, x, u, p, V, fluid, H, w, lo, ncell, h_cell, period,
 
 def shepard_particles(targets: np.ndarray, rows: np.ndarray, x: np.ndarray, u: np.ndarray,
                       p: np.ndarray, V: np.ndarray, fluid: np.ndarray, n_fluids: int,
-                      H: float, box: tuple, period: tuple[float, float] = (0.0, 0.0),
-                      w: Shape = quintic_w) -> tuple[np.ndarray, np.ndarray]:
+                      H: float, box: tuple, period: tuple[float, float] = (0.0, 0.0)
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """Shepard ``[p, u_x, u_y, alpha_0..alpha_{F-1}]`` at ``targets`` straight from
     particle arrays: the particles ``rows`` (ascending indices), with their pressure
-    ``p`` and volume ``V`` and a one-hot ``alpha`` in their fluid.
+    ``p`` and volume ``V`` and a one-hot ``alpha`` in their fluid; the quintic shape
+    (:func:`shepard` takes any).
 
     The same sums in the same order as :func:`shepard` on those particles' values
     (:func:`segment_values_reference`), without gathering them first. ``rows`` may
@@ -321,7 +325,7 @@ def shepard_particles(targets: np.ndarray, rows: np.ndarray, x: np.ndarray, u: n
         raise ValueError("shepard: particles outside box")
     out = np.empty((len(targets), 3 + int(n_fluids)))
     wsum = np.empty(len(targets))
-    _shepard_states(targets, x, u, p, V, fluid, float(H), w, lo, ncell, h_cell, per, order,
+    _shepard_states(targets, x, u, p, V, fluid, float(H), lo, ncell, h_cell, per, order,
                     start, out, wsum)
     return out, wsum
 
