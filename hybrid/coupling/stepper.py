@@ -28,6 +28,7 @@ from numba import njit
 from hybrid.coupling.decomposition import (WholeLayer, gather_layer, layer_rows,
                                            merge_light_distributed)
 from hybrid.coupling.exchange import InterfaceExchange
+from hybrid.coupling.fused import facet_data, ghost_fluid_density, refresh_fluid_rows
 from hybrid.coupling.proximity import PointGrid, periodic_images
 from hybrid.coupling.region import rows_outside_box
 from hybrid.coupling.shepard import shepard_particles
@@ -35,7 +36,6 @@ from hybrid.eos import density
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
 from hybrid.sph.particles import FLUID, GHOST
-from hybrid.sph.state import eos_pass_kind
 
 #: the particles the segment states are interpolated from
 _SHEPARD_KINDS = np.array([FLUID, GHOST], dtype=np.int32)
@@ -247,9 +247,11 @@ class CoupledStepper:
         when the fluid changes) from the outer domain at ``t_n`` (all ghosts on every
         rank; this rank's ghosts and, on several ranks, its halo copies of others')."""
         P = self.sph.particles
+        s = self.sph
         p_g, u_g, a_g = self.outer.ghost_states(self.ghost_x)
-        fl_g = self._ghost_fluid(a_g)
-        rho_g = self._rho(p_g, fl_g)
+        G = len(p_g)
+        fl_g, rho_g = ghost_fluid_density(p_g, a_g, s.rho0_f, s.c_f, s.gamma_f, s.p_b,
+                                          np.empty(G, np.int32), np.empty(G))
         g = self.ghosts
         gi = self.ghost_idx
         P.u[g] = u_g[gi]
@@ -331,6 +333,8 @@ class CoupledStepper:
             remove = np.zeros(n, dtype=bool)
             remove[rows] = res.remove[L.mine]
             compact(P, remove)
+        # rows from here on are new: their pressure is not yet set
+        first_new = P.n
         if n_new:
             gid = P.next_gid + np.arange(n_new, dtype=np.int64)
             own = (np.ones(n_new, dtype=bool) if self.comm is None
@@ -345,10 +349,11 @@ class CoupledStepper:
             merged, failure = self._merge_distributed(dt)
         if changed or merged:
             s.invalidate_neighbours()
-        # the exchange changed masses (and merging positions): volumes m / rho and
-        # pressures of the fluid particles for the next step's first stage
-        eos_pass_kind(P.n, FLUID, P.rho, P.m, P.p, P.V, P.fluid, P.kind, s.rho0_f, s.c_f,
-                      s.gamma_f, s.p_b)
+        # the exchange changed masses (and merging positions): volumes m / rho of the
+        # fluid particles for the next step's first stage, and pressures of the new ones
+        # (a merge moves rows: then all, as eos_pass_kind)
+        refresh_fluid_rows(P.n, 0 if merged else first_new, FLUID, P.rho, P.m, P.p, P.V,
+                           P.fluid, P.kind, s.rho0_f, s.c_f, s.gamma_f, s.p_b)
         self.stats["merged"] += merged
         if self.comm is None or merged:
             self._raise_first(self._check_outside() or self._check_mass(dt))
@@ -358,13 +363,11 @@ class CoupledStepper:
         self.stats["removed"] += res.n_removed
         self.stats["exchanged"] += res.prescribed
         # 5. the outer domain: facet Dirichlet data and the mass it gives up
-        dm = np.zeros((self.n_facets, self.F))
-        np.add.at(dm, self.seg_facet, self.exchange._dm)
-        pf = np.bincount(self.seg_facet, weights=p_s, minlength=self.n_facets) / self.per_facet
-        uf = np.column_stack([np.bincount(self.seg_facet, weights=u_s[:, a],
-                                          minlength=self.n_facets) for a in range(2)]) / self.per_facet[:, None]
-        af = np.column_stack([np.bincount(self.seg_facet, weights=a_s[:, k],
-                                          minlength=self.n_facets) for k in range(self.F)]) / self.per_facet[:, None]
+        nf, F = self.n_facets, self.F
+        pf, uf, af, dm = facet_data(self.seg_facet, self.per_facet, p_s, u_s,
+                                    np.ascontiguousarray(a_s), self.exchange._dm,
+                                    np.empty(nf), np.empty((nf, 2)), np.empty((nf, F)),
+                                    np.empty((nf, F)))
         self.outer.set_interface(pf, uf, af, dm)
         t3 = _time.perf_counter()
         self.outer.advance(dt)
