@@ -4,8 +4,8 @@ The exchange asks every step which particles are within reach of the interface, 
 the distance ``min_s |x_i - r_s|`` to the nearest segment midpoint, for every particle.
 A KD-tree query over all particles costs far more than the answer is worth (most
 particles are far from every segment); :class:`PointGrid` bins the midpoints once into a
-uniform grid of cells at least ``radius`` wide and :func:`nearest_d2` visits only the
-3x3 cells around each particle, in one pass.
+uniform grid of cells at least ``radius`` wide (half as wide for :func:`nearest_d2`,
+which visits only the 5x5 cells around each particle, in one pass).
 
 The squared distance ``d2 = (x_0 - r_0)^2 + (x_1 - r_1)^2`` is returned where it is
 below ``radius^2`` (``inf`` elsewhere): the same arithmetic as
@@ -75,29 +75,52 @@ def _near_cell(x0, x1, lo, inv_h, nx, ny, near):
 
 
 @njit(cache=True)
-def nearest_d2(x, n, r, lo, inv_h, nx, ny, order, start, near, r2max, out):
+def _near_map2(start, nx, ny):
+    """``near[cx + 2, cy + 2]``: some point lies in the 5x5 cells around cell
+    ``(cx, cy)``, for ``cx in [-2, nx + 1]``, ``cy in [-2, ny + 1]``."""
+    near = np.zeros((nx + 4, ny + 4), dtype=np.bool_)
+    for ix in range(nx):
+        for iy in range(ny):
+            c = ix * ny + iy
+            if start[c + 1] > start[c]:
+                for a in range(5):
+                    for b in range(5):
+                        near[ix + a, iy + b] = True
+    return near
+
+
+@njit(cache=True)
+def nearest_d2(x, n, rs, lo, inv_h, nx, ny, start, near, r2max, out):
     """``out[i] = min_s |x_i - r_s|^2`` if below ``r2max``, else ``inf`` (``i < n``).
 
-    ``r`` binned by :func:`_bin_points` into cells at least ``sqrt(r2max)`` wide, so the
-    3x3 cells around ``x_i`` hold every point within that radius; ``near``
-    (:func:`_near_map`) rejects a point whose 3x3 cells are empty with one look-up.
+    The points binned by :func:`_bin_points` into cells at least ``sqrt(r2max) / 2``
+    wide, ``rs`` their coordinates in bin order (cell ``c``'s at
+    ``rs[start[c]:start[c+1]]``): the 5x5 cells around ``x_i`` hold every point within
+    the radius, and the cells of one column of that block are one contiguous run of
+    ``rs`` (about half the distance tests of a 3x3 block of radius-wide cells, and no
+    index indirection; the minimum does not depend on the order). ``near``
+    (:func:`_near_map2`) rejects a point whose 5x5 cells are empty with one look-up.
     Serial on purpose: a few tens of microseconds of work, where waking worker threads
     costs more than it saves on a shared machine (docs/BENCHMARKS.md).
     """
+    lo0, lo1 = lo[0], lo[1]
+    ih0, ih1 = inv_h[0], inv_h[1]
     for i in range(n):
         best = np.inf
-        cx, cy, ok = _near_cell(x[i, 0], x[i, 1], lo, inv_h, nx, ny, near)
-        if ok:
-            for ix in range(max(cx - 1, 0), min(cx + 2, nx)):
-                for iy in range(max(cy - 1, 0), min(cy + 2, ny)):
-                    c = ix * ny + iy
-                    for a in range(start[c], start[c + 1]):
-                        s = order[a]
-                        d0 = x[i, 0] - r[s, 0]
-                        d1 = x[i, 1] - r[s, 1]
-                        d2 = d0 * d0 + d1 * d1
-                        if d2 < best:
-                            best = d2
+        x0 = x[i, 0]
+        x1 = x[i, 1]
+        cx = int(np.floor((x0 - lo0) * ih0))
+        cy = int(np.floor((x1 - lo1) * ih1))
+        if cx >= -2 and cx <= nx + 1 and cy >= -2 and cy <= ny + 1 and near[cx + 2, cy + 2]:
+            y0 = max(cy - 2, 0)
+            y1 = min(cy + 3, ny)
+            for ix in range(max(cx - 2, 0), min(cx + 3, nx)):
+                for a in range(start[ix * ny + y0], start[ix * ny + y1]):
+                    d0 = x0 - rs[a, 0]
+                    d1 = x1 - rs[a, 1]
+                    d2 = d0 * d0 + d1 * d1
+                    if d2 < best:
+                        best = d2
         out[i] = best if best < r2max else np.inf
     return out
 
@@ -228,6 +251,16 @@ class PointGrid:
         self.order, self.start = _bin_points(self.r, self.lo, self.inv_h, self.nx, self.ny)
         self.near = _near_map(self.start, self.nx, self.ny)
         self.block_max = int(block_max(self.start, self.nx, self.ny))
+        # nearest distances: cells half as wide, 5x5 blocks, coordinates in bin order
+        half = 0.5 * wide
+        fine = np.maximum(np.floor(size / half).astype(np.int64), 1)
+        self._d2_h = np.maximum(size / fine, half)
+        self._d2_nx, self._d2_ny = int(fine[0]), int(fine[1])
+        self._d2_inv_h = 1.0 / self._d2_h
+        order2, self._d2_start = _bin_points(self.r, self.lo, self._d2_inv_h, self._d2_nx,
+                                             self._d2_ny)
+        self._d2_r = np.ascontiguousarray(self.r[order2])
+        self._d2_near = _near_map2(self._d2_start, self._d2_nx, self._d2_ny)
         self._out = np.zeros(0)
 
     def d2(self, x: np.ndarray, n: int | None = None) -> np.ndarray:
@@ -239,8 +272,8 @@ class PointGrid:
         if len(self._out) < n:
             self._out = np.zeros(max(n, int(1.25 * len(self._out))))
         x = np.ascontiguousarray(x, dtype=float) if not x.flags.c_contiguous else x
-        nearest_d2(x, n, self.r, self.lo, self.inv_h, self.nx, self.ny, self.order,
-                   self.start, self.near, self.radius**2, self._out)
+        nearest_d2(x, n, self._d2_r, self.lo, self._d2_inv_h, self._d2_nx, self._d2_ny,
+                   self._d2_start, self._d2_near, self.radius**2, self._out)
         return self._out[:n]
 
     def rows(self, x: np.ndarray, n: int, kind: np.ndarray, kinds: np.ndarray) -> np.ndarray:
