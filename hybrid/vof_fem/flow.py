@@ -180,8 +180,10 @@ class Flow:
             dt = min(dt, 0.2 * self._h2 / nu)
         return float(min(dt, tm.t_end))
 
-    def _H_of(self, u: np.ndarray, rho: np.ndarray, mu_f: np.ndarray | None) -> np.ndarray:
-        """Explicit convection (+ viscosity) per unit mass of ``u`` on owned cells."""
+    def _H_of(self, u: np.ndarray, rho: np.ndarray, mu_f: np.ndarray | None,
+              bmu: np.ndarray | None = None) -> np.ndarray:
+        """Explicit convection (+ viscosity) per unit mass of ``u`` on owned cells
+        (``bmu``: the viscosity of the boundary faces' cells, if already known)."""
         fv, bd = self.fv, self.bd
         n = fv.n_own
         mo.ls_gradient(u, fv.fo, fv.fn, fv.cx, fv.cy, self.ls_minv, n, self._grad)
@@ -192,7 +194,8 @@ class Flow:
         mo.convection(u, self._grad, self.phi, fv.fo, fv.fn, fv.fmx, fv.fmy, fv.cx, fv.cy,
                       fv.vol, n, fv.bc, self.bphi, bu, H)
         if mu_f is not None:
-            bmu = self._mu()[fv.bc] if len(fv.bc) else np.zeros(0)
+            if bmu is None:
+                bmu = self._mu()[fv.bc] if len(fv.bc) else np.zeros(0)
             buv = np.where((bd.kind == DIRICHLET)[:, None], bu, 0.0) if len(fv.bc) else bu
             mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n, fv.bc,
                          bmu, fv.blen, fv.bdelta, buv, bd.viscous, H)
@@ -204,16 +207,18 @@ class Flow:
         tm = S.timers
         # 1-2. predictor
         t0 = time.perf_counter()
-        mu_f = None
-        if self.viscous:
-            mo.face_interp(self._mu(), fv.fo, fv.fn, fv.fw, self._mu_f)
+        mu_f = bmu = None
+        if self.viscous:  # alpha is that of t_n through the predictor: mu once
+            mu = self._mu()
+            mo.face_interp(mu, fv.fo, fv.fn, fv.fw, self._mu_f)
             mu_f = self._mu_f
+            bmu = mu[fv.bc] if len(fv.bc) else np.zeros(0)
         u = S.u
-        H0 = self._H_of(u, self.rho, mu_f)
+        H0 = self._H_of(u, self.rho, mu_f, bmu)
         u1 = u.copy()
         u1[:n] = u[:n] + dt * (H0 + self.acc)
         fv.halo.update(u1)
-        H1 = self._H_of(u1, self.rho, mu_f)
+        H1 = self._H_of(u1, self.rho, mu_f, bmu)
         ut = u.copy()
         ut[:n] = u[:n] + 0.5 * dt * (H0 + H1)
         fv.halo.update(ut)
@@ -228,16 +233,11 @@ class Flow:
         C = self._compressibility()[:n]
         cdiag = C * fv.vol[:n] / dt
         # boundary faces
-        dirp = bd.has_p & (bd.kind == DIRICHLET)
-        bphis = np.zeros(len(fv.bc))
-        if len(fv.bc):
-            ub = np.where(bd.has_u[:, None], bd.u, ut[fv.bc])
-            dirich = bd.kind == DIRICHLET
-            bphis[dirich] = fv.blen[dirich] * (fv.bnx[dirich] * ub[dirich, 0]
-                                               + fv.bny[dirich] * ub[dirich, 1])
-            bphis[dirp] += dt * fv.blen[dirp] * self.bgn[dirp]
-        bcoef = np.zeros(len(fv.bc))
-        bcoef[dirp] = dt * fv.blen[dirp] / (self.rho[fv.bc[dirp]] * fv.bdelta[dirp])
+        nb = len(fv.bc)
+        bphis, bcoef, dirp = np.empty(nb), np.empty(nb), np.empty(nb, dtype=np.bool_)
+        fk.predicted_boundary(bd.kind, DIRICHLET, bd.has_p, bd.has_u, bd.u, ut, fv.bc, fv.blen,
+                              fv.bnx, fv.bny, self.bgn, self.rho, fv.bdelta, dt, bphis, bcoef,
+                              dirp)
         mo.pressure_convection(self.p, self.phi, fv.fo, fv.fn, n, fv.vol, self._pconv)
         mo.divergence(self._phis, fv.fo, fv.fn, n, fv.bc, bphis, self._div)
         rhs = cdiag * self.p[:n] - C * fv.vol[:n] * self._pconv - self._div
@@ -260,17 +260,10 @@ class Flow:
         gn = self.gn
         mo.face_acceleration(self.p, self._rho_f, fv.fo, fv.fn, fv.fdelta, gn, self._af)
         self.phi[:] = self._phis + dt * fv.flen * (self._af - gn)
-        bacc = np.zeros(len(fv.bc))
-        if len(fv.bc):
-            wall = bd.kind != DIRICHLET
-            uw = ut[fv.bc[wall]]
-            bacc[wall] = -(fv.bnx[wall] * uw[:, 0] + fv.bny[wall] * uw[:, 1]) / dt
-            bacc[dirp] = self.bgn[dirp] - (bd.p[dirp] - self.p[fv.bc[dirp]]) / (
-                self.rho[fv.bc[dirp]] * fv.bdelta[dirp])
-            self.bphi[:] = 0.0
-            dn = (bd.kind == DIRICHLET) & ~dirp
-            self.bphi[dn] = bphis[dn]
-            self.bphi[dirp] = bphis[dirp] + dt * fv.blen[dirp] * (bacc[dirp] - self.bgn[dirp])
+        bacc = np.empty(nb)
+        fk.corrected_boundary(bd.kind, DIRICHLET, dirp, ut, fv.bc, fv.blen, fv.bnx, fv.bny,
+                              self.bgn, bd.p, self.p, self.rho, fv.bdelta, dt, bphis, bacc,
+                              self.bphi)
         mo.reconstruct(self._af, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
                        fv.blen, bacc, self.r_minv, n, self.acc)
         unew = ut

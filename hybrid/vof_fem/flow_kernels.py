@@ -126,3 +126,48 @@ def boundary_masses(bphi, dt, bc, alpha, b_alpha, p, b_p, b_has_p, given, b_mass
         for j in range(bc.shape[0]):
             mk[k, bc[j]] -= out[j, k]
     return out
+
+
+@njit(cache=True)
+def predicted_boundary(kind, dirichlet, has_p, has_u, b_u, ut, bc, blen, bnx, bny, bgn, rho,
+                       bdelta, dt, bphis, bcoef, dirp):
+    r"""Boundary faces of the pressure equation. Dirichlet faces: the predicted flux
+    ``L n . u_b`` (the face's ``u`` where given, else the cell's); with a pressure,
+    plus ``dt L g.e`` and the coefficient ``dt L / (rho_P delta_b)`` (``dirp``);
+    walls: nothing."""
+    for j in range(bc.shape[0]):
+        c = bc[j]
+        dirich = kind[j] == dirichlet
+        dp = has_p[j] and dirich
+        dirp[j] = dp
+        bphis[j] = 0.0
+        bcoef[j] = 0.0
+        if dirich:
+            if has_u[j]:
+                ux, uy = b_u[j, 0], b_u[j, 1]
+            else:
+                ux, uy = ut[c, 0], ut[c, 1]
+            bphis[j] = blen[j] * (bnx[j] * ux + bny[j] * uy)
+        if dp:
+            bphis[j] += dt * blen[j] * bgn[j]
+            bcoef[j] = dt * blen[j] / (rho[c] * bdelta[j])
+
+
+@njit(cache=True)
+def corrected_boundary(kind, dirichlet, dirp, ut, bc, blen, bnx, bny, bgn, b_p, p, rho, bdelta,
+                       dt, bphis, bacc, bphi):
+    r"""Boundary accelerations and corrected fluxes: walls stop the normal flux
+    (``a = -n . u~ / dt``, no flux); Dirichlet faces with a pressure take
+    ``a = g.e - (p_b - p_P) / (rho_P delta_b)`` and the flux ``Phi~ + dt L (a - g.e)``;
+    those without keep the predicted flux."""
+    for j in range(bc.shape[0]):
+        c = bc[j]
+        bacc[j] = 0.0
+        bphi[j] = 0.0
+        if kind[j] != dirichlet:
+            bacc[j] = -(bnx[j] * ut[c, 0] + bny[j] * ut[c, 1]) / dt
+        elif dirp[j]:
+            bacc[j] = bgn[j] - (b_p[j] - p[c]) / (rho[c] * bdelta[j])
+            bphi[j] = bphis[j] + dt * blen[j] * (bacc[j] - bgn[j])
+        else:
+            bphi[j] = bphis[j]

@@ -136,3 +136,52 @@ def test_boundary_masses_equal_numpy():
                                   b_mass, fluids, 3.0, mk_ref)
         assert np.array_equal(out, ref)
         assert np.array_equal(mk, mk_ref)
+
+
+def _boundary_case(rng, nb=60, n_ext=90):
+    kind = rng.integers(0, 3, nb)  # wall, slip, Dirichlet (2)
+    return dict(kind=kind, has_p=rng.uniform(size=nb) < 0.6, has_u=rng.uniform(size=nb) < 0.6,
+                b_u=rng.normal(size=(nb, 2)), ut=rng.normal(size=(n_ext, 2)),
+                bc=rng.integers(0, 70, nb), blen=rng.uniform(0.5, 1, nb),
+                bnx=rng.normal(size=nb), bny=rng.normal(size=nb), bgn=rng.normal(size=nb),
+                rho=rng.uniform(1, 2, n_ext), bdelta=rng.uniform(0.1, 0.2, nb),
+                b_p=rng.normal(size=nb), p=rng.normal(size=n_ext))
+
+
+def test_boundary_fluxes_equal_numpy():
+    """The two boundary passes of Flow.advance against the NumPy code they replaced."""
+    D, dt = 2, 0.01
+    for seed in range(3):
+        q = _boundary_case(np.random.default_rng(seed))
+        kind, bc, blen, bnx, bny, bgn = (q[k] for k in ("kind", "bc", "blen", "bnx", "bny",
+                                                          "bgn"))
+        rho, bdelta, ut = q["rho"], q["bdelta"], q["ut"]
+        nb = len(bc)
+        # reference (Flow.advance before the kernels)
+        dirp = q["has_p"] & (kind == D)
+        bphis = np.zeros(nb)
+        ub = np.where(q["has_u"][:, None], q["b_u"], ut[bc])
+        dirich = kind == D
+        bphis[dirich] = blen[dirich] * (bnx[dirich] * ub[dirich, 0] + bny[dirich] * ub[dirich, 1])
+        bphis[dirp] += dt * blen[dirp] * bgn[dirp]
+        bcoef = np.zeros(nb)
+        bcoef[dirp] = dt * blen[dirp] / (rho[bc[dirp]] * bdelta[dirp])
+        bacc = np.zeros(nb)
+        wall = kind != D
+        uw = ut[bc[wall]]
+        bacc[wall] = -(bnx[wall] * uw[:, 0] + bny[wall] * uw[:, 1]) / dt
+        bacc[dirp] = bgn[dirp] - (q["b_p"][dirp] - q["p"][bc[dirp]]) / (rho[bc[dirp]] * bdelta[dirp])
+        bphi = np.zeros(nb)
+        dn = (kind == D) & ~dirp
+        bphi[dn] = bphis[dn]
+        bphi[dirp] = bphis[dirp] + dt * blen[dirp] * (bacc[dirp] - bgn[dirp])
+        # kernels
+        o_bphis, o_bcoef, o_dirp = np.empty(nb), np.empty(nb), np.empty(nb, dtype=np.bool_)
+        fk.predicted_boundary(kind, D, q["has_p"], q["has_u"], q["b_u"], ut, bc, blen, bnx, bny,
+                              bgn, rho, bdelta, dt, o_bphis, o_bcoef, o_dirp)
+        o_bacc, o_bphi = np.empty(nb), np.full(nb, np.nan)
+        fk.corrected_boundary(kind, D, o_dirp, ut, bc, blen, bnx, bny, bgn, q["b_p"], q["p"],
+                              rho, bdelta, dt, o_bphis, o_bacc, o_bphi)
+        assert np.array_equal(o_dirp, dirp) and dirp.any() and (dirich & ~dirp).any()
+        for a, b in ((o_bphis, bphis), (o_bcoef, bcoef), (o_bacc, bacc), (o_bphi, bphi)):
+            assert np.array_equal(a, b)
