@@ -305,15 +305,12 @@ class Flow:
             # interface are traced back and clipped (the same bits as all faces)
             k = adv.split_faces(fv.cand_ptr, fv.cand, plic, vflux, S.flux, self._near)
             faces = self._near[:k]
-            va, vb, vm = self._va[:k], self._vb[:k], self._vm[:k]
-            mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fva[faces], va)
-            mo.vertex_velocity(S.u, fv.vol, fv.vptr, fv.vcells, fv.fvb[faces], vb)
-            w = fv.fw[faces][:, None]
-            vm[:] = w * S.u[fv.fo[faces]] + (1.0 - w) * S.u[fv.fn[faces]]
+            ab, bb, mb = self._va[:k], self._vb[:k], self._vm[:k]
+            mo.traced_face_points(faces, fv.fva, fv.fvb, fv.fa, fv.fb, self._fm, fv.fw, fv.fo,
+                                  fv.fn, S.u, fv.vol, fv.vptr, fv.vcells, dt, ab, bb, mb)
             adv.face_fluxes_listed(faces, fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
-                                   fv.fa[faces] - dt * va, fv.fb[faces] - dt * vb,
-                                   self._fm[faces] - dt * vm, vflux, S.alpha, plic, fv.cvx,
-                                   fv.cvy, fv.nvert, fv.cx, fv.cy, S.flux)
+                                   ab, bb, mb, vflux, S.alpha, plic, fv.cvx, fv.cvy, fv.nvert,
+                                   fv.cx, fv.cy, S.flux)
             pm.donor_mass_fluxes(fv.fo, fv.fn, vflux, S.flux, self.rho_k[0], self.rho_k[1],
                                  self._g[0], self._g[1])
             S.timers["reconstruction"] += t1 - t0

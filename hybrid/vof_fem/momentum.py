@@ -244,18 +244,43 @@ def pressure_convection(p, phi, fo, fn, n_own, vol, out):
             out[q] -= phi[f] * (p[up] - p[q]) / vol[q]
 
 
+@njit(cache=True, inline="always")
+def vertex_mean(u, vol, vptr, vcells, k):
+    """Volume-weighted mean of ``u`` over the cells around vertex key ``k``."""
+    sx = 0.0
+    sy = 0.0
+    sv = 0.0
+    for j in range(vptr[k], vptr[k + 1]):
+        d = vcells[j]
+        sx += u[d, 0] * vol[d]
+        sy += u[d, 1] * vol[d]
+        sv += vol[d]
+    return sx / sv, sy / sv
+
+
 @njit(cache=True)
 def vertex_velocity(u, vol, vptr, vcells, keys, out):
     """Volume-weighted mean of ``u`` over the cells around each vertex key."""
     for i in range(keys.shape[0]):
-        k = keys[i]
-        sx = 0.0
-        sy = 0.0
-        sv = 0.0
-        for j in range(vptr[k], vptr[k + 1]):
-            d = vcells[j]
-            sx += u[d, 0] * vol[d]
-            sy += u[d, 1] * vol[d]
-            sv += vol[d]
-        out[i, 0] = sx / sv
-        out[i, 1] = sy / sv
+        out[i, 0], out[i, 1] = vertex_mean(u, vol, vptr, vcells, keys[i])
+
+
+@njit(cache=True)
+def traced_face_points(faces, fva, fvb, fa, fb, fm, fw, fo, fn, u, vol, vptr, vcells, dt,
+                       ab, bb, mb):
+    r"""End points and midpoint of the listed faces traced back over ``dt``:
+    ``a - dt u_a``, ``b - dt u_b`` with the vertex velocities (:func:`vertex_mean`) and
+    ``m - dt (w u_o + (1 - w) u_n)`` (rows ``i`` of ``ab, bb, mb`` for ``faces[i]``)."""
+    for i in range(faces.shape[0]):
+        f = faces[i]
+        vx, vy = vertex_mean(u, vol, vptr, vcells, fva[f])
+        ab[i, 0] = fa[f, 0] - dt * vx
+        ab[i, 1] = fa[f, 1] - dt * vy
+        vx, vy = vertex_mean(u, vol, vptr, vcells, fvb[f])
+        bb[i, 0] = fb[f, 0] - dt * vx
+        bb[i, 1] = fb[f, 1] - dt * vy
+        w = fw[f]
+        o = fo[f]
+        q = fn[f]
+        for a in range(2):
+            mb[i, a] = fm[f, a] - dt * (w * u[o, a] + (1.0 - w) * u[q, a])

@@ -185,3 +185,28 @@ def test_boundary_fluxes_equal_numpy():
         assert np.array_equal(o_dirp, dirp) and dirp.any() and (dirich & ~dirp).any()
         for a, b in ((o_bphis, bphis), (o_bcoef, bcoef), (o_bacc, bacc), (o_bphi, bphi)):
             assert np.array_equal(a, b)
+
+
+def test_traced_face_points_equal_numpy():
+    from hybrid.run import build_solver
+    from hybrid.scenes import make
+    from hybrid.vof_fem import momentum as mo
+
+    s = build_solver(make("kelvin_helmholtz", {"mode": "vof", "resolution": 24}))
+    fv = s.fv
+    rng = np.random.default_rng(6)
+    u = rng.normal(size=(fv.n_ext, 2))
+    faces = np.sort(rng.choice(len(fv.fo), 40, replace=False)).astype(np.int64)
+    dt = 0.01
+    fm = np.column_stack([fv.fmx, fv.fmy])
+    va, vb = np.zeros((40, 2)), np.zeros((40, 2))
+    mo.vertex_velocity(u, fv.vol, fv.vptr, fv.vcells, fv.fva[faces], va)
+    mo.vertex_velocity(u, fv.vol, fv.vptr, fv.vcells, fv.fvb[faces], vb)
+    w = fv.fw[faces][:, None]
+    vm = w * u[fv.fo[faces]] + (1.0 - w) * u[fv.fn[faces]]
+    ref = (fv.fa[faces] - dt * va, fv.fb[faces] - dt * vb, fm[faces] - dt * vm)
+    out = tuple(np.empty((40, 2)) for _ in range(3))
+    mo.traced_face_points(faces, fv.fva, fv.fvb, fv.fa, fv.fb, fm, fv.fw, fv.fo, fv.fn, u,
+                          fv.vol, fv.vptr, fv.vcells, dt, *out)
+    for a, b in zip(out, ref):
+        assert np.array_equal(a, b)
