@@ -124,3 +124,25 @@ def test_channel_with_creation_removal_and_merging_is_bitwise():
     assert COMM.allreduce(int(np.count_nonzero(par.sph.particles.kind[: par.sph.particles.n_own]
                                                == FLUID))) == ser.counts()["n_particles"]
     assert np.array_equal(par.exchange.pending, ser.exchange.pending)
+
+
+@pytest.mark.mpi
+def test_coupled_resume_on_the_same_ranks_is_bitwise(tmp_path):
+    """A decomposed coupled run checkpointed, stopped and resumed on as many ranks ends
+    where the uninterrupted one does, bit for bit (particles by global id, VoF fields,
+    series). This needs the same mesh partition in both runs: SCOTCH runs with one
+    thread (hybrid/__init__.py); with several, two runs got different partitions."""
+    from pathlib import Path
+
+    from hybrid.run import run
+
+    d = Path(COMM.bcast(str(tmp_path), root=0))
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.012})
+    whole = run(scene, out=d / "whole", quiet=True, checkpoint_every=6)
+    stopped = d / "stopped"
+    run(scene, out=stopped, quiet=True, checkpoint_every=6, max_steps=9)
+    resumed = run(scene, out=stopped, quiet=True, resume=True)
+    assert resumed.solver.step_index == whole.solver.step_index > 9
+    assert np.array_equal(_particles(whole.solver), _particles(resumed.solver))
+    assert np.array_equal(_vof_fields(whole.solver, COMM), _vof_fields(resumed.solver, COMM))
+    assert whole.series == resumed.series
