@@ -18,8 +18,8 @@ Distances are Euclidean, not minimum-image (as the KD-tree's). The slow referenc
 :func:`near_lists` gives each query point the (ascending) indices of the fixed points
 within ``radius``: the segments a boundary particle can touch, so the mass-flux kernels
 loop over a few segments instead of all of them (their reference: :func:`all_lists`),
-and :func:`near_rows` the particles within ``radius`` of a segment (the only ones a
-Shepard sum at the segments can see).
+and :func:`near_rows` the particles that may be within ``radius`` of a segment (the
+only ones a Shepard sum at the segments can see).
 """
 
 from __future__ import annotations
@@ -193,43 +193,21 @@ def near_lists_reference(xc: np.ndarray, r: np.ndarray, r2max: float,
 
 
 @njit(cache=True)
-def near_rows(x, n, kind, kinds, rs, lo, inv_h, nx, ny, start, near, r2max):
-    """Ascending indices ``i < n`` of kind in ``kinds`` within ``sqrt(r2max)`` of a
-    binned point (the grid of :func:`nearest_d2`, whose cells must be at least
-    ``sqrt(r2max) / 2`` wide); the test stops at the first point found."""
+def near_rows(x, n, kind, kinds, lo, inv_h, nx, ny, near):
+    """Ascending indices ``i < n`` of kind in ``kinds`` whose 3x3 cells hold a binned
+    point: a superset of those within the grid's radius of one."""
     out = np.empty(n, dtype=np.int64)
-    m = 0
-    lo0, lo1 = lo[0], lo[1]
-    ih0, ih1 = inv_h[0], inv_h[1]
+    k = 0
     for i in range(n):
         use = False
         for q in range(kinds.shape[0]):
             if kind[i] == kinds[q]:
                 use = True
                 break
-        if not use:
-            continue
-        x0 = x[i, 0]
-        x1 = x[i, 1]
-        cx = int(np.floor((x0 - lo0) * ih0))
-        cy = int(np.floor((x1 - lo1) * ih1))
-        if cx >= -2 and cx <= nx + 1 and cy >= -2 and cy <= ny + 1 and near[cx + 2, cy + 2]:
-            y0 = max(cy - 2, 0)
-            y1 = min(cy + 3, ny)
-            hit = False
-            for ix in range(max(cx - 2, 0), min(cx + 3, nx)):
-                for a in range(start[ix * ny + y0], start[ix * ny + y1]):
-                    d0 = x0 - rs[a, 0]
-                    d1 = x1 - rs[a, 1]
-                    if d0 * d0 + d1 * d1 < r2max:
-                        hit = True
-                        break
-                if hit:
-                    break
-            if hit:
-                out[m] = i
-                m += 1
-    return out[:m]
+        if use and _near_cell(x[i, 0], x[i, 1], lo, inv_h, nx, ny, near)[2]:
+            out[k] = i
+            k += 1
+    return out[:k]
 
 
 def periodic_images(r: np.ndarray, period: tuple[float, float]) -> np.ndarray:
@@ -299,14 +277,11 @@ class PointGrid:
         return self._out[:n]
 
     def rows(self, x: np.ndarray, n: int, kind: np.ndarray, kinds: np.ndarray) -> np.ndarray:
-        """Indices ``i < n`` of ``kinds`` within ``radius (1 + 1e-10)`` of a point: all
-        those within ``radius``, even where another formula for the distance (a
-        minimum image instead of a shifted image) rounds differently, and hardly more
-        (:func:`near_rows`)."""
-        r2 = (self.radius * (1.0 + 1e-10)) ** 2
-        return near_rows(x, int(n), kind, np.asarray(kinds, dtype=kind.dtype), self._d2_r,
-                         self.lo, self._d2_inv_h, self._d2_nx, self._d2_ny, self._d2_start,
-                         self._d2_near, r2)
+        """Indices ``i < n`` of ``kinds`` that may lie within ``radius`` of a point (all
+        those that do, and some more): see :func:`near_rows`."""
+        return near_rows(x, int(n), kind, np.asarray(kinds, dtype=kind.dtype), self.lo,
+                         self.inv_h, self.nx, self.ny, self.near)
+
 
     def lists(self, xc: np.ndarray, full: np.ndarray | None = None
               ) -> tuple[np.ndarray, np.ndarray]:

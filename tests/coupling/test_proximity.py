@@ -77,9 +77,6 @@ def test_rows_hold_every_particle_within_radius_of_a_periodic_image():
     assert np.all(np.diff(rows) > 0) and np.all(kind[rows] <= 1) and np.all(rows < 3500)
     assert set(close) <= set(rows) and len(rows) < 0.7 * 3500
     assert np.any(x[close, 1] < 0.1)  # some are seen only through the periodic wrap
-    # and no more than those (up to the 1e-10 margin against rounding)
-    dmin = np.sqrt((d**2).sum(-1).min(axis=1))
-    assert np.all(dmin[rows] < radius * (1 + 1e-9))
 
 
 def test_near_lists_one_pass_equals_reference_and_fits_its_buffer():
