@@ -74,7 +74,10 @@ class BoundaryData:
 
 
 def _shaped(v, shape, name, what) -> np.ndarray:
-    a = np.broadcast_to(np.asarray(v, dtype=float), shape)
-    if not np.all(np.isfinite(a)):
+    if isinstance(v, np.ndarray) and v.shape == shape and v.dtype == np.float64:
+        a = v  # the coupling's per-step arrays: no broadcast view to build
+    else:
+        a = np.broadcast_to(np.asarray(v, dtype=float), shape)
+    if not np.isfinite(a).all():
         raise ConfigError(f"Dirichlet {what} of boundary {name!r}: non-finite value")
     return a

@@ -89,6 +89,7 @@ class Flow:
                             for a in ("rho0", "c", "gamma"))
         self._g = np.zeros((nk, nf))
         self._mwork = np.zeros(n_own)
+        self._negbuf = np.zeros(n_own)
         self._palpha = np.zeros((2, n_own))
         #: pressure below which a phase has no density, ``p_b - rho0 c^2 / gamma``
         self._p_limit = max(self.pb - f.rho0 * f.c**2 / f.gamma for f in self.fluids)
@@ -363,8 +364,11 @@ class Flow:
         for k in range(len(self.fluids)):
             m = self.mk[k]
             total = None
+            buf = self._negbuf
             for _ in range(FLOOR_SWEEPS):
-                neg = float(-m[:n][m[:n] < 0.0].sum()) if n else 0.0
+                # the negative masses gathered in cell order: NumPy's sum over them is
+                # that of m[:n][m[:n] < 0] (the same array, the same pairwise sum)
+                neg = float(-buf[:fk.gather_negative(m, n, buf)].sum()) if n else 0.0
                 neg = comm.allreduce(neg) if parallel else neg
                 if neg == 0.0:
                     break
@@ -376,10 +380,10 @@ class Flow:
                 fv.halo.update(m)
                 pm.mass_floor(m, fv.nvert, fv.fo, fv.fn, n, self._mwork)
                 m[:n] = self._mwork
-            neg = m[:n] < 0.0
-            if neg.any():
-                self.mass_clipped[k] += -float(m[:n][neg].sum())
-                m[:n][neg] = 0.0
+            q = fk.gather_negative(m, n, buf)
+            if q:
+                self.mass_clipped[k] += -float(buf[:q].sum())
+                fk.clip_negative(m, n)
 
     def _equilibrium(self) -> None:
         """``p``, ``alpha``, ``rho_k`` of the new state from the phase masses."""

@@ -171,3 +171,23 @@ def corrected_boundary(kind, dirichlet, dirp, ut, bc, blen, bnx, bny, bgn, b_p, 
             bphi[j] = bphis[j] + dt * blen[j] * (bacc[j] - bgn[j])
         else:
             bphi[j] = bphis[j]
+
+
+@njit(cache=True)
+def gather_negative(m, n, out):
+    """The negative values of ``m[:n]`` into ``out`` in index order (``m[:n][m[:n] <
+    0]``); returns how many."""
+    k = 0
+    for i in range(n):
+        if m[i] < 0.0:
+            out[k] = m[i]
+            k += 1
+    return k
+
+
+@njit(cache=True)
+def clip_negative(m, n):
+    """``m[:n][m[:n] < 0] = 0``."""
+    for i in range(n):
+        if m[i] < 0.0:
+            m[i] = 0.0

@@ -210,3 +210,20 @@ def test_traced_face_points_equal_numpy():
                           fv.vol, fv.vptr, fv.vcells, dt, *out)
     for a, b in zip(out, ref):
         assert np.array_equal(a, b)
+
+
+def test_negative_gather_and_clip_equal_numpy():
+    rng = np.random.default_rng(8)
+    m = rng.normal(size=3000)
+    m[::7] = -1e-19 * rng.uniform(size=len(m[::7]))
+    n = 2800
+    buf = np.empty(n)
+    k = fk.gather_negative(m, n, buf)
+    ref = m[:n][m[:n] < 0.0]
+    assert k == len(ref) and np.array_equal(buf[:k], ref)
+    assert float(-buf[:k].sum()) == float(-ref.sum())
+    c = m.copy()
+    fk.clip_negative(c, n)
+    r = m.copy()
+    r[:n][r[:n] < 0.0] = 0.0
+    assert np.array_equal(c, r) and (c[n:] < 0).any()
