@@ -32,7 +32,7 @@ Rules (documented reasoning):
    constant mass (measured on the disc of ``tests/coupling/test_stepper.py``: the count
    of the two halves of the steady run 1.6-3.2 % apart with the front alone, 0.4 % with
    the column filled; docs/VALIDATION.md).
-3. *Creation*: what a full front cannot take creates a particle of fluid ``chi`` on the
+3. *Creation*: what the column cannot take creates a particle of fluid ``chi`` on the
    segment, half its cuboid height inside the SPH region (its cuboid touches the
    boundary, the state eq. (8) assumes), with the segment's velocity and phase density —
    once the front is at least ``min_depth`` (0.6 dx) deep, so that the new particle does
