@@ -86,42 +86,18 @@ def linear_states(u, p, alpha, fo, fn, cx, cy, minv, cells, faces, slot, c, row,
 
     ``alpha`` clipped to ``[0, 1]``, with the least-squares gradients of
     :func:`ls_gradient_cells` over the subset (``cells``, ``faces``, ``slot``; ``row[g]``
-    the subset row of ``c[g]``, ``work`` a (cells, 4, 2) buffer). One pass instead of
-    two gradient calls and three ``einsum``; the same arithmetic per column (tested
-    against the NumPy formula, bit for bit).
+    the subset row of ``c[g]``, ``work`` a (cells, 4, 2) buffer): one gradient pass over
+    ``(u, p, alpha)`` side by side instead of two calls and three ``einsum``, the same
+    arithmetic per column (tested against the NumPy formula, bit for bit).
     """
-    for j in range(cells.shape[0]):
-        for k in range(4):
-            work[j, k, 0] = 0.0
-            work[j, k, 1] = 0.0
-    for a in range(faces.shape[0]):
-        f = faces[a]
-        o = fo[f]
-        s = fn[f]
-        dx = cx[s] - cx[o]
-        dy = cy[s] - cy[o]
-        jo = slot[o]
-        js = slot[s]
-        for k in range(4):
-            if k < 2:
-                dq = u[s, k] - u[o, k]
-            elif k == 2:
-                dq = p[s] - p[o]
-            else:
-                dq = alpha[s] - alpha[o]
-            if jo >= 0:
-                work[jo, k, 0] += dx * dq
-                work[jo, k, 1] += dy * dq
-            if js >= 0:
-                work[js, k, 0] += dx * dq
-                work[js, k, 1] += dy * dq
-    for j in range(cells.shape[0]):
-        cc = cells[j]
-        for k in range(4):
-            bx = work[j, k, 0]
-            by = work[j, k, 1]
-            work[j, k, 0] = minv[cc, 0, 0] * bx + minv[cc, 0, 1] * by
-            work[j, k, 1] = minv[cc, 1, 0] * bx + minv[cc, 1, 1] * by
+    # the four columns side by side, so that one gradient pass serves them all
+    q = np.empty((p.shape[0], 4))
+    for i in range(p.shape[0]):
+        q[i, 0] = u[i, 0]
+        q[i, 1] = u[i, 1]
+        q[i, 2] = p[i]
+        q[i, 3] = alpha[i]
+    ls_gradient_cells(q, fo, fn, cx, cy, minv, cells, faces, slot, work)
     for g in range(c.shape[0]):
         cg = c[g]
         j = row[g]

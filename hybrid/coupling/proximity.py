@@ -51,16 +51,18 @@ def _bin_points(r, lo, inv_h, nx, ny):
 
 
 @njit(cache=True)
-def _near_map(start, nx, ny):
-    """``near[cx + 1, cy + 1]``: some point lies in the 3x3 cells around cell
-    ``(cx, cy)``, for ``cx in [-1, nx]``, ``cy in [-1, ny]`` (one layer of padding)."""
-    near = np.zeros((nx + 2, ny + 2), dtype=np.bool_)
+def _near_map(start, nx, ny, pad):
+    """``near[cx + pad, cy + pad]``: some point lies in the ``(2 pad + 1)^2`` cells around
+    cell ``(cx, cy)``, for ``cx in [-pad, nx + pad - 1]``, ``cy in [-pad, ny + pad - 1]``
+    (``pad`` layers of padding: 1 for a 3x3 block, 2 for 5x5)."""
+    w = 2 * pad + 1
+    near = np.zeros((nx + 2 * pad, ny + 2 * pad), dtype=np.bool_)
     for ix in range(nx):
         for iy in range(ny):
             c = ix * ny + iy
             if start[c + 1] > start[c]:
-                for a in range(3):
-                    for b in range(3):
+                for a in range(w):
+                    for b in range(w):
                         near[ix + a, iy + b] = True
     return near
 
@@ -75,21 +77,6 @@ def _near_cell(x0, x1, lo, inv_h, nx, ny, near):
 
 
 @njit(cache=True)
-def _near_map2(start, nx, ny):
-    """``near[cx + 2, cy + 2]``: some point lies in the 5x5 cells around cell
-    ``(cx, cy)``, for ``cx in [-2, nx + 1]``, ``cy in [-2, ny + 1]``."""
-    near = np.zeros((nx + 4, ny + 4), dtype=np.bool_)
-    for ix in range(nx):
-        for iy in range(ny):
-            c = ix * ny + iy
-            if start[c + 1] > start[c]:
-                for a in range(5):
-                    for b in range(5):
-                        near[ix + a, iy + b] = True
-    return near
-
-
-@njit(cache=True)
 def nearest_d2(x, n, rs, lo, inv_h, nx, ny, start, near, r2max, out):
     """``out[i] = min_s |x_i - r_s|^2`` if below ``r2max``, else ``inf`` (``i < n``).
 
@@ -99,7 +86,7 @@ def nearest_d2(x, n, rs, lo, inv_h, nx, ny, start, near, r2max, out):
     the radius, and the cells of one column of that block are one contiguous run of
     ``rs`` (about half the distance tests of a 3x3 block of radius-wide cells, and no
     index indirection; the minimum does not depend on the order). ``near``
-    (:func:`_near_map2`) rejects a point whose 5x5 cells are empty with one look-up.
+    (:func:`_near_map`, ``pad = 2``) rejects a point whose 5x5 cells are empty with one look-up.
     Serial on purpose: a few tens of microseconds of work, where waking worker threads
     costs more than it saves on a shared machine (docs/BENCHMARKS.md).
     """
@@ -249,7 +236,7 @@ class PointGrid:
         self.nx, self.ny = int(ncell[0]), int(ncell[1])
         self.inv_h = 1.0 / h
         self.order, self.start = _bin_points(self.r, self.lo, self.inv_h, self.nx, self.ny)
-        self.near = _near_map(self.start, self.nx, self.ny)
+        self.near = _near_map(self.start, self.nx, self.ny, 1)
         self.block_max = int(block_max(self.start, self.nx, self.ny))
         # nearest distances: cells half as wide, 5x5 blocks, coordinates in bin order
         half = 0.5 * wide
@@ -260,7 +247,7 @@ class PointGrid:
         order2, self._d2_start = _bin_points(self.r, self.lo, self._d2_inv_h, self._d2_nx,
                                              self._d2_ny)
         self._d2_r = np.ascontiguousarray(self.r[order2])
-        self._d2_near = _near_map2(self._d2_start, self._d2_nx, self._d2_ny)
+        self._d2_near = _near_map(self._d2_start, self._d2_nx, self._d2_ny, 2)
         self._out = np.zeros(0)
 
     def d2(self, x: np.ndarray, n: int | None = None) -> np.ndarray:
