@@ -32,24 +32,40 @@ Rules (documented reasoning):
    constant mass (measured on the disc of ``tests/coupling/test_stepper.py``: the count
    of the two halves of the steady run 1.6-3.2 % apart with the front alone, 0.4 % with
    the column filled; docs/VALIDATION.md).
-3. *Creation*: what the column cannot take creates a particle of fluid ``chi`` on the
+3. *Around the segment, then creation*: what the columns cannot take (all columns first,
+   then the rests segment by segment, so that at a straight interface no column hands
+   its rest to a neighbour that has not yet filled itself) fills the particles of
+   ``chi`` within ``radius`` (2 dx) of the segment's midpoint that are not full, nearest
+   first; outflow a column cannot give is taken from the nearest particles there. What
+   is still left is *born*: a particle of fluid ``chi`` of at most ``m_0`` on the
    segment, half its cuboid height inside the SPH region (its cuboid touches the
-   boundary, the state eq. (8) assumes), with the segment's velocity and phase density —
-   once the front is at least ``min_depth`` (0.6 dx) deep, so that the new particle does
-   not crowd it, and the remainder at least ``m_create`` (0.1 m_0). Until then the front
-   takes the mass (and hands its excess over later, :func:`split_excess`) or it waits on
-   the segment (``pending``), counted as SPH mass in the bookkeeping
+   boundary, the state eq. (8) assumes), with the segment's velocity and phase density,
+   when the rest reaches ``m_create`` (0.1 m_0; else it waits in ``pending``) and the
+   birth crowds nobody (:func:`~hybrid.coupling.spacing.crowded`: no particle of
+   ``chi`` within ``clearance`` (0.6 dx) of the midpoint — at a straight interface: the
+   front is at least 0.6 dx deep — nor within ``gap`` (0.5 dx) of the new centre).
+   Otherwise the particle it would crowd takes the mass and hands its excess over later
+   (rule 5). Pending mass is counted as SPH mass in the bookkeeping
    (:func:`pending_mass`), so the balance is exact at every step.
 4. *Removal*: an outflowing boundary particle shrinks by what crosses (eq. (8)); it is
    removed once its mass is below ``m_min`` (its rest enters the imbalance), or when it
    is more than ``dx`` outside the region (then the next row takes its mass).
-   Negative remainders without a front wait in ``pending``.
+   Negative remainders with nobody to drain wait in ``pending``.
+5. *Excess*: a particle heavier than ``m_0`` keeps ``m_0``; its excess fills the
+   particles around it that are not full, and the rest is born on its column's segment
+   when that crowds nobody (:func:`split_excess`), else it stays for a later step.
+6. *Close pairs*: two particles of one fluid near the interface closer than ``gap``
+   merge (:func:`~hybrid.coupling.spacing.merge_close`; mass and momentum conserved),
+   so that no two particles come closer than ``dx / 2``, the issue's spacing
+   requirement. Rules 3, 5 and 6 and the reasons for them: :mod:`hybrid.coupling.spacing`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from hybrid.coupling.spacing import crowded, fill_around, nearest_of_fluid
 
 
 @njit(cache=True)
@@ -135,39 +151,22 @@ def columns(xc, r_s, n_s, t_s, area_s, reach, seg_ptr, seg_idx):
 
 
 @njit(cache=True)
-def place_increments(imbalance, pending, cand, col, depth, fluid, m, m_min, m_max, m_create,
-                     min_depth, create_seg, create_fluid, create_mass, drained):
-    r"""Rules 2–4 per segment ``s`` and fluid ``k``; return the number of particles to create.
-
-    The column of ``(s, k)`` is its candidates of fluid ``k`` in depth order (ties in
-    candidate order); the *front* is the first. ``dm = imbalance + pending``:
-
-    - ``dm > 0``: the column's particles fill up to ``m_max`` in depth order (the
-      nearest eligible particles: not yet full); the rest creates a new particle when
-      there is no front or the front is at least ``min_depth`` deep (else the front takes
-      it too, and hands its excess over once it is deep enough: :func:`split_excess`),
-      provided the rest reaches ``m_create`` (else it waits in ``pending``);
-    - ``dm < 0``: the front is drained; a front drained below ``m_min`` is flagged in
-      ``drained`` (the caller removes it and puts its mass in ``pending``); without a
-      front the increment waits.
-
-    ``m`` is updated in place; creations go to ``create_seg/fluid/mass``.
-    """
-    S, F = imbalance.shape
+def column_order(cand, col, depth, fluid, skip, S, F):
+    """The columns as CSR lists over ``(s, k)``: ``order[ptr[s F + k]:ptr[s F + k + 1]]``
+    are the candidates of fluid ``k`` in segment ``s``'s column by depth (ties in
+    candidate order), without those flagged in ``skip``. A candidate is in one column and
+    of one fluid, so draining the front of ``(s, k)`` never changes another pair's column."""
     C = cand.shape[0]
-    n_new = 0
-    # the columns as CSR lists over (s, k): a candidate is in one column and of one
-    # fluid, so draining the front of (s, k) never changes another pair's column
     ptr = np.zeros(S * F + 1, dtype=np.int64)
     for c in range(C):
-        if col[c] >= 0 and not drained[c]:
+        if col[c] >= 0 and not skip[c]:
             ptr[col[c] * F + fluid[cand[c]] + 1] += 1
     for g in range(S * F):
         ptr[g + 1] += ptr[g]
     order = np.empty(ptr[S * F], dtype=np.int64)
     fill = ptr[:-1].copy()
     for c in range(C):
-        if col[c] >= 0 and not drained[c]:
+        if col[c] >= 0 and not skip[c]:
             g = col[c] * F + fluid[cand[c]]
             # insertion by depth; equal depths keep candidate order
             a = fill[g]
@@ -176,6 +175,44 @@ def place_increments(imbalance, pending, cand, col, depth, fluid, m, m_min, m_ma
                 a -= 1
             order[a] = c
             fill[g] += 1
+    return ptr, order
+
+
+@njit(cache=True)
+def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
+                     m_create, r_s, n_s, dx, clearance, gap, radius, grid, create_seg,
+                     create_fluid, create_mass, drained):
+    r"""Rules 2–4 per segment ``s`` and fluid ``k``; return the number of particles to create.
+
+    The column of ``(s, k)`` is its candidates of fluid ``k`` in depth order (ties in
+    candidate order); the *front* is the first. ``dm = imbalance + pending``:
+
+    - ``dm > 0``: the column's particles fill up to ``m_max`` in depth order (the
+      nearest eligible particles: not yet full), then the particles of fluid ``k``
+      within ``radius`` of the midpoint ``r_s`` that are not full, nearest first
+      (:func:`~hybrid.coupling.spacing.fill_around`). The rest is born on the segment
+      (a new particle of at most ``m_max``; beyond, or below ``m_create``, it waits in
+      ``pending``) unless the birth would crowd a particle
+      (:func:`~hybrid.coupling.spacing.crowded`: within ``clearance`` of the midpoint or
+      ``gap`` of the new centre); then the nearest crowded particle takes it and hands
+      its excess over later (:func:`split_excess`);
+    - ``dm < 0``: the front is drained; a front drained below ``m_min`` is flagged in
+      ``drained`` (the caller removes it and puts its mass in ``pending``); without a
+      front the increment waits.
+
+    ``grid = (h, origin, dims, head, nxt)`` is the candidates' cell grid
+    (:func:`~hybrid.coupling.spacing.candidate_grid`, ``h >= radius, clearance, gap``).
+    ``m`` is updated in place; creations go to ``create_seg/fluid/mass``.
+    """
+    S, F = imbalance.shape
+    h, origin, dims, head, nxt = grid
+    n_new = 0
+    ptr, order = column_order(cand, col, depth, fluid, drained, S, F)
+    # first every column takes what it can, then the rests are placed: a rest that
+    # fills particles around its segment must not reach a column before that column has
+    # filled itself (at a straight interface every column would then hand its rest to
+    # its neighbour in the order of the segments)
+    rest = np.zeros((S, F))
     for s in range(S):
         for k in range(F):
             dm = imbalance[s, k] + pending[s, k]
@@ -184,7 +221,6 @@ def place_increments(imbalance, pending, cand, col, depth, fluid, m, m_min, m_ma
                 continue
             g0 = ptr[s * F + k]
             g1 = ptr[s * F + k + 1]
-            f = order[g0] if g1 > g0 else -1
             if dm > 0.0:
                 for a in range(g0, g1):
                     i = cand[order[a]]
@@ -194,42 +230,96 @@ def place_increments(imbalance, pending, cand, col, depth, fluid, m, m_min, m_ma
                     if dm <= 0.0:
                         break
                 if dm > 0.0:
-                    if f >= 0 and depth[f] < min_depth:
-                        m[cand[f]] += dm
-                    elif dm >= m_create[k]:
-                        create_seg[n_new] = s
-                        create_fluid[n_new] = k
-                        create_mass[n_new] = dm
-                        n_new += 1
-                    else:
-                        pending[s, k] = dm
+                    rest[s, k] = dm
             else:
-                if f >= 0:
+                if g1 > g0:
+                    f = order[g0]
                     i = cand[f]
                     put = max(dm, -m[i])
                     m[i] += put
                     dm -= put
                     if m[i] < m_min[k]:
                         drained[f] = True
+                        pending[s, k] += m[i]
+                        m[i] = 0.0
+                rest[s, k] = dm
+    for s in range(S):
+        for k in range(F):
+            dm = rest[s, k]
+            if dm < 0.0:
+                # outflow the column could not give: the nearest particles around give it
+                while dm < 0.0:
+                    c = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, radius, False,
+                                         m, m_max, -1, h, origin, dims, head, nxt)
+                    if c < 0:
+                        break
+                    i = cand[c]
+                    put = max(dm, -m[i])
+                    m[i] += put
+                    dm -= put
+                    if m[i] < m_min[k]:
+                        drained[c] = True
+                        pending[s, k] += m[i]
+                        m[i] = 0.0
+                pending[s, k] += dm
+                continue
+            if dm == 0.0:
+                continue
+            dm = fill_around(dm, r_s[s], k, cand, x, fluid, m, m_max, radius, drained, -1, h,
+                             origin, dims, head, nxt)
+            if dm <= 0.0:
+                continue
+            born = min(dm, m_max[k])
+            b = crowded(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
+                        clearance, gap, h, origin, dims, head, nxt)
+            if b >= 0:
+                m[cand[b]] += dm
+            elif dm >= m_create[k]:
+                create_seg[n_new] = s
+                create_fluid[n_new] = k
+                create_mass[n_new] = born
+                n_new += 1
+                pending[s, k] += dm - born
+            else:
                 pending[s, k] += dm
     return n_new
 
 
 @njit(cache=True)
-def split_excess(cand, col, depth, fluid, m, m_max, min_depth, excess_seg, excess_fluid,
-                 excess_mass):
-    """Fronts heavier than ``m_max`` and at least ``min_depth`` deep keep ``m_max``; the
-    excess becomes a new particle on their segment. Returns the number of splits."""
+def split_excess(cand, x, col, fluid, m, m_min, m_max, r_s, n_s, dx, clearance, gap,
+                 radius, grid, skip, born, excess_seg, excess_fluid, excess_mass):
+    """Rule 5: candidates heavier than ``m_max`` keep ``m_max`` and hand the excess over.
+
+    The excess fills the particles of their fluid within ``radius`` that are not full,
+    nearest first; the rest (at most ``m_max``; from ``m_min``, the lightest particle
+    kept) is born on their
+    column's segment when the birth crowds nobody
+    (:func:`~hybrid.coupling.spacing.crowded`) and nothing was born there this step
+    (``born[s, k]``, updated), and stays on the particle otherwise. Candidates flagged in
+    ``skip`` take no part. Returns the number of births (to ``excess_seg/fluid/mass``).
+    """
+    h, origin, dims, head, nxt = grid
     n = 0
     for c in range(cand.shape[0]):
         i = cand[c]
         k = fluid[i]
-        if col[c] >= 0 and depth[c] >= min_depth and m[i] > m_max[k] * (1.0 + 1e-12):
-            excess_seg[n] = col[c]
+        if skip[c] or m[i] <= m_max[k] * (1.0 + 1e-12):
+            continue
+        excess = fill_around(m[i] - m_max[k], x[i], k, cand, x, fluid, m, m_max, radius,
+                             skip, i, h, origin, dims, head, nxt)
+        m[i] = m_max[k]
+        s = col[c]
+        out = min(excess, m_max[k])
+        if (excess >= m_min[k] and s >= 0 and not born[s, k]
+                and crowded(s, k, out, cand, x, fluid, skip, m, m_max, r_s, n_s, dx,
+                            clearance, gap, h, origin, dims, head, nxt) < 0):
+            excess_seg[n] = s
             excess_fluid[n] = k
-            excess_mass[n] = m[i] - m_max[k]
-            m[i] = m_max[k]
+            excess_mass[n] = out
+            born[s, k] = True
             n += 1
+            excess -= out
+        m[i] += excess
     return n
 
 

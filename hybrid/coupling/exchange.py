@@ -11,9 +11,11 @@ The VoF gives up the same ``sum_s Delta m_s`` through its Dirichlet faces.
 
 Order within a step: prescribed mass (5)–(7); predicted exchange of the first particle
 row (8), applied; particles whose new position left the SPH region, or whose mass fell
-below ``m_min``, removed (their mass enters the imbalance); boundary particles grown past
-``m_max`` split, the excess becoming a new particle touching the boundary; the
-imbalance moved off segments of the wrong fluid (III.B) and placed as ``delta m**``.
+below ``m_min``, removed (their mass enters the imbalance); the imbalance moved off
+segments of the wrong fluid (III.B) and placed as ``delta m**`` (columns, then around
+the segments, then births that crowd nobody); close pairs of one fluid merged; particles
+grown past ``m_max`` handing their excess over (rules 2–6 of
+:mod:`hybrid.coupling.correction`).
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from hybrid.coupling.correction import (columns, pending_mass, place_increments,
                                         split_excess)
 from hybrid.coupling.mass_flux import boundary_exchange, prescribed_mass
 from hybrid.coupling.proximity import PointGrid, all_lists
+from hybrid.coupling.spacing import candidate_grid, merge_close
 
 
 @dataclass
@@ -34,7 +37,9 @@ class ExchangeResult:
     """What one exchange step asks of the particle storage.
 
     ``m`` is the updated mass of the existing particles, ``remove`` a boolean mask of
-    particles to delete, and ``new_*`` the particles to append.
+    particles to delete, and ``new_*`` the particles to append. ``moved`` are the
+    particles that took in a close neighbour (:func:`~hybrid.coupling.spacing.merge_close`)
+    and ``moved_x``, ``moved_u`` their new positions and velocities.
     """
 
     m: np.ndarray
@@ -48,6 +53,10 @@ class ExchangeResult:
     n_removed: int = 0
     n_created: int = 0
     n_split: int = 0
+    moved: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    moved_x: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    moved_u: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    n_merged: int = 0
 
 
 @dataclass
@@ -74,7 +83,9 @@ class InterfaceExchange:
     m_min_frac: float = 0.01
     m_max_frac: float = 1.0
     m_create_frac: float = 0.1
-    min_depth_frac: float = 0.6
+    clearance_frac: float = 0.6
+    gap_frac: float = 0.5
+    fill_radius_frac: float = 2.0
     pending: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -126,13 +137,15 @@ class InterfaceExchange:
     def step(self, x_old: np.ndarray, x_new: np.ndarray, ut: np.ndarray, rho: np.ndarray,
              m: np.ndarray, fluid: np.ndarray, active: np.ndarray, alpha_s: np.ndarray,
              rho_s: np.ndarray, u_s: np.ndarray, dt: float,
-             alpha_in: np.ndarray | None = None) -> ExchangeResult:
+             alpha_in: np.ndarray | None = None, u: np.ndarray | None = None
+             ) -> ExchangeResult:
         """Exchange mass for one step ``dt`` (see the module docstring for the order).
 
         ``alpha_in`` (S, F), if given, is the composition of the mass that *enters* the
         SPH (``u_s . n < 0``): the outer domain's, the donor's, so that the outer domain
         never gives up a fluid it does not hold (its mass is conserved, and a VoF cell
         without fluid ``k`` cannot lose any). Outflow keeps the SPH's ``alpha_s``.
+        ``u`` are the particle velocities (merges average them; ``ut`` if not given).
         """
         S, F = self.pending.shape
         m = m.copy()
@@ -181,26 +194,51 @@ class InterfaceExchange:
         x_k = np.ascontiguousarray(x_new[cand_k])
         seg_ptr, seg_idx = self._segment_lists(x_k, np.zeros(len(cand_k)))
         col, depth = columns(x_k, self.r, self.n, self.t, self.area, reach, seg_ptr, seg_idx)
-        min_depth = self.min_depth_frac * self.dx
+        clearance = self.clearance_frac * self.dx
+        gap = self.gap_frac * self.dx
+        radius = self.fill_radius_frac * self.dx
+        h = max(radius, clearance, gap)
+        grid = (h, *candidate_grid(cand_k, x_new, h))
         cap = S * F
         cs = np.zeros(cap, dtype=np.int64)
         cf = np.zeros(cap, dtype=np.int64)
         cm = np.zeros(cap)
         drained = np.zeros(len(cand_k), dtype=np.bool_)
-        n_new = place_increments(imbalance, self.pending, cand_k, col, depth, fluid, m,
-                                 self.m_min, self.m_max, self.m_create, min_depth, cs, cf, cm,
-                                 drained)
-        # drained fronts are removed; their mass waits on their segment
-        for c in np.flatnonzero(drained):
-            i = cand_k[c]
-            self.pending[col[c], fluid[i]] += m[i]
-            remove[i] = True
-        live = ~drained
+        n_new = place_increments(imbalance, self.pending, cand_k, x_new, col, depth, fluid, m,
+                                 self.m_min, self.m_max, self.m_create, self.r, self.n, self.dx,
+                                 clearance, gap, radius, grid, cs, cf, cm, drained)
+        # drained particles are removed (their rest already waits on the segment)
+        remove[cand_k[drained]] = True
+        # rule 5: two particles of a fluid closer than the gap become one (on copies of
+        # the candidates' rows; the caller applies the moves)
+        local = np.arange(len(cand_k), dtype=np.int64)
+        m_k = m[cand_k]
+        u_k = np.array((ut if u is None else u)[cand_k], dtype=float)
+        gone = drained.copy()
+        n_merged = merge_close(local, x_k, u_k, fluid[cand_k], m_k, gap, gone, h)
+        moved = np.zeros(0, dtype=np.int64)
+        x_s = x_new
+        if n_merged:
+            merged_away = gone & ~drained
+            remove[cand_k[merged_away]] = True
+            took = np.flatnonzero((m_k != m[cand_k]) & ~gone)
+            moved = cand_k[took]
+            m[cand_k] = m_k
+            x_s = x_new.copy()
+            x_s[cand_k] = x_k
+            seg_ptr, seg_idx = self._segment_lists(x_k, np.zeros(len(cand_k)))
+            col, depth = columns(x_k, self.r, self.n, self.t, self.area, reach, seg_ptr,
+                                 seg_idx)
+            grid = (h, *candidate_grid(cand_k, x_s, h))
+            drained = gone
+        born = np.zeros((S, F), dtype=np.bool_)
+        born[cs[:n_new], cf[:n_new]] = True
         xs = np.zeros(cap, dtype=np.int64)
         xf = np.zeros(cap, dtype=np.int64)
         xm = np.zeros(cap)
-        n_split = split_excess(cand_k[live], col[live], depth[live], fluid, m, self.m_max,
-                               min_depth, xs, xf, xm)
+        n_split = split_excess(cand_k, x_s, col, fluid, m, self.m_min, self.m_max, self.r,
+                               self.n, self.dx, clearance, gap, radius, grid, drained, born,
+                               xs, xf, xm)
         # one new particle per segment and fluid
         new: dict[tuple[int, int], float] = {}
         for s_i, k, mass in zip(np.concatenate([cs[:n_new], xs[:n_split]]),
@@ -222,4 +260,6 @@ class InterfaceExchange:
         return ExchangeResult(m=m, remove=remove, new_x=new_x, new_u=new_u, new_rho=new_rho,
                               new_m=new_mass_a, new_fluid=new_fluid_a, prescribed=prescribed,
                               n_removed=int(remove.sum()), n_created=len(new_mass),
-                              n_split=n_split)
+                              n_split=n_split, moved=moved, moved_x=x_s[moved],
+                              moved_u=u_k[took] if n_merged else np.zeros((0, 2)),
+                              n_merged=int(n_merged))

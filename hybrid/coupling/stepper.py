@@ -205,7 +205,8 @@ class CoupledStepper:
         sph.refresh()
         self.t = 0.0
         self.step_index = 0
-        self.stats = {"created": 0, "removed": 0, "merged": 0, "exchanged": np.zeros(self.F)}
+        self.stats = {"created": 0, "removed": 0, "merged": 0, "merged_close": 0,
+                      "exchanged": np.zeros(self.F)}
         #: wall seconds per part of a step: the SPH, the coupling (ghosts, Shepard,
         #: exchange, merging, facet data) and the outer domain
         self.timers = {"sph": 0.0, "coupling": 0.0, "outer": 0.0}
@@ -316,8 +317,13 @@ class CoupledStepper:
         p_s, u_s, a_s, rho_s = self.segment_states(L)
         # 4. mass exchange (the same on every rank), applied to this rank's particles
         res = self.exchange.step(L.x_old, L.x, ut, L.rho, L.m, L.fluid.astype(np.int64),
-                                 L.kind == FLUID, a_s, rho_s, u_s, dt, self._alpha_in())
+                                 L.kind == FLUID, a_s, rho_s, u_s, dt, self._alpha_in(), L.u)
         P.m[rows] = res.m[L.mine]
+        if res.n_merged:
+            # particles that took in a close neighbour moved to the pair's centre of mass
+            x_l, u_l = np.array(L.x), np.array(L.u)
+            x_l[res.moved], u_l[res.moved] = res.moved_x, res.moved_u
+            P.x[rows], P.u[rows] = x_l[L.mine], u_l[L.mine]
         n_new = len(res.new_m)
         changed = bool(res.n_removed or n_new)
         if P.n_halo and not changed:
@@ -354,7 +360,8 @@ class CoupledStepper:
         # (a merge moves rows: then all, as eos_pass_kind)
         refresh_fluid_rows(P.n, 0 if merged else first_new, FLUID, P.rho, P.m, P.p, P.V,
                            P.fluid, P.kind, s.rho0_f, s.c_f, s.gamma_f, s.p_b)
-        self.stats["merged"] += merged
+        self.stats["merged"] += merged + res.n_merged
+        self.stats["merged_close"] += res.n_merged
         if self.comm is None or merged:
             self._raise_first(self._check_outside() or self._check_mass(dt))
         elif failure is not None:

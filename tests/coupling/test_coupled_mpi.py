@@ -106,7 +106,7 @@ def _channel(comm, nx, U):
 def test_channel_with_creation_removal_and_merging_is_bitwise():
     """An oblique stream through the band: particles are created at the inflow side,
     removed at the outflow side, migrate across the cut and the periodic wrap, and
-    light ones merge; with an analytic outer flow everything is deterministic, and the
+    light ones and close pairs merge; with an analytic outer flow everything is deterministic, and the
     2-rank run equals the serial one bit for bit at every step (by global id)."""
     U = (0.3, 0.5)
     par, ser = _channel(COMM, 20, U), _channel(None, 20, U)
@@ -117,9 +117,10 @@ def test_channel_with_creation_removal_and_merging_is_bitwise():
         ser.advance(dt)
         a, b = _particles(par), _particles(ser)
         assert a.shape == b.shape and np.array_equal(a, b), step
-    for k in ("created", "removed", "merged"):
+    for k in ("created", "removed", "merged", "merged_close"):
         assert par.stats[k] == ser.stats[k]
     assert ser.stats["created"] > 40 and ser.stats["removed"] > 40 and ser.stats["merged"] >= 1
+    assert ser.stats["merged_close"] >= 1  # close pairs at the interface merged too
     assert par.sph.migrated > 0 or COMM.size == 1
     assert COMM.allreduce(int(np.count_nonzero(par.sph.particles.kind[: par.sph.particles.n_own]
                                                == FLUID))) == ser.counts()["n_particles"]

@@ -91,12 +91,45 @@ def test_boundary_exchange_and_columns_near_equal_all(curved):
     assert np.count_nonzero(c0[0] >= 0) > 100
 
 
-def place_increments_scan(imbalance, pending, cand, col, depth, fluid, m, m_min, m_max,
-                          m_create, min_depth, cs, cf, cm, drained):
+def _nearest_scan(p, k, cand, x, fluid, skip, radius, not_full, m, m_max, exclude=-1):
+    """Brute force: the candidate of fluid k nearest to p strictly within radius (lowest
+    index on ties), optionally only those not full."""
+    best = [(float(((x[cand[c]] - p) ** 2).sum()), c) for c in range(len(cand))
+            if cand[c] != exclude and not skip[c] and fluid[cand[c]] == k
+            and not (not_full and m[cand[c]] >= m_max[k])]
+    best = [(d2, c) for d2, c in best if d2 < radius * radius]
+    return min(best)[1] if best else -1
+
+
+def _fill_scan(dm, p, k, cand, x, fluid, m, m_max, radius, skip, exclude=-1):
+    while dm > 0.0:
+        c = _nearest_scan(p, k, cand, x, fluid, skip, radius, True, m, m_max, exclude)
+        if c < 0:
+            break
+        put = min(dm, m_max[k] - m[cand[c]])
+        m[cand[c]] += put
+        dm -= put
+    return dm
+
+
+def _crowded_scan(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance, gap):
+    b = _nearest_scan(r_s[s], k, cand, x, fluid, skip, clearance, False, m, m_max)
+    if b >= 0:
+        return b
+    centre = r_s[s] - n_s[s] * (0.5 * born / m_max[k] * dx)
+    return _nearest_scan(centre, k, cand, x, fluid, skip, gap, False, m, m_max)
+
+
+def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
+                          m_create, r_s, n_s, dx, clearance, gap, radius, cs, cf, cm,
+                          drained):
     """Reference: the column of (s, k) by a scan of all candidates for every pair, sorted
-    by (depth, candidate index); inflow fills it in that order, the first is the front."""
+    by (depth, candidate index); inflow fills it in that order, outflow drains its first;
+    then the rests, segment by segment: around the midpoint (brute-force nearest
+    searches), then a birth unless crowded."""
     S, F = imbalance.shape
     n_new = 0
+    rest = np.zeros((S, F))
     for s in range(S):
         for k in range(F):
             dm = imbalance[s, k] + pending[s, k]
@@ -106,7 +139,6 @@ def place_increments_scan(imbalance, pending, cand, col, depth, fluid, m, m_min,
             column = sorted((depth[c], c) for c in range(len(cand))
                             if col[c] == s and fluid[cand[c]] == k and not drained[c])
             column = [c for _, c in column]
-            f = column[0] if column else -1
             if dm > 0.0:
                 for c in column:
                     put = min(dm, max(m_max[k] - m[cand[c]], 0.0))
@@ -115,67 +147,172 @@ def place_increments_scan(imbalance, pending, cand, col, depth, fluid, m, m_min,
                     if dm <= 0.0:
                         break
                 if dm > 0.0:
-                    if f >= 0 and depth[f] < min_depth:
-                        m[cand[f]] += dm
-                    elif dm >= m_create[k]:
-                        cs[n_new], cf[n_new], cm[n_new] = s, k, dm
-                        n_new += 1
-                    else:
-                        pending[s, k] = dm
+                    rest[s, k] = dm
             else:
-                if f >= 0:
+                if column:
+                    f = column[0]
                     put = max(dm, -m[cand[f]])
                     m[cand[f]] += put
                     dm -= put
                     if m[cand[f]] < m_min[k]:
                         drained[f] = True
+                        pending[s, k] += m[cand[f]]
+                        m[cand[f]] = 0.0
+                rest[s, k] = dm
+    for s in range(S):
+        for k in range(F):
+            dm = rest[s, k]
+            if dm < 0.0:
+                while dm < 0.0:
+                    c = _nearest_scan(r_s[s], k, cand, x, fluid, drained, radius, False, m,
+                                      m_max)
+                    if c < 0:
+                        break
+                    put = max(dm, -m[cand[c]])
+                    m[cand[c]] += put
+                    dm -= put
+                    if m[cand[c]] < m_min[k]:
+                        drained[c] = True
+                        pending[s, k] += m[cand[c]]
+                        m[cand[c]] = 0.0
+                pending[s, k] += dm
+                continue
+            if dm == 0.0:
+                continue
+            dm = _fill_scan(dm, r_s[s], k, cand, x, fluid, m, m_max, radius, drained)
+            if dm <= 0.0:
+                continue
+            born = min(dm, m_max[k])
+            b = _crowded_scan(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
+                              clearance, gap)
+            if b >= 0:
+                m[cand[b]] += dm
+            elif dm >= m_create[k]:
+                cs[n_new], cf[n_new], cm[n_new] = s, k, born
+                n_new += 1
+                pending[s, k] += dm - born
+            else:
                 pending[s, k] += dm
     return n_new
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_place_increments_fronts_equal_a_scan_per_segment(seed):
+def split_excess_scan(cand, x, col, fluid, m, m_min, m_max, r_s, n_s, dx, clearance, gap,
+                      radius, skip, born, xs, xf, xm):
+    n = 0
+    for c in range(len(cand)):
+        i, k = cand[c], fluid[cand[c]]
+        if skip[c] or m[i] <= m_max[k] * (1.0 + 1e-12):
+            continue
+        excess = _fill_scan(m[i] - m_max[k], x[i], k, cand, x, fluid, m, m_max, radius, skip,
+                            exclude=i)
+        m[i] = m_max[k]
+        s = col[c]
+        out = min(excess, m_max[k])
+        if (excess >= m_min[k] and s >= 0 and not born[s, k]
+                and _crowded_scan(s, k, out, cand, x, fluid, skip, m, m_max, r_s, n_s, dx,
+                                  clearance, gap) < 0):
+            xs[n], xf[n], xm[n] = s, k, out
+            born[s, k] = True
+            n += 1
+            excess -= out
+        m[i] += excess
+    return n
+
+
+def random_layer(seed, S=30, F=2, C=90, N=400):
+    """Segments on a straight row y = 0 (normal -y out of the SPH), candidates above it
+    with random columns, depths on a coarse grid (ties on purpose) and masses around the
+    nominal one."""
     rng = np.random.default_rng(seed)
-    S, F, C = 30, 2, 200
     m0 = np.array([1.0, 2.0]) * DX * DX
+    r_s = np.column_stack([(np.arange(S) + 0.5) * DX, np.zeros(S)])
+    n_s = np.tile([0.0, -1.0], (S, 1))
     imbalance = rng.normal(0, 0.5, (S, F)) * m0
     imbalance[rng.random((S, F)) < 0.2] = 0.0
     pending = rng.normal(0, 0.05, (S, F)) * m0
-    cand = rng.permutation(400)[:C].astype(np.int64)
+    cand = rng.permutation(N)[:C].astype(np.int64)
+    # the last segments have nobody around them (births there)
+    x = np.column_stack([rng.uniform(0, 0.7 * S * DX, N), rng.uniform(-0.3, 2.5, N) * DX])
+    x[cand[:8]] = x[cand[8:16]]  # coincident pairs: equal distances on purpose
     col = rng.integers(-1, S, C).astype(np.int64)
-    depth = np.round(rng.uniform(-0.5, 1.5, C) * 4) / 4 * DX  # ties on purpose
-    fluid = rng.integers(0, F, 400).astype(np.int64)
-    m = rng.uniform(0.005, 1.2, 400) * m0[fluid]
-    args = (m0 * 0.01, m0, m0 * 0.1, 0.6 * DX)
+    depth = np.round(rng.uniform(-0.5, 1.5, C) * 4) / 4 * DX
+    fluid = rng.integers(0, F, N).astype(np.int64)
+    m = rng.uniform(0.005, 1.3, N) * m0[fluid]
+    return imbalance, pending, cand, x, col, depth, fluid, m, m0, r_s, n_s
+
+
+def _grid(cand, x, h):
+    from hybrid.coupling.spacing import candidate_grid
+
+    return (h, *candidate_grid(cand, x, h))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_place_increments_equal_a_scan_per_segment(seed):
+    imbalance, pending, cand, x, col, depth, fluid, m, m0, r_s, n_s = random_layer(seed)
+    S, F = imbalance.shape
+    C = len(cand)
+    args = (m0 * 0.01, m0, m0 * 0.1, r_s, n_s, DX, 0.6 * DX, 0.5 * DX, 2.0 * DX)
     res = []
     for fn in (place_increments, place_increments_scan):
         buf = (np.zeros(S * F, np.int64), np.zeros(S * F, np.int64), np.zeros(S * F))
         drained = np.zeros(C, dtype=np.bool_)
         pend, mm = pending.copy(), m.copy()
-        k = fn(imbalance.copy(), pend, cand, col, depth, fluid, mm, *args, *buf, drained)
+        extra = (_grid(cand, x, 2.0 * DX),) if fn is place_increments else ()
+        k = fn(imbalance.copy(), pend, cand, x, col, depth, fluid, mm, *args, *extra, *buf,
+               drained)
         res.append((k, pend, mm, buf[0][:k], buf[1][:k], buf[2][:k], drained))
     for a, b in zip(*res):
         assert np.array_equal(a, b)
     assert res[0][0] > 0 and res[0][6].any()  # creations and drains both happened
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_split_excess_equals_a_scan(seed):
+    from hybrid.coupling.correction import split_excess
+
+    _, _, cand, x, col, _, fluid, m, m0, r_s, n_s = random_layer(seed)
+    S, F, C = len(r_s), 2, len(cand)
+    skip = np.random.default_rng(seed + 10).random(C) < 0.1
+    # a short fill radius leaves excess to be born (the grid's cells stay 2 dx)
+    args = (m0 * 0.01, m0, r_s, n_s, DX, 0.6 * DX, 0.5 * DX, 0.7 * DX)
+    res = []
+    for fn in (split_excess, split_excess_scan):
+        born = np.zeros((S, F), dtype=np.bool_)
+        born[::7, 0] = True
+        buf = (np.zeros(C, np.int64), np.zeros(C, np.int64), np.zeros(C))
+        mm = m.copy()
+        grid = (_grid(cand, x, 2.0 * DX),) if fn is split_excess else ()
+        k = fn(cand, x, col, fluid, mm, *args, *grid, skip, born, *buf)
+        res.append((k, mm, born, buf[0][:k], buf[1][:k], buf[2][:k]))
+    for a, b in zip(*res):
+        assert np.array_equal(a, b)
+    heavy = m[cand] > m0[fluid[cand]]
+    assert res[0][0] > 0 and heavy.sum() > 5
+    assert np.isclose(res[0][1][cand].sum() + res[0][5].sum(), m[cand].sum(), rtol=1e-13)
+
+
 def test_inflow_fills_the_nearest_particle_that_is_not_full():
     """A full front and a half-filled particle behind it in the same column: an inflow of
     0.3 m0 goes to the half-filled one (the nearest eligible particle), nothing is
     created; 0.7 m0 fills it and the 0.2 m0 left creates a particle (the front is
-    0.6 dx deep)."""
+    0.7 dx deep: nobody within the 0.6 dx clearance of the midpoint)."""
     m0 = DX * DX
     cand = np.array([0, 1], dtype=np.int64)
+    x = np.array([[0.5, 0.7], [0.5, 1.2]]) * DX
     col = np.array([0, 0], dtype=np.int64)
     depth = np.array([0.7, 1.2]) * DX
     fluid = np.zeros(2, dtype=np.int64)
-    args = (np.array([0.01 * m0]), np.array([m0]), np.array([0.1 * m0]), 0.6 * DX)
+    r_s, n_s = np.array([[0.5 * DX, 0.0]]), np.array([[0.0, -1.0]])
+    args = (np.array([0.01 * m0]), np.array([m0]), np.array([0.1 * m0]), r_s, n_s, DX,
+            0.6 * DX, 0.5 * DX, 2.0 * DX)
     for inflow, m_back, created in ((0.3, 0.8, 0), (0.7, 1.0, 1)):
         for fn in (place_increments, place_increments_scan):
             m = np.array([1.0, 0.5]) * m0
             buf = (np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros(1))
-            k = fn(np.array([[inflow * m0]]), np.zeros((1, 1)), cand, col, depth, fluid, m,
-                   *args, *buf, np.zeros(2, dtype=np.bool_))
+            extra = (_grid(cand, x, 2.0 * DX),) if fn is place_increments else ()
+            k = fn(np.array([[inflow * m0]]), np.zeros((1, 1)), cand, x, col, depth, fluid,
+                   m, *args, *extra, *buf, np.zeros(2, dtype=np.bool_))
             assert k == created
             np.testing.assert_allclose(m / m0, [1.0, m_back], rtol=1e-14)
             if created:

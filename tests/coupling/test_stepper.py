@@ -111,14 +111,19 @@ def test_curved_interface_with_a_crossing_flow(steps):
     outer = uniform_outer(0.0, (U, 0.0), (1.0,), m0=np.array([1.0]))
     st = stepper(scene, outer, r, n_in, t, facet)
     m0 = sum(st.mass().values())
-    counts, masses = [], []
+    counts, masses, spacing = [], [], np.inf
     for _ in range(steps):
         st.advance(st.stable_dt())
         P = st.sph.particles
         fl = P.kind[: P.n] == FLUID
         counts.append(int(np.count_nonzero(fl)))
         masses.append(float(P.m[: P.n][fl].sum()))
+        spacing = min(spacing, min_spacing(P.x[: P.n][fl]))
     assert st.stats["created"] > 20 and st.stats["removed"] > 20
+    # no particle closer than dx/2 to another, at any step: births that would crowd one
+    # are not made and close pairs at the interface merge (spacing.py; without the merge
+    # the smallest distance was 0.27 dx, docs/VALIDATION.md)
+    assert spacing >= 0.5 * dx * (1 - 1e-12)
     assert abs(sum(st.mass().values()) - m0) / m0 <= 1e-10
     assert np.allclose(st.outer.interface["u"][:, 0], U, rtol=0.01)
     assert np.allclose(st.outer.interface["u"][:, 1], 0.0, atol=0.01 * U)
