@@ -7,11 +7,10 @@ boundary itself: ghosts, Shepard segment states, mass exchange, creation and rem
 import numpy as np
 import pytest
 
-from hybrid.coupling.ghosts import band_lattice
 from hybrid.coupling.outer import FieldOuter, uniform_outer
-from hybrid.coupling.stepper import CoupledStepper, min_spacing
+from hybrid.coupling.stepper import min_spacing
+from hybrid.coupling.testbed import disc_segments, field_stepper
 from hybrid.scene import Box, Disc, Domain, Fluid, Initial, Regions, Resolution, Scene, Time
-from hybrid.sph import build
 from hybrid.sph.particles import FLUID
 
 
@@ -31,16 +30,7 @@ def straight_segments(nx, dx, ys_and_normals):
     return r, n, np.column_stack([n[:, 1], -n[:, 0]])
 
 
-def stepper(scene, outer, r, n_in, t, facet=None):
-    sph = build(scene)
-    d, res = scene.domain, scene.resolution
-    idx, _ = band_lattice(scene.regions.sph, d.lo, d.hi, d.periodic, res.dx, res.H)
-    gx = np.asarray(d.lo) + (idx + 0.5) * res.dx
-    facet = np.arange(len(r)) if facet is None else facet
-    shape = scene.regions.sph
-    return CoupledStepper(sph, outer, r, n_in, t, np.full(len(r), res.dx), facet,
-                          int(facet.max()) + 1, gx, lambda p: shape.signed_distance(p) <= 0.0,
-                          (d.lo, d.hi), d.size, tuple(f.name for f in scene.fluids))
+stepper = field_stepper
 
 
 def run_channel(nx, steps, U=0.5):
@@ -82,22 +72,7 @@ def test_uniform_flow_through_straight_interfaces(nx, steps):
     assert np.max(np.abs(face["p"])) < 0.01 * 1.0 * U**2
 
 
-def disc_case(nf, dx):
-    """A polygonal circle of ``nf`` facets, each exactly 3 dx long (3 segments)."""
-    radius = 3 * dx / (2 * np.sin(np.pi / nf))
-    c = np.array([0.5, 0.5])
-    ang = 2 * np.pi * np.arange(nf + 1) / nf
-    verts = c + radius * np.column_stack([np.cos(ang), np.sin(ang)])
-    r, n_in, facet = [], [], []
-    for f in range(nf):
-        a, b = verts[f], verts[f + 1]
-        mid = 0.5 * (a + b)
-        for k in range(3):
-            r.append(a + (k + 0.5) / 3 * (b - a))
-            n_in.append((c - mid) / np.linalg.norm(c - mid))
-            facet.append(f)
-    r, n_in, facet = np.array(r), np.array(n_in), np.array(facet)
-    return c, radius, r, n_in, np.column_stack([n_in[:, 1], -n_in[:, 0]]), facet
+disc_case = disc_segments
 
 
 @pytest.mark.parametrize("steps", [400, pytest.param(2000, marks=pytest.mark.slow)])

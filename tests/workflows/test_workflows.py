@@ -54,3 +54,22 @@ def test_stress_quick(tmp_path):
     assert rows and all(r["stable"] in ("True", "False") for r in rows)
     # every unstable run carries the solver's clean failure message
     assert all(r["failure"] for r in rows if r["stable"] == "False")
+
+
+def test_coupled_disc_smoke(tmp_path):
+    """A short run of the disc workflow: its outputs, and the rule switch it offers (the
+    merge of close pairs) really switched off and restored."""
+    disc = load("coupled_disc")
+    from hybrid.coupling import exchange
+
+    merge = exchange.merge_close
+    assert disc.main(["--out", str(tmp_path), "--facets", "16", "--steps", "150"]) == 0
+    for f in ("disc.png", "disc.csv", "disc.md"):
+        assert (tmp_path / f).stat().st_size > 0
+    rows = list(csv.DictReader(open(tmp_path / "disc.csv")))
+    assert len(rows) == 150
+    assert min(float(r["spacing"]) for r in rows) >= 0.5 * (1 - 1e-12)
+    assert "| 16 | 7.7 |" in (tmp_path / "disc.md").read_text()
+    on, off = disc.run_disc(16, 150, merge=True), disc.run_disc(16, 150, merge=False)
+    assert on["info"]["merged_close"] > 0 and off["info"]["merged_close"] == 0
+    assert exchange.merge_close is merge
