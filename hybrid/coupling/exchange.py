@@ -70,6 +70,13 @@ class InterfaceExchange:
         ``m0 = rho0 dx^d``).
     inside : ``f(x) -> bool array``, True inside the SPH region (particles outside it
         after a step are removed).
+    m_min_frac, m_max_frac, m_create_frac : lightest particle kept, heaviest, and the
+        smallest birth from inflow, as fractions of ``m0``.
+    clearance_frac, gap_frac : a birth crowds a particle within ``clearance`` of the
+        segment's midpoint or ``gap`` of its centre; pairs closer than ``gap`` merge
+        (fractions of ``dx``; :mod:`hybrid.coupling.spacing`).
+    fill_radius_frac : rests fill (and unmet outflow drains) the particles within this
+        radius of a segment's midpoint, excess those within it of the heavy particle.
     """
 
     r: np.ndarray
@@ -209,7 +216,7 @@ class InterfaceExchange:
                                  clearance, gap, radius, grid, cs, cf, cm, drained)
         # drained particles are removed (their rest already waits on the segment)
         remove[cand_k[drained]] = True
-        # rule 5: two particles of a fluid closer than the gap become one (on copies of
+        # rule 6: two particles of a fluid closer than the gap become one (on copies of
         # the candidates' rows; the caller applies the moves)
         local = np.arange(len(cand_k), dtype=np.int64)
         m_k = m[cand_k]
