@@ -68,6 +68,7 @@ class Flow:
         solver.u = np.ascontiguousarray(solver.u)
         fv.halo.update(solver.u)
         self.rho_k = np.zeros((len(self.fluids), n_ext))
+        self._eos_buf = np.zeros(n_ext)
         self._eos()
         self.rho = np.zeros(n_ext)
         self._mixture()
@@ -87,6 +88,8 @@ class Flow:
         #: EOS constants per fluid, for the fused kernels
         self._eos_k = tuple(np.array([float(getattr(f, a)) for f in self.fluids])
                             for a in ("rho0", "c", "gamma"))
+        #: densities at which an absent phase adds nothing to the compressibility
+        self._zero_term = fk.zero_term_range(*self._eos_k)
         self._g = np.zeros((nk, nf))
         self._mwork = np.zeros(n_own)
         self._negbuf = np.zeros(n_own)
@@ -115,6 +118,13 @@ class Flow:
         # work arrays
         self._grad = np.zeros((n_ext, 2, 2))
         self._H = np.zeros((n_own, 2))
+        self._H1 = np.zeros((n_own, 2))
+        self._bu = np.zeros((nb, 2))
+        self._buv = np.zeros((nb, 2))
+        self._bdir = self.bd.kind == DIRICHLET
+        self._cdiag = np.zeros(n_own)
+        self._rhs = np.zeros(n_own)
+        self._vflux = np.zeros(nf)
         self._rho_f = np.zeros(nf)
         self._mu_f = np.zeros(nf)
         self._coef = np.zeros(nf)
@@ -130,15 +140,20 @@ class Flow:
 
     # -------------------------------------------------------------- properties
     def _eos(self) -> None:
+        """``rho_k = rho0 base^(1/gamma)`` (:func:`hybrid.eos.density`; NaN where the base
+        is not positive): the base by :func:`~hybrid.vof_fem.flow_kernels.eos_base`, the
+        power by NumPy in place (the same ufunc loop as ``base ** (1/gamma)``)."""
+        base = self._eos_buf
         for k, f in enumerate(self.fluids):
-            base = (self.p - self.pb) * f.gamma / (f.rho0 * f.c * f.c) + 1.0
+            fk.eos_base(self.p, self.pb, f.gamma, f.rho0 * f.c * f.c, base)
             with np.errstate(invalid="ignore"):
-                self.rho_k[k] = f.rho0 * np.where(base > 0, base, np.nan) ** (1.0 / f.gamma)
+                np.power(base, 1.0 / f.gamma, out=base)
+            np.multiply(base, f.rho0, out=self.rho_k[k])
 
     def _mixture(self) -> None:
         a = self.S.alpha
         if len(self.fluids) == 2:
-            np.add(a * self.rho_k[0], (1.0 - a) * self.rho_k[1], out=self.rho)
+            fk.mixture(a, self.rho_k[0], self.rho_k[1], self.rho)
         else:
             self.rho[:] = self.rho_k[0]
 
@@ -153,7 +168,7 @@ class Flow:
         :func:`~hybrid.vof_fem.flow_kernels.mixture_compressibility`)."""
         a = self.S.alpha
         return fk.mixture_compressibility(a, self.rho_k, *self._eos_k, len(self.fluids) == 2,
-                                          np.empty_like(a))
+                                          *self._zero_term, np.empty_like(a))
 
     # --------------------------------------------------------------- stepping
     def stable_dt(self) -> float:
@@ -182,25 +197,26 @@ class Flow:
         return float(min(dt, tm.t_end))
 
     def _H_of(self, u: np.ndarray, rho: np.ndarray, mu_f: np.ndarray | None,
-              bmu: np.ndarray | None = None) -> np.ndarray:
+              bmu: np.ndarray | None = None, out: np.ndarray | None = None) -> np.ndarray:
         """Explicit convection (+ viscosity) per unit mass of ``u`` on owned cells
-        (``bmu``: the viscosity of the boundary faces' cells, if already known)."""
+        (``bmu``: the viscosity of the boundary faces' cells, if already known), into
+        ``out`` (n_own, 2) when given (a new array otherwise)."""
         fv, bd = self.fv, self.bd
         n = fv.n_own
         mo.ls_gradient(u, fv.fo, fv.fn, fv.cx, fv.cy, self.ls_minv, n, self._grad)
         fv.halo.update(self._grad)
-        H = self._H
+        H = np.zeros((n, 2)) if out is None else out
         H[:] = 0.0
-        bu = np.where(bd.has_u[:, None], bd.u, u[fv.bc]) if len(fv.bc) else bd.u
+        bu, buv = self._bu, self._buv
+        fk.boundary_velocities(bd.has_u, bd.u, u, fv.bc, self._bdir, bu, buv)
         mo.convection(u, self._grad, self.phi, fv.fo, fv.fn, fv.fmx, fv.fmy, fv.cx, fv.cy,
                       fv.vol, n, fv.bc, self.bphi, bu, H)
         if mu_f is not None:
             if bmu is None:
                 bmu = self._mu()[fv.bc] if len(fv.bc) else np.zeros(0)
-            buv = np.where((bd.kind == DIRICHLET)[:, None], bu, 0.0) if len(fv.bc) else bu
             mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n, fv.bc,
                          bmu, fv.blen, fv.bdelta, buv, bd.viscous, H)
-        return H.copy()
+        return H
 
     def advance(self, dt: float) -> None:
         S, fv, bd = self.S, self.fv, self.bd
@@ -215,13 +231,12 @@ class Flow:
             mu_f = self._mu_f
             bmu = mu[fv.bc] if len(fv.bc) else np.zeros(0)
         u = S.u
-        H0 = self._H_of(u, self.rho, mu_f, bmu)
-        u1 = u.copy()
-        u1[:n] = u[:n] + dt * (H0 + self.acc)
+        # Heun: u1 = u + dt (H(u) + R(a)), ut = u + dt/2 (H(u) + H(u1))
+        H0 = self._H_of(u, self.rho, mu_f, bmu, self._H)
+        u1 = fk.heun_stage(u, H0, self.acc, dt, n, np.empty_like(u))
         fv.halo.update(u1)
-        H1 = self._H_of(u1, self.rho, mu_f, bmu)
-        ut = u.copy()
-        ut[:n] = u[:n] + 0.5 * dt * (H0 + H1)
+        H1 = self._H_of(u1, self.rho, mu_f, bmu, self._H1)
+        ut = fk.heun_stage(u, H0, H1, 0.5 * dt, n, np.empty_like(u))
         fv.halo.update(ut)
         tm["momentum"] += time.perf_counter() - t0
         # 3. pressure equation
@@ -231,8 +246,6 @@ class Flow:
         mo.face_interp_normal(ut, fv.fo, fv.fn, fv.fw, fv.fnx, fv.fny, fv.flen, self._phis)
         if self.has_gravity:
             self._phis += dt * fv.flen * self.gn
-        C = self._compressibility()[:n]
-        cdiag = C * fv.vol[:n] / dt
         # boundary faces
         nb = len(fv.bc)
         bphis, bcoef, dirp = np.empty(nb), np.empty(nb), np.empty(nb, dtype=np.bool_)
@@ -241,9 +254,10 @@ class Flow:
                               dirp)
         mo.pressure_convection(self.p, self.phi, fv.fo, fv.fn, n, fv.vol, self._pconv)
         mo.divergence(self._phis, fv.fo, fv.fn, n, fv.bc, bphis, self._div)
-        rhs = cdiag * self.p[:n] - C * fv.vol[:n] * self._pconv - self._div
-        if np.any(dirp):
-            np.add.at(rhs, fv.bc[dirp], bcoef[dirp] * bd.p[dirp])
+        cdiag, rhs = self._cdiag, self._rhs
+        fk.pressure_rhs(S.alpha, self.rho_k, *self._eos_k, len(self.fluids) == 2,
+                        *self._zero_term, fv.vol, dt, self.p, self._pconv, self._div, fv.bc,
+                        dirp, bcoef, bd.p, n, cdiag, rhs)
         self.pressure.assemble(self._coef, cdiag, fv.bc[dirp], bcoef[dirp])
         t1 = time.perf_counter()
         tm["assembly"] += t1 - t0
@@ -254,13 +268,13 @@ class Flow:
         fv.halo.update(self.p)
         # a solved pressure below the Tait limit has no density (the failure is reported
         # by check(), collectively)
-        below = np.flatnonzero(~(pnew > self._p_limit))
-        self._solve_bad = None if len(below) == 0 else (int(below[0]), float(pnew[below[0]]))
+        i = fk.first_not_above(pnew, self._p_limit)
+        self._solve_bad = None if i < 0 else (int(i), float(pnew[i]))
         # 4. corrections
         t0 = time.perf_counter()
         gn = self.gn
-        mo.face_acceleration(self.p, self._rho_f, fv.fo, fv.fn, fv.fdelta, gn, self._af)
-        self.phi[:] = self._phis + dt * fv.flen * (self._af - gn)
+        fk.corrected_fluxes(self.p, self._rho_f, fv.fo, fv.fn, fv.fdelta, gn, self._phis,
+                            fv.flen, dt, self._af, self.phi)
         bacc = np.empty(nb)
         fk.corrected_boundary(bd.kind, DIRICHLET, dirp, ut, fv.bc, fv.blen, fv.bnx, fv.bny,
                               self.bgn, bd.p, self.p, self.rho, fv.bdelta, dt, bphis, bacc,
@@ -268,7 +282,7 @@ class Flow:
         mo.reconstruct(self._af, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
                        fv.blen, bacc, self.r_minv, n, self.acc)
         unew = ut
-        unew[:n] = ut[:n] + dt * self.acc
+        fk.add_scaled(unew, self.acc, dt, n)
         fv.halo.update(unew)
         S.u = unew
         tm["momentum"] += time.perf_counter() - t0
@@ -296,7 +310,7 @@ class Flow:
         :mod:`hybrid.vof_fem.phase_mass`)."""
         S, fv, bd = self.S, self.fv, self.bd
         n = fv.n_own
-        vflux = self.phi * dt
+        vflux = np.multiply(self.phi, dt, out=self._vflux)
         two = len(self.fluids) == 2
         t0 = time.perf_counter()
         if two:
@@ -390,21 +404,27 @@ class Flow:
         S, fv = self.S, self.fv
         n = fv.n_own
         r0, c, g = self._eq
-        m1 = self.mk[1] if len(self.fluids) == 2 else np.zeros(fv.n_ext)
+        two = len(self.fluids) == 2
+        m1 = self.mk[1] if two else np.zeros(fv.n_ext)
+        # in place: a cell's guess is read before its pressure is written
         pm.equilibrium(self.mk[0], m1, fv.vol, self.p, r0, c, g, self.pb, n,
-                       self._palpha[0], self._palpha[1])
-        self.p[:n] = self._palpha[0]
+                       self.p, S.alpha if two else self._palpha[1])
         fv.halo.update(self.p)
-        if len(self.fluids) == 2:
-            S.alpha[:n] = self._palpha[1]
+        if two:
             fv.halo.update(S.alpha)
         self._eos()
         self._mixture()
 
     # ------------------------------------------------------------ state, checks
-    def snapshot(self):
-        return (self.S.u.copy(), self.p.copy(), self.phi.copy(), self.bphi.copy(),
-                self.rho_k.copy(), self.acc.copy(), self.mk.copy())
+    def snapshot(self, into: tuple | None = None) -> tuple:
+        """Copies of the state :meth:`restore` puts back; written into the arrays of an
+        earlier snapshot ``into`` when given (no allocation per step)."""
+        cur = (self.S.u, self.p, self.phi, self.bphi, self.rho_k, self.acc, self.mk)
+        if into is None:
+            return tuple(a.copy() for a in cur)
+        for dst, a in zip(into, cur):
+            np.copyto(dst, a)
+        return into
 
     def restore(self, state) -> None:
         u, p, phi, bphi, rho_k, acc, mk = state

@@ -17,20 +17,143 @@ from hybrid.eos import compressibility, density
 
 
 @njit(cache=True)
-def mixture_compressibility(alpha, rho_k, rho0, c, gamma, two, out):
+def _phase_term(fr, r, rho0, c, gamma, zlo, zhi):
+    r"""``fr psi(r) / r``, one phase's share of the mixture compressibility. With
+    ``fr = 0`` and ``r`` in ``[zlo, zhi]`` (:func:`zero_term_range`) ``psi / r`` is
+    finite, so the term is a signed zero: 0 is returned without the power, and adding
+    either zero to the non-negative sum gives the same bits."""
+    if fr == 0.0 and r >= zlo and r <= zhi:
+        return 0.0
+    return fr * compressibility(r, rho0, c, gamma) / r
+
+
+@njit(cache=True)
+def _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i):
+    """``sum_k alpha_k psi_k(rho_k) / rho_k`` of cell ``i`` (see
+    :func:`mixture_compressibility`)."""
+    a = alpha[i]
+    if two:
+        return (0.0 + _phase_term(a, rho_k[0, i], rho0[0], c[0], gamma[0], zlo[0], zhi[0])
+                + _phase_term(1.0 - a, rho_k[1, i], rho0[1], c[1], gamma[1], zlo[1], zhi[1]))
+    return 0.0 + _phase_term(1.0, rho_k[0, i], rho0[0], c[0], gamma[0], zlo[0], zhi[0])
+
+
+def zero_term_range(rho0: np.ndarray, c: np.ndarray, gamma: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    r"""Per fluid, a density interval ``[rho0/2, 2 rho0]`` on which
+    ``psi(rho) / rho = 1 / (c^2 (rho/rho0)^(gamma-1) rho)`` is finite and far from
+    overflow (checked at both ends; it is monotone in between), so that ``0 psi / rho``
+    is a signed zero there; an empty interval when it is not (odd constants).
+    :func:`mixture_compressibility` skips absent phases inside it."""
+    k = len(rho0)
+    lo, hi = np.full(k, np.inf), np.full(k, -np.inf)
+    for j in range(k):
+        ends = (0.5 * rho0[j], 2.0 * rho0[j])
+        try:
+            vals = [compressibility(r, rho0[j], c[j], gamma[j]) / r for r in ends]
+        except ZeroDivisionError:  # the power underflowed to 0
+            continue
+        if all(np.isfinite(v) and 1e-250 < abs(v) < 1e250 for v in vals):
+            lo[j], hi[j] = ends
+    return lo, hi
+
+
+@njit(cache=True)
+def mixture_compressibility(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, out):
     r"""``out = sum_k alpha_k psi_k(rho_k) / rho_k`` per cell (``alpha_1 = 1 - alpha``;
-    one fluid: ``alpha_0 = 1``), ``psi`` of :func:`hybrid.eos.compressibility`."""
-    K = rho_k.shape[0]
+    one fluid: ``alpha_0 = 1``), ``psi`` of :func:`hybrid.eos.compressibility`;
+    ``zlo, zhi`` of :func:`zero_term_range` (absent phases there cost no power)."""
     for i in range(out.shape[0]):
-        acc = 0.0
-        for k in range(K):
-            if two:
-                fr = alpha[i] if k == 0 else 1.0 - alpha[i]
-            else:
-                fr = 1.0
-            r = rho_k[k, i]
-            acc += fr * compressibility(r, rho0[k], c[k], gamma[k]) / r
-        out[i] = acc
+        out[i] = _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i)
+    return out
+
+
+@njit(cache=True)
+def pressure_rhs(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, vol, dt, p, pconv, div, bc,
+                 dirp, bcoef, b_p, n, cdiag, rhs):
+    r"""Diagonal and right-hand side of the pressure equation on owned cells
+    ``i < n``, with ``C_i`` of :func:`mixture_compressibility`:
+
+    .. math:: d_i = C_i V_i / \delta t, \qquad
+              b_i = d_i p_i - C_i V_i (u\cdot\nabla p)_i - (\nabla\cdot\Phi)_i
+
+    plus, in face order, ``bcoef_j p_b,j`` on the cells of the Dirichlet-pressure
+    boundary faces (``dirp``), as ``np.add.at`` added them."""
+    for i in range(n):
+        C = _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i)
+        cdiag[i] = C * vol[i] / dt
+        rhs[i] = cdiag[i] * p[i] - C * vol[i] * pconv[i] - div[i]
+    for j in range(bc.shape[0]):
+        if dirp[j]:
+            rhs[bc[j]] += bcoef[j] * b_p[j]
+
+
+@njit(cache=True)
+def heun_stage(u, a, b, h, n, out):
+    """``out[:n] = u[:n] + h (a + b)`` (rows of ``a, b`` are the owned cells), the halo
+    rows of ``u`` copied (the predictor's stage velocities)."""
+    for i in range(n):
+        for k in range(u.shape[1]):
+            out[i, k] = u[i, k] + h * (a[i, k] + b[i, k])
+    for i in range(n, u.shape[0]):
+        for k in range(u.shape[1]):
+            out[i, k] = u[i, k]
+    return out
+
+
+@njit(cache=True)
+def add_scaled(x, y, h, n):
+    """``x[:n] += h y`` (``x[i] = x[i] + h y[i]``)."""
+    for i in range(n):
+        for k in range(x.shape[1]):
+            x[i, k] = x[i, k] + h * y[i, k]
+
+
+@njit(cache=True)
+def boundary_velocities(has_u, b_u, u, bc, dirichlet, bu, buv):
+    """Boundary-face velocities of the momentum terms: ``bu`` the face's ``u`` where
+    given, else its cell's; ``buv`` that on Dirichlet faces, 0 on walls."""
+    for j in range(bc.shape[0]):
+        for k in range(2):
+            v = b_u[j, k] if has_u[j] else u[bc[j], k]
+            bu[j, k] = v
+            buv[j, k] = v if dirichlet[j] else 0.0
+
+
+@njit(cache=True)
+def corrected_fluxes(p, rho_f, fo, fn, fdelta, gn, phis, flen, dt, af, phi):
+    r"""Face accelerations ``a_f = g.e_f - (p_N - p_P) / (rho_f delta_f)`` and the
+    corrected fluxes ``Phi_f = Phi~_f + dt L_f (a_f - g.e_f)``."""
+    for f in range(fo.shape[0]):
+        af[f] = gn[f] - (p[fn[f]] - p[fo[f]]) / (rho_f[f] * fdelta[f])
+        phi[f] = phis[f] + dt * flen[f] * (af[f] - gn[f])
+
+
+@njit(cache=True)
+def first_not_above(x, limit):
+    """Index of the first ``x[i]`` not above ``limit`` (NaN included), or -1."""
+    for i in range(x.shape[0]):
+        if not x[i] > limit:
+            return i
+    return -1
+
+
+@njit(cache=True)
+def eos_base(p, pb, gamma, k, out):
+    r"""``out = (p - p_b) gamma / k + 1`` (``k = rho0 c^2``), NaN where it is not
+    positive: the base of the Tait density ``rho0 out^(1/gamma)``, whose power stays
+    NumPy's (see the module docstring)."""
+    for i in range(p.shape[0]):
+        v = (p[i] - pb) * gamma / k + 1.0
+        out[i] = v if v > 0.0 else np.nan
+    return out
+
+
+@njit(cache=True)
+def mixture(a, x0, x1, out):
+    """``out = a x0 + (1 - a) x1`` per cell."""
+    for i in range(out.shape[0]):
+        out[i] = a[i] * x0[i] + (1.0 - a[i]) * x1[i]
     return out
 
 

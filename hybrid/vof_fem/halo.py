@@ -11,6 +11,19 @@ from __future__ import annotations
 
 import numpy as np
 from mpi4py import MPI
+from numba import njit
+
+
+@njit(cache=True)
+def copy_rows(a, dst, src):
+    """``a[dst[r]] = a[src[r]]`` row by row for a 2-D ``a``: the serial update, whose
+    sources (owned rows) and destinations (halo rows) are disjoint, so the order does
+    not matter and this equals NumPy's ``a[dst] = a[src]``."""
+    for r in range(dst.shape[0]):
+        d = dst[r]
+        s = src[r]
+        for k in range(a.shape[1]):
+            a[d, k] = a[s, k]
 
 
 class Halo:
@@ -50,7 +63,10 @@ class Halo:
         if self.n_halo == 0 and not self.parallel:
             return
         if not self.parallel:
-            a[self.recv_slots] = a[self.send_idx]
+            if a.flags.c_contiguous:  # a view of rows: no copy, and one compiled loop
+                copy_rows(a.reshape(a.shape[0], -1), self.recv_slots, self.send_idx)
+            else:
+                a[self.recv_slots] = a[self.send_idx]
             return
         k = 1 if a.ndim == 1 else int(np.prod(a.shape[1:]))
         send = np.ascontiguousarray(a[self.send_idx]).reshape(-1)

@@ -137,7 +137,7 @@ class VoFSolver:
         return self._prescribed_dt()
 
     def advance(self, dt: float) -> None:
-        self._last_good = self._state()
+        self._last_good = self._state(self._last_good)
         if self.flow is not None:
             self.flow.advance(dt)
         else:
@@ -413,9 +413,15 @@ class VoFSolver:
         if first is not None:
             raise SolverFailure(first, step=self.step_index, t=self.t)
 
-    def _state(self):
-        rest = self.flow.snapshot() if self.flow is not None else None
-        return (self.t, self.step_index, self.alpha.copy(), rest)
+    def _state(self, into: tuple | None = None) -> tuple:
+        """``(t, step, alpha, flow state)`` copied, into the arrays of an earlier
+        state ``into`` when given."""
+        if into is None:
+            rest = self.flow.snapshot() if self.flow is not None else None
+            return (self.t, self.step_index, self.alpha.copy(), rest)
+        np.copyto(into[2], self.alpha)
+        rest = self.flow.snapshot(into[3]) if self.flow is not None else None
+        return (self.t, self.step_index, into[2], rest)
 
     def _mixture_density_const(self) -> np.ndarray:
         r = [f.rho0 for f in self.scene.fluids]

@@ -23,7 +23,10 @@ def test_mixture_compressibility_equals_numpy():
     for fluids in ([(1.0, 10.0, 7.15), (2.0, 14.1, 7.0)], [(1000.0, 40.0, 7.0)]):
         rho_k = np.array([f[0] * (1 + 1e-3 * rng.standard_normal(n)) for f in fluids])
         const = [np.array([f[a] for f in fluids]) for a in range(3)]
-        out = fk.mixture_compressibility(alpha, rho_k, *const, len(fluids) == 2, np.empty(n))
+        zero = fk.zero_term_range(*const)
+        assert np.all(zero[0] == 0.5 * const[0]) and np.all(zero[1] == 2.0 * const[0])
+        out = fk.mixture_compressibility(alpha, rho_k, *const, len(fluids) == 2, *zero,
+                                         np.empty(n))
         assert np.array_equal(out, _compressibility_reference(alpha, rho_k, fluids))
 
 
@@ -227,3 +230,131 @@ def test_negative_gather_and_clip_equal_numpy():
     r = m.copy()
     r[:n][r[:n] < 0.0] = 0.0
     assert np.array_equal(c, r) and (c[n:] < 0).any()
+
+
+def test_absent_phase_skip_keeps_the_bits():
+    """Pure cells with the absent phase's density inside, outside and NaN of the
+    zero-term range; constants whose range is empty (0 psi / rho would be NaN)."""
+    rng = np.random.default_rng(9)
+    n = 3000
+    alpha = rng.uniform(0, 1, n)
+    alpha[: n // 2] = rng.integers(0, 2, n // 2)
+    for fluids in ([(1.0, 10.0, 7.0), (1.0, 10.0, 7.0)], [(1.0, 10.0, 7.15), (2.0, 14.1, 900.0)]):
+        const = [np.array([f[a] for f in fluids]) for a in range(3)]
+        rho_k = const[0][:, None] * rng.uniform(0.5, 3.0, (2, n))
+        rho_k[:, :20] = np.nan
+        rho_k[0, 20:40] = 1e-3
+        zero = fk.zero_term_range(*const)
+        out = fk.mixture_compressibility(alpha, rho_k, *const, True, *zero, np.empty(n))
+        with np.errstate(all="ignore"):
+            ref = _compressibility_reference(alpha, rho_k, fluids)
+        assert np.array_equal(out, ref, equal_nan=True)
+    # gamma = 900: psi(rho0 / 2) / rho ~ 1e268, beyond the margin: no skipping there
+    assert zero[0][1] == np.inf and zero[0][0] == 0.5
+
+
+def test_pressure_rhs_equals_numpy():
+    rng = np.random.default_rng(10)
+    n, ne, nb = 400, 450, 60
+    for fluids in ([(1.0, 10.0, 7.15), (2.0, 14.1, 7.0)], [(1000.0, 40.0, 7.0)]):
+        two = len(fluids) == 2
+        const = [np.array([f[a] for f in fluids]) for a in range(3)]
+        alpha = rng.uniform(0, 1, ne)
+        alpha[::3] = rng.integers(0, 2, len(alpha[::3]))
+        rho_k = const[0][:, None] * (1 + 1e-3 * rng.standard_normal((len(fluids), ne)))
+        vol = rng.uniform(0.5, 1.5, ne)
+        p, pconv, div = rng.normal(size=ne), rng.normal(size=n), rng.normal(size=n)
+        bc = rng.integers(0, n, nb)
+        dirp = rng.uniform(size=nb) < 0.5
+        bcoef, b_p = rng.normal(size=nb), rng.normal(size=nb)
+        dt = 0.013
+        # reference: Flow.advance before the kernel
+        C = _compressibility_reference(alpha, rho_k, fluids)[:n]
+        cdiag = C * vol[:n] / dt
+        rhs = cdiag * p[:n] - C * vol[:n] * pconv - div
+        np.add.at(rhs, bc[dirp], bcoef[dirp] * b_p[dirp])
+        o_cdiag, o_rhs = np.empty(n), np.empty(n)
+        fk.pressure_rhs(alpha, rho_k, *const, two, *fk.zero_term_range(*const), vol, dt, p,
+                        pconv, div, bc, dirp, bcoef, b_p, n, o_cdiag, o_rhs)
+        assert np.array_equal(o_cdiag, cdiag) and np.array_equal(o_rhs, rhs)
+
+
+def test_predictor_and_correction_passes_equal_numpy():
+    rng = np.random.default_rng(11)
+    n, ne, nf, nb = 300, 340, 700, 50
+    u = rng.normal(size=(ne, 2))
+    H0, H1, acc = (rng.normal(size=(n, 2)) for _ in range(3))
+    dt = 0.021
+    ref1 = u.copy()
+    ref1[:n] = u[:n] + dt * (H0 + acc)
+    ref2 = u.copy()
+    ref2[:n] = u[:n] + 0.5 * dt * (H0 + H1)
+    assert np.array_equal(fk.heun_stage(u, H0, acc, dt, n, np.empty_like(u)), ref1)
+    assert np.array_equal(fk.heun_stage(u, H0, H1, 0.5 * dt, n, np.empty_like(u)), ref2)
+    x = ref2.copy()
+    ref3 = ref2.copy()
+    ref3[:n] = ref2[:n] + dt * acc
+    fk.add_scaled(x, acc, dt, n)
+    assert np.array_equal(x, ref3)
+    # face accelerations and corrected fluxes
+    fo, fn = rng.integers(0, ne, nf), rng.integers(0, ne, nf)
+    p, rho_f = rng.normal(size=ne), rng.uniform(1, 2, nf)
+    fdelta, gn = rng.uniform(0.1, 0.2, nf), rng.normal(size=nf)
+    phis, flen = rng.normal(size=nf), rng.uniform(0.5, 1, nf)
+    af_ref = gn - (p[fn] - p[fo]) / (rho_f * fdelta)
+    phi_ref = phis + dt * flen * (af_ref - gn)
+    af, phi = np.empty(nf), np.empty(nf)
+    fk.corrected_fluxes(p, rho_f, fo, fn, fdelta, gn, phis, flen, dt, af, phi)
+    assert np.array_equal(af, af_ref) and np.array_equal(phi, phi_ref)
+    # boundary velocities of the momentum terms
+    has_u = rng.uniform(size=nb) < 0.5
+    b_u = rng.normal(size=(nb, 2))
+    bc = rng.integers(0, n, nb)
+    dirichlet = rng.uniform(size=nb) < 0.5
+    bu_ref = np.where(has_u[:, None], b_u, u[bc])
+    buv_ref = np.where(dirichlet[:, None], bu_ref, 0.0)
+    bu, buv = np.empty((nb, 2)), np.empty((nb, 2))
+    fk.boundary_velocities(has_u, b_u, u, bc, dirichlet, bu, buv)
+    assert np.array_equal(bu, bu_ref) and np.array_equal(buv, buv_ref)
+    assert np.array_equal(np.signbit(buv), np.signbit(buv_ref))
+
+
+def test_first_not_above_equals_flatnonzero():
+    rng = np.random.default_rng(12)
+    x = rng.normal(size=500)
+    for case in range(4):
+        y = x.copy() + 10.0
+        if case == 1:
+            y[77] = -1.0
+        elif case == 2:
+            y[300] = np.nan
+        elif case == 3:
+            y[400], y[20] = 0.0, -5.0
+        below = np.flatnonzero(~(y > 0.0))
+        assert fk.first_not_above(y, 0.0) == (int(below[0]) if len(below) else -1)
+
+
+def test_eos_and_mixture_equal_numpy():
+    """The Tait density as Flow._eos computes it (base by the kernel, NumPy's power in
+    place) against the expression it replaced; the mixture density likewise."""
+    rng = np.random.default_rng(13)
+    n = 5003
+    for r0, c, g in ((1.0, 10.0, 7.0), (2.0, 14.1, 7.15), (1000.0, 40.0, 1.4)):
+        pb = 0.37
+        p = pb + r0 * c * c * rng.normal(0.0, 0.01, n)
+        p[:5] = [np.nan, pb - 2 * r0 * c * c / g, pb - r0 * c * c / g, np.inf, pb]
+        base = (p - pb) * g / (r0 * c * c) + 1.0
+        with np.errstate(invalid="ignore"):
+            ref = r0 * np.where(base > 0, base, np.nan) ** (1.0 / g)
+        buf, out = np.empty(n), np.empty(n)
+        fk.eos_base(p, pb, g, r0 * c * c, buf)
+        with np.errstate(invalid="ignore"):
+            np.power(buf, 1.0 / g, out=buf)
+        np.multiply(buf, r0, out=out)
+        assert np.array_equal(out, ref, equal_nan=True)
+        assert np.isnan(out[:3]).all() and np.isfinite(out[5:]).all()
+    a = rng.uniform(0, 1, n)
+    x0, x1 = rng.normal(size=n), rng.normal(size=n)
+    ref = np.empty(n)
+    np.add(a * x0, (1.0 - a) * x1, out=ref)
+    assert np.array_equal(fk.mixture(a, x0, x1, np.empty(n)), ref)

@@ -42,6 +42,12 @@ def test_equilibrium_matches_bisection_reference():
          for k in range(2)]
     np.testing.assert_allclose(m0[mix] / r[0] + m1[mix] / r[1], vol[mix], rtol=1e-13)
     assert np.all(al[:10] == 0.0) and np.all(al[10:20] == 1.0)
+    # in place (Flow._equilibrium: the guess array receives the pressure): the same bits
+    guess = pb + 0.01 * rng.normal(size=n)
+    p1, a1 = np.zeros(n), np.zeros(n)
+    pm.equilibrium(m0, m1, vol, guess, rho0, c, gamma, pb, n, p1, a1)
+    pm.equilibrium(m0, m1, vol, guess, rho0, c, gamma, pb, n, guess, al)
+    assert np.array_equal(guess, p1) and np.array_equal(al, a1)
 
 
 def test_mass_floor_matches_reference_and_conserves():
