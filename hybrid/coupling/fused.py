@@ -34,6 +34,31 @@ def ghost_fluid_density(p, alpha, rho0_f, c_f, gamma_f, p_b, fl_out, rho_out):
 
 
 @njit(cache=True)
+def set_ghost_rows(rows, gi, u_g, fl_g, rho_g, area, u, fluid, rho, m):
+    """Ghost particle rows ``rows[j]`` take ghost ``gi[j]``'s ``u``, fluid and density,
+    and the mass ``rho area`` (``P.u[rows] = u_g[gi]``, ..., ``P.m[rows] = P.rho[rows]
+    area``)."""
+    for j in range(rows.shape[0]):
+        i = rows[j]
+        g = gi[j]
+        u[i, 0] = u_g[g, 0]
+        u[i, 1] = u_g[g, 1]
+        fluid[i] = fl_g[g]
+        rho[i] = rho_g[g]
+        m[i] = rho[i] * area
+
+
+@njit(cache=True)
+def segment_densities(p_s, rho0_f, c_f, gamma_f, p_b, out):
+    """``out[s, k] = rho_k(p_s)`` by each fluid's EOS (:func:`hybrid.eos.density`; the
+    columns ``np.column_stack`` of its array calls made)."""
+    for s in range(p_s.shape[0]):
+        for k in range(out.shape[1]):
+            out[s, k] = density(p_s[s], rho0_f[k], c_f[k], gamma_f[k], p_b)
+    return out
+
+
+@njit(cache=True)
 def refresh_fluid_rows(n, first, sel, rho, m, p, V, fluid, kind, rho0_f, c_f, gamma_f, p_b):
     """After the exchange: ``V_i = m_i / rho_i`` for every particle ``i < n`` of kind
     ``sel``, and ``p_i = p(rho_i)`` for those at ``i >= first`` only (rows appended by

@@ -295,10 +295,20 @@ def _shepard_states(targets, x, u, p, V, fluid, H, lo, ncell, h_cell, period, or
             out[t, k] = out[t, k] / s if s > 0.0 else np.nan
 
 
+def shepard_grid(box: tuple, H: float, period: tuple[float, float] = (0.0, 0.0)) -> tuple:
+    """The binning of :func:`shepard_particles` for a fixed ``box``, ``H`` and
+    ``period``: ``(lo, hi, tol, ncell, h_cell, per)``, computed once by a caller that
+    interpolates every step (the coupled stepper)."""
+    per = np.asarray(period, dtype=float)
+    lo, hi = np.asarray(box[0], float), np.asarray(box[1], float)
+    ncell, h_cell = _grid(lo, hi, H, per)
+    return lo, hi, 1e-12 * (hi - lo), ncell, h_cell, per
+
+
 def shepard_particles(targets: np.ndarray, rows: np.ndarray, x: np.ndarray, u: np.ndarray,
                       p: np.ndarray, V: np.ndarray, fluid: np.ndarray, n_fluids: int,
-                      H: float, box: tuple, period: tuple[float, float] = (0.0, 0.0)
-                      ) -> tuple[np.ndarray, np.ndarray]:
+                      H: float, box: tuple, period: tuple[float, float] = (0.0, 0.0),
+                      grid: tuple | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Shepard ``[p, u_x, u_y, alpha_0..alpha_{F-1}]`` at ``targets`` straight from
     particle arrays: the particles ``rows`` (ascending indices), with their pressure
     ``p`` and volume ``V`` and a one-hot ``alpha`` in their fluid; the quintic shape
@@ -310,17 +320,19 @@ def shepard_particles(targets: np.ndarray, rows: np.ndarray, x: np.ndarray, u: n
     add nothing to any sum, so the result does not change
     (:meth:`hybrid.coupling.proximity.PointGrid.rows` finds the others).
 
+    ``grid``: :func:`shepard_grid` of ``box, H, period``, if already computed.
+
     Returns
     -------
     values : (T, 3 + F); NaN where a target has no neighbour.
     weight : (T,) ``sum_j V_j w(q_ij)``.
     """
     targets = np.ascontiguousarray(targets, dtype=float)
-    per = np.asarray(period, dtype=float)
-    lo, hi = np.asarray(box[0], float), np.asarray(box[1], float)
-    ncell, h_cell = _grid(lo, hi, H, per)
-    order, start, outside = _bin_rows(x, np.asarray(rows, dtype=np.int64), lo, hi,
-                                      1e-12 * (hi - lo), ncell, h_cell)
+    if grid is None:
+        grid = shepard_grid(box, H, period)
+    lo, hi, tol, ncell, h_cell, per = grid
+    order, start, outside = _bin_rows(x, np.asarray(rows, dtype=np.int64), lo, hi, tol,
+                                      ncell, h_cell)
     if outside:
         raise ValueError("shepard: particles outside box")
     out = np.empty((len(targets), 3 + int(n_fluids)))

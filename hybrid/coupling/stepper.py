@@ -28,10 +28,11 @@ from numba import njit
 from hybrid.coupling.decomposition import (WholeLayer, gather_layer, layer_rows,
                                            merge_light_distributed)
 from hybrid.coupling.exchange import InterfaceExchange
-from hybrid.coupling.fused import facet_data, ghost_fluid_density, refresh_fluid_rows
+from hybrid.coupling.fused import (facet_data, ghost_fluid_density, refresh_fluid_rows,
+                                   segment_densities, set_ghost_rows)
 from hybrid.coupling.proximity import PointGrid, periodic_images
 from hybrid.coupling.region import rows_outside_box
-from hybrid.coupling.shepard import shepard_particles
+from hybrid.coupling.shepard import shepard_grid, shepard_particles
 from hybrid.eos import density
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
@@ -175,6 +176,7 @@ class CoupledStepper:
         # the particles a segment's Shepard sum can see: within H of a segment or of
         # one of its periodic images
         self._shepard_grid = PointGrid(periodic_images(self.seg_x, period), self.H)
+        self._shepard_bins = shepard_grid(box, self.H, period)
         # ghosts go first, so that removing and appending fluid particles never moves
         # them: their rows stay [0, G) (migration keeps the order of the rows it keeps,
         # and ghosts never leave their slab). Global ids: ghosts N..N+G-1, then the SPH
@@ -232,15 +234,15 @@ class CoupledStepper:
         # evaluates the EOS of every fluid particle, and the ghosts' at the step's start
         rows = self._shepard_grid.rows(Q.x, n, Q.kind, _SHEPARD_KINDS)
         out, wsum = shepard_particles(self.seg_x, rows, Q.x, Q.u, Q.p, Q.V, Q.fluid, self.F,
-                                      self.H, self.box, self.period)
+                                      self.H, self.box, self.period, self._shepard_bins)
         if np.any(wsum <= 0):
             bad = int(np.flatnonzero(wsum <= 0)[0])
             raise SolverFailure(f"coupled step {self.step_index + 1} t={self.t:.6g}: segment "
                                 f"{bad} at {tuple(self.seg_x[bad])} has no SPH neighbour",
                                 self.step_index + 1, self.t)
         p_s, u_s, a_s = out[:, 0], out[:, 1:3], out[:, 3:]
-        rho_s = np.column_stack([density(p_s, s.rho0_f[k], s.c_f[k], s.gamma_f[k], s.p_b)
-                                 for k in range(self.F)])
+        rho_s = segment_densities(p_s, s.rho0_f, s.c_f, s.gamma_f, s.p_b,
+                                  np.empty((len(p_s), self.F)))
         return p_s, u_s, a_s, rho_s
 
     def _set_ghosts(self) -> None:
@@ -254,11 +256,8 @@ class CoupledStepper:
         fl_g, rho_g = ghost_fluid_density(p_g, a_g, s.rho0_f, s.c_f, s.gamma_f, s.p_b,
                                           np.empty(G, np.int32), np.empty(G))
         g = self.ghosts
-        gi = self.ghost_idx
-        P.u[g] = u_g[gi]
-        P.fluid[g] = fl_g[gi]
-        P.rho[g] = rho_g[gi]
-        P.m[g] = P.rho[g] * self._cell_area
+        set_ghost_rows(np.arange(g.start, g.stop), self.ghost_idx, u_g, fl_g, rho_g,
+                       self._cell_area, P.u, P.fluid, P.rho, P.m)
         if P.n_halo:
             h = P.n_own + np.flatnonzero(P.kind[P.n_own:P.n] == GHOST)
             k = P.gid[h] - self.gid0

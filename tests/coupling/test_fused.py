@@ -67,3 +67,39 @@ def test_facet_data_equals_bincounts():
                            np.empty((nf, 2)), np.empty((nf, F)), np.empty((nf, F)))
     for a, b in zip(out, (pf, uf, af, dm)):
         assert np.array_equal(a, b)
+
+
+def test_segment_densities_equal_column_stack_of_eos():
+    rng = np.random.default_rng(7)
+    S = 300
+    p_s = PB + 0.5 * rng.normal(size=S)
+    for F in (1, 2):
+        ref = np.column_stack([density(p_s, RHO0[k], C[k], GAMMA[k], PB) for k in range(F)])
+        out = fused.segment_densities(p_s, RHO0[:F], C[:F], GAMMA[:F], PB, np.empty((S, F)))
+        assert np.array_equal(out, ref)
+    # a strided column (the stepper's p_s is a column of the Shepard output)
+    cols = rng.normal(size=(S, 5))
+    cols[:, 0] = p_s
+    out = fused.segment_densities(cols[:, 0], RHO0, C, GAMMA, PB, np.empty((S, 2)))
+    assert np.array_equal(out, np.column_stack([density(p_s, RHO0[k], C[k], GAMMA[k], PB)
+                                                for k in range(2)]))
+
+
+def test_set_ghost_rows_equals_fancy_assignment():
+    rng = np.random.default_rng(8)
+    N, G = 900, 120
+    u, fluid = rng.normal(size=(N, 2)), rng.integers(0, 2, N).astype(np.int32)
+    rho, m = rng.uniform(1, 2, N), rng.uniform(1, 2, N)
+    rows = np.arange(10, 10 + G // 2)
+    gi = rng.choice(G, len(rows), replace=False)
+    u_g, fl_g = rng.normal(size=(G, 2)), rng.integers(0, 2, G).astype(np.int32)
+    rho_g = rng.uniform(1, 2, G)
+    area = 0.013
+    ref = [a.copy() for a in (u, fluid, rho, m)]
+    ref[0][rows] = u_g[gi]
+    ref[1][rows] = fl_g[gi]
+    ref[2][rows] = rho_g[gi]
+    ref[3][rows] = ref[2][rows] * area
+    fused.set_ghost_rows(rows, gi, u_g, fl_g, rho_g, area, u, fluid, rho, m)
+    for a, b in zip((u, fluid, rho, m), ref):
+        assert np.array_equal(a, b)

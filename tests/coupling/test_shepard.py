@@ -143,6 +143,12 @@ def test_shepard_particles_matches_gathered_values(F, period):
     box = ((0.0, 0.0), (1.0, 1.0))
     rows = np.flatnonzero(np.isin(kind[:n], kinds))
     fast, wf = shepard_particles(targets, rows, x, u, p, V, fluid, F, H, box, period)
+    # the binning computed once and passed (as the stepper does): the same bits
+    from hybrid.coupling.shepard import shepard_grid
+
+    pre = shepard_particles(targets, rows, x, u, p, V, fluid, F, H, box, period,
+                            shepard_grid(box, H, period))
+    assert np.array_equal(pre[0], fast, equal_nan=True) and np.array_equal(pre[1], wf)
     xs, vals, vol = segment_values_reference(n, x, u, rho, m, fluid, kind, kinds, rho0, c,
                                              gamma, p_b, F)
     assert len(xs) == np.count_nonzero(kind[:n] <= 1) and np.all(vals[:, 3:].sum(axis=1) == 1)
