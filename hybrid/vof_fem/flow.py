@@ -192,8 +192,8 @@ class Flow:
 
                 self._h2 = comm.allreduce(float(np.min(fv.vol[:n])) if n else np.inf,
                                           op=MPI.MIN)
-            nu = np.max([f.mu / f.rho0 for f in self.fluids])
-            dt = min(dt, 0.2 * self._h2 / nu)
+                self._nu = np.max([f.mu / f.rho0 for f in self.fluids])
+            dt = min(dt, 0.2 * self._h2 / self._nu)
         return float(min(dt, tm.t_end))
 
     def _H_of(self, u: np.ndarray, rho: np.ndarray, mu_f: np.ndarray | None,
@@ -379,10 +379,12 @@ class Flow:
             m = self.mk[k]
             total = None
             buf = self._negbuf
+            q = -1  # how many negative masses buf holds for the current m (-1: stale)
             for _ in range(FLOOR_SWEEPS):
                 # the negative masses gathered in cell order: NumPy's sum over them is
                 # that of m[:n][m[:n] < 0] (the same array, the same pairwise sum)
-                neg = float(-buf[:fk.gather_negative(m, n, buf)].sum()) if n else 0.0
+                q = fk.gather_negative(m, n, buf) if n else 0
+                neg = float(-buf[:q].sum()) if n else 0.0
                 neg = comm.allreduce(neg) if parallel else neg
                 if neg == 0.0:
                     break
@@ -394,7 +396,9 @@ class Flow:
                 fv.halo.update(m)
                 pm.mass_floor(m, fv.nvert, fv.fo, fv.fn, n, self._mwork)
                 m[:n] = self._mwork
-            q = fk.gather_negative(m, n, buf)
+                q = -1
+            if q < 0:  # swept since the last gather
+                q = fk.gather_negative(m, n, buf)
             if q:
                 self.mass_clipped[k] += -float(buf[:q].sum())
                 fk.clip_negative(m, n)

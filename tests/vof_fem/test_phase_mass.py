@@ -139,3 +139,61 @@ def test_transport_traces_only_faces_near_the_interface_with_the_same_bits():
     near = np.count_nonzero(plic[:, 0] == 1)  # mixed cells exist: the list is not empty
     assert near > 0
     np.testing.assert_array_equal(s.flux, ref)
+
+
+def _floor_reference(fl):
+    """Flow._floor as it was before the gather of the last pass was reused."""
+    from hybrid.vof_fem import flow_kernels as fk
+    from hybrid.vof_fem.flow import FLOOR_DUST, FLOOR_SWEEPS
+
+    fv = fl.fv
+    n = fv.n_own
+    for k in range(len(fl.fluids)):
+        m = fl.mk[k]
+        total = None
+        buf = np.zeros(n)
+        for _ in range(FLOOR_SWEEPS):
+            neg = float(-buf[:fk.gather_negative(m, n, buf)].sum()) if n else 0.0
+            if neg == 0.0:
+                break
+            if total is None:
+                total = float(np.abs(m[:n]).sum())
+            if neg <= FLOOR_DUST * total:
+                break
+            fv.halo.update(m)
+            pm.mass_floor(m, fv.nvert, fv.fo, fv.fn, n, fl._mwork)
+            m[:n] = fl._mwork
+        q = fk.gather_negative(m, n, buf)
+        if q:
+            fl.mass_clipped[k] += -float(buf[:q].sum())
+            fk.clip_negative(m, n)
+
+
+def test_floor_equals_the_pass_it_replaced():
+    """No negative mass, round-off dust only (clipped at once), and a deficit that the
+    sweeps repair: masses and the clipped amount bit for bit as before."""
+    from hybrid.run import build_solver
+    from hybrid.scenes import make
+
+    s = build_solver(make("kelvin_helmholtz", {"mode": "vof", "resolution": 24}))
+    fl = s.flow
+    n = s.fv.n_own
+    rng = np.random.default_rng(4)
+    base = fl.mk.copy()
+    for case in range(3):
+        mk = base.copy()
+        if case == 1:
+            mk[1, rng.choice(n, 7, replace=False)] = -1e-19
+        elif case == 2:
+            mk[0, rng.choice(n, 5, replace=False)] = -1e-3 * base[0].max()
+            mk[1, rng.choice(n, 3, replace=False)] = -1e-20
+        out = []
+        for f in (fl._floor, lambda: _floor_reference(fl)):
+            fl.mk[:] = mk
+            fl.mass_clipped[:] = 0.0
+            f()
+            out.append((fl.mk.copy(), fl.mass_clipped.copy()))
+        assert np.array_equal(out[0][0], out[1][0])
+        assert np.array_equal(out[0][1], out[1][1])
+        assert (out[0][1] > 0).any() == (case > 0)
+        assert (out[0][0][:, :n] >= 0).all()
