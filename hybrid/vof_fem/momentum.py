@@ -62,19 +62,38 @@ def ls_gradient(q, fo, fn, cx, cy, minv, n_own, out):
         for k in range(K):
             out[c, k, 0] = 0.0
             out[c, k, 1] = 0.0
-    for f in range(fo.shape[0]):
-        o = fo[f]
-        s = fn[f]
-        dx = cx[s] - cx[o]
-        dy = cy[s] - cy[o]
-        for k in range(K):
-            dq = q[s, k] - q[o, k]
+    if K == 2:  # velocities: the column loop unrolled (each sum in the same face order)
+        for f in range(fo.shape[0]):
+            o = fo[f]
+            s = fn[f]
+            dx = cx[s] - cx[o]
+            dy = cy[s] - cy[o]
+            dq0 = q[s, 0] - q[o, 0]
+            dq1 = q[s, 1] - q[o, 1]
             if o < n_own:
-                out[o, k, 0] += dx * dq
-                out[o, k, 1] += dy * dq
+                out[o, 0, 0] += dx * dq0
+                out[o, 0, 1] += dy * dq0
+                out[o, 1, 0] += dx * dq1
+                out[o, 1, 1] += dy * dq1
             if s < n_own:
-                out[s, k, 0] += dx * dq
-                out[s, k, 1] += dy * dq
+                out[s, 0, 0] += dx * dq0
+                out[s, 0, 1] += dy * dq0
+                out[s, 1, 0] += dx * dq1
+                out[s, 1, 1] += dy * dq1
+    else:
+        for f in range(fo.shape[0]):
+            o = fo[f]
+            s = fn[f]
+            dx = cx[s] - cx[o]
+            dy = cy[s] - cy[o]
+            for k in range(K):
+                dq = q[s, k] - q[o, k]
+                if o < n_own:
+                    out[o, k, 0] += dx * dq
+                    out[o, k, 1] += dy * dq
+                if s < n_own:
+                    out[s, k, 0] += dx * dq
+                    out[s, k, 1] += dy * dq
     for c in range(n_own):
         for k in range(K):
             bx = out[c, k, 0]
@@ -89,19 +108,23 @@ def convection(u, grad, phi, fo, fn, fmx, fmy, cx, cy, vol, n_own, bc, bphi, bu,
 
     Boundary faces: inflow (``bphi < 0``) brings ``bu``; outflow adds nothing.
     """
-    for f in range(fo.shape[0]):
+    for f in range(fo.shape[0]):  # both components per face, each sum in face order
         o = fo[f]
         q = fn[f]
         ph = phi[f]
         up = o if ph >= 0.0 else q
         rx = fmx[f] - cx[up]
         ry = fmy[f] - cy[up]
-        for k in range(2):
-            uf = u[up, k] + grad[up, k, 0] * rx + grad[up, k, 1] * ry
-            if o < n_own:
-                out[o, k] -= ph * (uf - u[o, k]) / vol[o]
-            if q < n_own:
-                out[q, k] += ph * (uf - u[q, k]) / vol[q]
+        uf0 = u[up, 0] + grad[up, 0, 0] * rx + grad[up, 0, 1] * ry
+        uf1 = u[up, 1] + grad[up, 1, 0] * rx + grad[up, 1, 1] * ry
+        if o < n_own:
+            v = vol[o]
+            out[o, 0] -= ph * (uf0 - u[o, 0]) / v
+            out[o, 1] -= ph * (uf1 - u[o, 1]) / v
+        if q < n_own:
+            v = vol[q]
+            out[q, 0] += ph * (uf0 - u[q, 0]) / v
+            out[q, 1] += ph * (uf1 - u[q, 1]) / v
     for j in range(bc.shape[0]):
         c = bc[j]
         if bphi[j] < 0.0:
@@ -116,16 +139,20 @@ def viscosity(u, mu_f, rho, fo, fn, flen, fdelta, vol, n_own, bc, bmu, blen, bde
 
     Boundary faces with ``bvisc[j]`` take the wall/Dirichlet velocity ``bu[j]``.
     """
-    for f in range(fo.shape[0]):
+    for f in range(fo.shape[0]):  # both components per face, each sum in face order
         o = fo[f]
         q = fn[f]
         w = mu_f[f] * flen[f] / fdelta[f]
-        for k in range(2):
-            d = w * (u[q, k] - u[o, k])
-            if o < n_own:
-                out[o, k] += d / (rho[o] * vol[o])
-            if q < n_own:
-                out[q, k] -= d / (rho[q] * vol[q])
+        d0 = w * (u[q, 0] - u[o, 0])
+        d1 = w * (u[q, 1] - u[o, 1])
+        if o < n_own:
+            rv = rho[o] * vol[o]
+            out[o, 0] += d0 / rv
+            out[o, 1] += d1 / rv
+        if q < n_own:
+            rv = rho[q] * vol[q]
+            out[q, 0] -= d0 / rv
+            out[q, 1] -= d1 / rv
     for j in range(bc.shape[0]):
         if bvisc[j]:
             c = bc[j]

@@ -358,3 +358,89 @@ def test_eos_and_mixture_equal_numpy():
     ref = np.empty(n)
     np.add(a * x0, (1.0 - a) * x1, out=ref)
     assert np.array_equal(fk.mixture(a, x0, x1, np.empty(n)), ref)
+
+
+def _ls_gradient_loop(q, fo, fn, cx, cy, minv, n):
+    """Plain-Python least-squares gradients, face by face (the sums in face order)."""
+    K = q.shape[1]
+    out = np.zeros((len(q), K, 2))
+    for f in range(len(fo)):
+        o, s = int(fo[f]), int(fn[f])
+        dx, dy = cx[s] - cx[o], cy[s] - cy[o]
+        for k in range(K):
+            dq = q[s, k] - q[o, k]
+            for c in (o, s):
+                if c < n:
+                    out[c, k, 0] += dx * dq
+                    out[c, k, 1] += dy * dq
+    for c in range(n):
+        for k in range(K):
+            bx, by = out[c, k, 0], out[c, k, 1]
+            out[c, k, 0] = minv[c, 0, 0] * bx + minv[c, 0, 1] * by
+            out[c, k, 1] = minv[c, 1, 0] * bx + minv[c, 1, 1] * by
+    return out[:n]
+
+
+def test_ls_gradient_equals_the_face_loop():
+    """The unrolled two-column path (velocities) and the general one, bit for bit."""
+    from hybrid.run import build_solver
+    from hybrid.scenes import make
+    from hybrid.vof_fem import momentum as mo
+
+    s = build_solver(make("kelvin_helmholtz", {"mode": "vof", "resolution": 12}))
+    fv, fl = s.fv, s.flow
+    n = fv.n_own
+    rng = np.random.default_rng(14)
+    for K in (2, 1, 4):
+        q = rng.normal(size=(fv.n_ext, K))
+        out = np.full((fv.n_ext, K, 2), np.nan)
+        mo.ls_gradient(q, fv.fo, fv.fn, fv.cx, fv.cy, fl.ls_minv, n, out)
+        ref = _ls_gradient_loop(q, fv.fo, fv.fn, fv.cx, fv.cy, fl.ls_minv, n)
+        assert np.array_equal(out[:n], ref)
+
+
+def test_convection_and_viscosity_equal_the_face_loops():
+    """Both components per face (the loads shared) against plain-Python loops over
+    faces and components, bit for bit."""
+    from hybrid.run import build_solver
+    from hybrid.scenes import make
+    from hybrid.vof_fem import momentum as mo
+
+    s = build_solver(make("kelvin_helmholtz", {"mode": "vof", "resolution": 12}))
+    fv = s.fv
+    n, nf, nb = fv.n_own, len(fv.fo), len(fv.bc)
+    rng = np.random.default_rng(15)
+    u, grad = rng.normal(size=(fv.n_ext, 2)), rng.normal(size=(fv.n_ext, 2, 2))
+    phi, mu_f, rho = rng.normal(size=nf), rng.uniform(1, 2, nf), rng.uniform(1, 2, fv.n_ext)
+    bc = rng.integers(0, n, 30)
+    bphi, bu, bmu = rng.normal(size=30), rng.normal(size=(30, 2)), rng.uniform(1, 2, 30)
+    blen, bdelta, bvisc = rng.uniform(0.5, 1, 30), rng.uniform(0.1, 0.2, 30), rng.uniform(size=30) < 0.5
+    start = rng.normal(size=(n, 2))
+    conv, visc = start.copy(), start.copy()
+    mo.convection(u, grad, phi, fv.fo, fv.fn, fv.fmx, fv.fmy, fv.cx, fv.cy, fv.vol, n, bc,
+                  bphi, bu, conv)
+    mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n, bc, bmu, blen,
+                 bdelta, bu, bvisc, visc)
+    rc, rv = start.copy(), start.copy()
+    for f in range(nf):
+        o, q, ph = int(fv.fo[f]), int(fv.fn[f]), phi[f]
+        up = o if ph >= 0.0 else q
+        rx, ry = fv.fmx[f] - fv.cx[up], fv.fmy[f] - fv.cy[up]
+        w = mu_f[f] * fv.flen[f] / fv.fdelta[f]
+        for k in range(2):
+            uf = u[up, k] + grad[up, k, 0] * rx + grad[up, k, 1] * ry
+            d = w * (u[q, k] - u[o, k])
+            if o < n:
+                rc[o, k] -= ph * (uf - u[o, k]) / fv.vol[o]
+                rv[o, k] += d / (rho[o] * fv.vol[o])
+            if q < n:
+                rc[q, k] += ph * (uf - u[q, k]) / fv.vol[q]
+                rv[q, k] -= d / (rho[q] * fv.vol[q])
+    for j in range(30):
+        c = bc[j]
+        for k in range(2):
+            if bphi[j] < 0.0:
+                rc[c, k] -= bphi[j] * (bu[j, k] - u[c, k]) / fv.vol[c]
+            if bvisc[j]:
+                rv[c, k] += bmu[j] * blen[j] / bdelta[j] * (bu[j, k] - u[c, k]) / (rho[c] * fv.vol[c])
+    assert np.array_equal(conv, rc) and np.array_equal(visc, rv)
