@@ -272,7 +272,15 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
             born = min(dm, m_max[k])
             b = crowded(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
                         clearance, gap, h, origin, dims, head, nxt)
-            if b >= 0:
+            if b >= 0 and fluid[cand[b]] != k:
+                # crowded by another fluid: the nearest particle of this one takes it
+                b = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, radius, False, m,
+                                     m_max, -1, h, origin, dims, head, nxt)
+                if b < 0:
+                    pending[s, k] += dm
+                    continue
+                m[cand[b]] += dm
+            elif b >= 0:
                 m[cand[b]] += dm
             elif dm >= m_create[k]:
                 create_seg[n_new] = s

@@ -75,10 +75,11 @@ def candidate_grid(cand, x, h):
 @njit(cache=True)
 def nearest_of_fluid(p, k, cand, x, fluid, skip, radius, not_full, m, m_max, exclude,
                      h, origin, dims, head, nxt):
-    """Index into ``cand`` of the candidate of fluid ``k`` nearest to point ``p``,
-    strictly within ``radius <= h``; -1 if none. With ``not_full``, only those lighter
-    than ``m_max[k]``; ``exclude`` (a particle index, or -1) and those flagged in
-    ``skip`` are left out. Equal distances: the lower candidate index."""
+    """Index into ``cand`` of the candidate of fluid ``k`` (of any fluid for ``k < 0``)
+    nearest to point ``p``, strictly within ``radius <= h``; -1 if none. With
+    ``not_full`` (only for ``k >= 0``), only those lighter than ``m_max[k]``;
+    ``exclude`` (a particle index, or -1) and those flagged in ``skip`` are left out.
+    Equal distances: the lower candidate index."""
     best = -1
     best_d = radius * radius
     cx = int(math.floor((p[0] - origin[0]) / h))
@@ -88,7 +89,7 @@ def nearest_of_fluid(p, k, cand, x, fluid, skip, radius, not_full, m, m_max, exc
             c = head[ix * dims[1] + iy]
             while c >= 0:
                 j = cand[c]
-                if (j != exclude and not skip[c] and fluid[j] == k
+                if (j != exclude and not skip[c] and (fluid[j] == k or k < 0)
                         and not (not_full and m[j] >= m_max[k])):
                     d2 = (x[j, 0] - p[0]) ** 2 + (x[j, 1] - p[1]) ** 2
                     if d2 < best_d or (d2 == best_d and best >= 0 and c < best):
@@ -119,14 +120,16 @@ def fill_around(dm, p, k, cand, x, fluid, m, m_max, radius, skip, exclude, h, or
 @njit(cache=True)
 def crowded(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance, gap, h,
             origin, dims, head, nxt):
-    """The particle of fluid ``k`` that a birth of mass ``born`` on segment ``s`` would
+    """The particle that a birth of fluid ``k`` and mass ``born`` on segment ``s`` would
     crowd, as an index into ``cand``; -1 if none.
 
-    Crowded: a particle within ``clearance`` of the segment's midpoint (at a straight
-    interface this is the column rule "the front is at least ``clearance`` deep"), or
-    within ``gap`` of the new particle's centre, which sits half its cuboid height
-    ``born / m_max dx`` inside (``n_s`` points out of the SPH). The nearest such."""
-    b = nearest_of_fluid(r_s[s], k, cand, x, fluid, skip, clearance, False, m, m_max, -1, h,
+    Crowded: a particle of any fluid within ``clearance`` of the segment's midpoint (at
+    a straight interface this is the column rule "the front is at least ``clearance``
+    deep"), or within ``gap`` of the new particle's centre, which sits half its cuboid
+    height ``born / m_max dx`` inside (``n_s`` points out of the SPH). The nearest
+    such. (Any fluid: where the two fluids meet the boundary, a birth next to a particle
+    of the other fluid made close pairs no merge can undo; docs/VALIDATION.md.)"""
+    b = nearest_of_fluid(r_s[s], -1, cand, x, fluid, skip, clearance, False, m, m_max, -1, h,
                          origin, dims, head, nxt)
     if b >= 0:
         return b
@@ -134,7 +137,7 @@ def crowded(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance,
     p = np.empty(2)
     p[0] = r_s[s, 0] - n_s[s, 0] * half
     p[1] = r_s[s, 1] - n_s[s, 1] * half
-    return nearest_of_fluid(p, k, cand, x, fluid, skip, gap, False, m, m_max, -1, h, origin,
+    return nearest_of_fluid(p, -1, cand, x, fluid, skip, gap, False, m, m_max, -1, h, origin,
                             dims, head, nxt)
 
 

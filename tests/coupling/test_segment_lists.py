@@ -95,7 +95,7 @@ def _nearest_scan(p, k, cand, x, fluid, skip, radius, not_full, m, m_max, exclud
     """Brute force: the candidate of fluid k nearest to p strictly within radius (lowest
     index on ties), optionally only those not full."""
     best = [(float(((x[cand[c]] - p) ** 2).sum()), c) for c in range(len(cand))
-            if cand[c] != exclude and not skip[c] and fluid[cand[c]] == k
+            if cand[c] != exclude and not skip[c] and (k < 0 or fluid[cand[c]] == k)
             and not (not_full and m[cand[c]] >= m_max[k])]
     best = [(d2, c) for d2, c in best if d2 < radius * radius]
     return min(best)[1] if best else -1
@@ -113,11 +113,11 @@ def _fill_scan(dm, p, k, cand, x, fluid, m, m_max, radius, skip, exclude=-1):
 
 
 def _crowded_scan(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance, gap):
-    b = _nearest_scan(r_s[s], k, cand, x, fluid, skip, clearance, False, m, m_max)
+    b = _nearest_scan(r_s[s], -1, cand, x, fluid, skip, clearance, False, m, m_max)
     if b >= 0:
         return b
     centre = r_s[s] - n_s[s] * (0.5 * born / m_max[k] * dx)
-    return _nearest_scan(centre, k, cand, x, fluid, skip, gap, False, m, m_max)
+    return _nearest_scan(centre, -1, cand, x, fluid, skip, gap, False, m, m_max)
 
 
 def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
@@ -185,7 +185,13 @@ def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_m
             born = min(dm, m_max[k])
             b = _crowded_scan(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
                               clearance, gap)
-            if b >= 0:
+            if b >= 0 and fluid[cand[b]] != k:
+                b = _nearest_scan(r_s[s], k, cand, x, fluid, drained, radius, False, m, m_max)
+                if b < 0:
+                    pending[s, k] += dm
+                    continue
+                m[cand[b]] += dm
+            elif b >= 0:
                 m[cand[b]] += dm
             elif dm >= m_create[k]:
                 cs[n_new], cf[n_new], cm[n_new] = s, k, born
@@ -238,6 +244,14 @@ def random_layer(seed, S=30, F=2, C=90, N=400):
     depth = np.round(rng.uniform(-0.5, 1.5, C) * 4) / 4 * DX
     fluid = rng.integers(0, F, N).astype(np.int64)
     m = rng.uniform(0.005, 1.3, N) * m0[fluid]
+    # full particles 0.3 dx inside some of the empty segments, of either fluid: births
+    # there are crowded (by the birth's fluid or the other one)
+    for a, s in enumerate(range(22, S, 2)):
+        i = cand[20 + a]
+        x[i] = r_s[s] + [0.0, 0.3 * DX]
+        fluid[i] = a % 2
+        m[i] = m0[fluid[i]]
+        imbalance[s] = np.abs(imbalance[s]) + 0.2 * m0
     return imbalance, pending, cand, x, col, depth, fluid, m, m0, r_s, n_s
 
 
@@ -247,7 +261,7 @@ def _grid(cand, x, h):
     return (h, *candidate_grid(cand, x, h))
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("seed", [0, 2, 3])  # layers with births, drains and crowding
 def test_place_increments_equal_a_scan_per_segment(seed):
     imbalance, pending, cand, x, col, depth, fluid, m, m0, r_s, n_s = random_layer(seed)
     S, F = imbalance.shape

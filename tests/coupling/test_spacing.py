@@ -25,7 +25,7 @@ def scattered(seed, N=600, C=300):
 
 def brute_nearest(p, k, cand, x, fluid, skip, radius, not_full, m, m_max, exclude):
     best = [(float(((x[cand[c]] - p) ** 2).sum()), c) for c in range(len(cand))
-            if cand[c] != exclude and not skip[c] and fluid[cand[c]] == k
+            if cand[c] != exclude and not skip[c] and (k < 0 or fluid[cand[c]] == k)
             and not (not_full and m[cand[c]] >= m_max[k])]
     best = [b for b in best if b[0] < radius * radius]
     return min(best)[1] if best else -1
@@ -41,7 +41,7 @@ def test_nearest_of_fluid_equals_brute_force(seed):
     for p in points:
         for radius in (0.5 * DX, 0.6 * DX, 2 * DX):
             for not_full in (False, True):
-                k = int(rng.integers(0, 2))
+                k = int(rng.integers(0 if not_full else -1, 2))  # -1: any fluid
                 ex = int(cand[rng.integers(0, len(cand))])
                 a = nearest_of_fluid(p, k, cand, x, fluid, skip, radius, not_full, m, m0, ex,
                                      h, *grid)
@@ -68,7 +68,7 @@ def test_a_birth_is_crowded_by_a_shallow_particle_or_one_near_its_centre():
     """Segment at the origin, SPH above (n = -y out of it). A particle 0.55 dx above the
     midpoint crowds any birth (clearance 0.6 dx); one 0.95 dx above crowds a birth of
     m0 (centre 0.5 dx inside, gap 0.5 dx) but not one of 0.2 m0 (centre 0.1 dx inside);
-    one 1.05 dx above crowds neither."""
+    one 1.05 dx above crowds neither. A particle of the other fluid crowds the same."""
     r_s, n_s = np.zeros((1, 2)), np.array([[0.0, -1.0]])
     m0 = np.array([DX * DX])
     for y, want_full, want_light in ((0.55, True, True), (0.95, True, False),
@@ -76,10 +76,11 @@ def test_a_birth_is_crowded_by_a_shallow_particle_or_one_near_its_centre():
         x = np.array([[0.0, y * DX]])
         cand = np.zeros(1, dtype=np.int64)
         grid = candidate_grid(cand, x, 2 * DX)
-        args = (cand, x, np.zeros(1, np.int64), np.zeros(1, np.bool_), m0.copy(), m0, r_s,
-                n_s, DX, 0.6 * DX, 0.5 * DX, 2 * DX, *grid)
-        assert (crowded(0, 0, m0[0], *args) == 0) == want_full
-        assert (crowded(0, 0, 0.2 * m0[0], *args) == 0) == want_light
+        for other in (0, 1):  # the particle's fluid: the birth's (0) or the other one
+            args = (cand, x, np.full(1, other, np.int64), np.zeros(1, np.bool_), m0.copy(),
+                    np.array([m0[0], m0[0]]), r_s, n_s, DX, 0.6 * DX, 0.5 * DX, 2 * DX, *grid)
+            assert (crowded(0, 0, m0[0], *args) == 0) == want_full
+            assert (crowded(0, 0, 0.2 * m0[0], *args) == 0) == want_light
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
