@@ -42,10 +42,11 @@ Rules (documented reasoning):
    boundary, the state eq. (8) assumes), with the segment's velocity and phase density,
    when the rest reaches ``m_create`` (0.1 m_0; else it waits in ``pending``) and the
    birth crowds nobody (:func:`~hybrid.coupling.spacing.crowded`: no particle of
-   ``chi`` within ``clearance`` (0.6 dx) of the midpoint — at a straight interface: the
-   front is at least 0.6 dx deep — nor within ``gap`` (0.5 dx) of the new centre).
-   Otherwise the particle it would crowd takes the mass and hands its excess over later
-   (rule 5). Pending mass is counted as SPH mass in the bookkeeping
+   either fluid within ``clearance`` (0.6 dx) of the midpoint — at a straight
+   interface: the front is at least 0.6 dx deep — nor within ``gap`` (0.5 dx) of the
+   new centre). Otherwise the particle it would crowd takes the mass and hands its
+   excess over later (rule 5); if that one is of the other fluid, the nearest particle
+   of ``chi`` within ``radius`` does, and without one the mass waits. Pending mass is counted as SPH mass in the bookkeeping
    (:func:`pending_mass`), so the balance is exact at every step.
 4. *Removal*: an outflowing boundary particle shrinks by what crosses (eq. (8)); it is
    removed once its mass is below ``m_min`` (its rest enters the imbalance), or when it
@@ -193,12 +194,18 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
       (:func:`~hybrid.coupling.spacing.fill_around`). The rest is born on the segment
       (a new particle of at most ``m_max``; beyond, or below ``m_create``, it waits in
       ``pending``) unless the birth would crowd a particle
-      (:func:`~hybrid.coupling.spacing.crowded`: within ``clearance`` of the midpoint or
-      ``gap`` of the new centre); then the nearest crowded particle takes it and hands
-      its excess over later (:func:`split_excess`);
-    - ``dm < 0``: the front is drained; a front drained below ``m_min`` is flagged in
-      ``drained`` (the caller removes it and puts its mass in ``pending``); without a
-      front the increment waits.
+      (:func:`~hybrid.coupling.spacing.crowded`: a particle of either fluid within
+      ``clearance`` of the midpoint or ``gap`` of the new centre); then the nearest
+      crowded particle takes it and hands its excess over later (:func:`split_excess`),
+      or, if it is of the other fluid, the nearest particle of fluid ``k`` within
+      ``radius`` (without one it waits);
+    - ``dm < 0``: the front is drained, then (what it could not give) the nearest
+      particles of fluid ``k`` within ``radius`` of ``r_s``; a particle drained below
+      ``m_min`` is flagged in ``drained`` (the caller removes it) and its rest waits in
+      ``pending``; with nobody to drain the increment waits.
+
+    The columns are filled (and their fronts drained) for every segment first, and the
+    rests placed after, segment by segment.
 
     ``grid = (h, origin, dims, head, nxt)`` is the candidates' cell grid
     (:func:`~hybrid.coupling.spacing.candidate_grid`, ``h >= radius, clearance, gap``).
