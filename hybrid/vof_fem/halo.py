@@ -63,7 +63,9 @@ class Halo:
         if self.n_halo == 0 and not self.parallel:
             return
         if not self.parallel:
-            if a.flags.c_contiguous:  # a view of rows: no copy, and one compiled loop
+            if a.ndim > 1 and a.flags.c_contiguous:
+                # rows of several values: one compiled loop over a view (NumPy's fancy
+                # indexing of rows costs ~6 us; for a plain vector it is the faster)
                 copy_rows(a.reshape(a.shape[0], -1), self.recv_slots, self.send_idx)
             else:
                 a[self.recv_slots] = a[self.send_idx]
