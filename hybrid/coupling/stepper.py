@@ -89,6 +89,19 @@ def _merge(P: Any, i: int, j: int) -> None:
     P.m[j] = M
 
 
+@njit(cache=True)
+def light_rows(kind, fluid, m, n, sel, limit):
+    """Ascending rows ``i < n`` of kind ``sel`` with ``m_i < limit[fluid_i]`` (one pass;
+    the merge of light particles asks for them every step)."""
+    out = np.empty(n, dtype=np.int64)
+    k = 0
+    for i in range(n):
+        if kind[i] == sel and m[i] < limit[fluid[i]]:
+            out[k] = i
+            k += 1
+    return out[:k]
+
+
 def merge_light(P: Any, seg_tree: Any, m0: np.ndarray, reach: float,
                 light: float = 0.5) -> int:
     """Merge light fluid particles that are no longer at the interface.
@@ -103,16 +116,15 @@ def merge_light(P: Any, seg_tree: Any, m0: np.ndarray, reach: float,
     from scipy.spatial import cKDTree
 
     n = P.n
+    lt = light_rows(P.kind, P.fluid, P.m, n, FLUID, light * np.asarray(m0, dtype=float))
+    if len(lt) == 0:
+        return 0
+    d_seg, _ = seg_tree.query(P.x[lt], k=1)
+    away = lt[d_seg > reach]
+    if len(away) == 0:
+        return 0
     rows = np.flatnonzero(P.kind[:n] == FLUID)
     if len(rows) < 2:
-        return 0
-    fl = P.fluid[rows]
-    lt = P.m[rows] < light * m0[fl]
-    if not lt.any():
-        return 0
-    d_seg, _ = seg_tree.query(P.x[rows[lt]], k=1)
-    away = rows[lt][d_seg > reach]
-    if len(away) == 0:
         return 0
     remove = np.zeros(n, dtype=bool)
     tree = cKDTree(P.x[rows])

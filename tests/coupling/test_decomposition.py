@@ -74,3 +74,17 @@ def test_coupled_kh_slabs_cut_the_band_along_x():
     s = coupled_slabs(scene, 2, 0.1)
     assert s.axis == 0 and s.periodic and s.lo == 0.0 and s.length == 1.0
     assert list(s.owner(np.array([[0.1, 0.3], [0.6, 0.7], [1.05, 0.4]]))) == [0, 1, 0]
+
+
+def test_light_rows_equal_numpy():
+    from hybrid.coupling.stepper import light_rows
+
+    rng = np.random.default_rng(4)
+    n = 500
+    kind = rng.integers(0, 3, n + 20).astype(np.int32)
+    fluid = rng.integers(0, 2, n + 20).astype(np.int32)
+    m = rng.uniform(0, 2e-3, n + 20)
+    limit = np.array([0.5e-3, 1e-3])
+    got = light_rows(kind, fluid, m, n, 1, limit)
+    want = np.flatnonzero((kind[:n] == 1) & (m[:n] < limit[fluid[:n]]))
+    assert np.array_equal(got, want) and len(want) > 50
