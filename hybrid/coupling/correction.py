@@ -41,10 +41,14 @@ Rules (documented reasoning):
    segment, half its cuboid height inside the SPH region (its cuboid touches the
    boundary, the state eq. (8) assumes), with the segment's velocity and phase density,
    when the rest reaches ``m_create`` (0.1 m_0; else it waits in ``pending``) and the
-   birth crowds nobody (:func:`~hybrid.coupling.spacing.crowded`: no particle of
-   either fluid within ``clearance`` (0.6 dx) of the midpoint — at a straight
-   interface: the front is at least 0.6 dx deep — nor within ``gap`` (0.5 dx) of the
-   new centre). Otherwise the particle it would crowd takes the mass and hands its
+   birth crowds nobody: the column's front (of either fluid) is at least ``clearance``
+   (0.6 dx) deep, and (:func:`~hybrid.coupling.spacing.crowded`) no particle of either
+   fluid lies within ``clearance`` of the midpoint nor within ``gap`` (0.5 dx) of the
+   new centre. (The depth alone misses particles of neighbouring columns; the distance
+   alone lets a lattice sliding along the interface, its front 0.5 dx deep but 0.35 dx
+   to the side, spawn a row of light particles.) A rest below ``m_min`` skips all this
+   and goes to the column's front (or waits): too little to matter for the spacing, and
+   it keeps a full lattice sliding along the interface as it was. Otherwise the particle it would crowd takes the mass and hands its
    excess over later (rule 5); if that one is of the other fluid, the nearest particle
    of ``chi`` within ``radius`` does, and without one the mass waits. Pending mass is counted as SPH mass in the bookkeeping
    (:func:`pending_mass`), so the balance is exact at every step.
@@ -52,9 +56,10 @@ Rules (documented reasoning):
    removed once its mass is below ``m_min`` (its rest enters the imbalance), or when it
    is more than ``dx`` outside the region (then the next row takes its mass).
    Negative remainders with nobody to drain wait in ``pending``.
-5. *Excess*: a particle heavier than ``m_0`` keeps ``m_0``; its excess fills the
-   particles around it that are not full, and the rest is born on its column's segment
-   when that crowds nobody (:func:`split_excess`), else it stays for a later step.
+5. *Excess*: a particle heavier than ``m_0`` by at least ``m_min`` keeps ``m_0``; its
+   excess fills the particles around it that are not full, and the rest is born on its
+   column's segment when that crowds nobody (:func:`split_excess`), else it stays for a
+   later step. A smaller excess stays until it has grown to ``m_min``.
 6. *Close pairs*: two particles of one fluid near the interface closer than ``gap``
    merge (:func:`~hybrid.coupling.spacing.merge_close`; mass and momentum conserved),
    so that no two particles come closer than ``dx / 2``, the issue's spacing
@@ -180,6 +185,21 @@ def column_order(cand, col, depth, fluid, skip, S, F):
 
 
 @njit(cache=True)
+def column_fronts(cand, col, depth, skip, S):
+    """Per segment, the shallowest candidate of its column, of any fluid (index into
+    ``cand``, -1 if none; ties: the lower index) and its depth (``inf`` if none),
+    without those flagged in ``skip``."""
+    front = np.full(S, -1, dtype=np.int64)
+    front_d = np.full(S, np.inf)
+    for c in range(cand.shape[0]):
+        s = col[c]
+        if s >= 0 and not skip[c] and depth[c] < front_d[s]:
+            front_d[s] = depth[c]
+            front[s] = c
+    return front, front_d
+
+
+@njit(cache=True)
 def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
                      m_create, r_s, n_s, dx, clearance, gap, radius, grid, create_seg,
                      create_fluid, create_mass, drained):
@@ -189,13 +209,15 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
     candidate order); the *front* is the first. ``dm = imbalance + pending``:
 
     - ``dm > 0``: the column's particles fill up to ``m_max`` in depth order (the
-      nearest eligible particles: not yet full), then the particles of fluid ``k``
+      nearest eligible particles: not yet full); a rest below ``m_min`` goes to the
+      column's front (or waits); a larger one fills the particles of fluid ``k``
       within ``radius`` of the midpoint ``r_s`` that are not full, nearest first
       (:func:`~hybrid.coupling.spacing.fill_around`). The rest is born on the segment
       (a new particle of at most ``m_max``; beyond, or below ``m_create``, it waits in
-      ``pending``) unless the birth would crowd a particle
-      (:func:`~hybrid.coupling.spacing.crowded`: a particle of either fluid within
-      ``clearance`` of the midpoint or ``gap`` of the new centre); then the nearest
+      ``pending``) unless the birth would crowd a particle (the column's front, of either
+      fluid, less than ``clearance`` deep, or :func:`~hybrid.coupling.spacing.crowded`:
+      a particle of either fluid within ``clearance`` of the midpoint or ``gap`` of the
+      new centre); then the front or the nearest
       crowded particle takes it and hands its excess over later (:func:`split_excess`),
       or, if it is of the other fluid, the nearest particle of fluid ``k`` within
       ``radius`` (without one it waits);
@@ -250,6 +272,7 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
                         pending[s, k] += m[i]
                         m[i] = 0.0
                 rest[s, k] = dm
+    front, front_d = column_fronts(cand, col, depth, drained, S)
     for s in range(S):
         for k in range(F):
             dm = rest[s, k]
@@ -272,13 +295,24 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
                 continue
             if dm == 0.0:
                 continue
+            if dm < m_min[k]:
+                # too little to matter for the spacing: the front takes it (or it waits)
+                g0 = ptr[s * F + k]
+                if g0 < ptr[s * F + k + 1] and not drained[order[g0]]:
+                    m[cand[order[g0]]] += dm
+                else:
+                    pending[s, k] += dm
+                continue
             dm = fill_around(dm, r_s[s], k, cand, x, fluid, m, m_max, radius, drained, -1, h,
                              origin, dims, head, nxt)
             if dm <= 0.0:
                 continue
             born = min(dm, m_max[k])
-            b = crowded(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
-                        clearance, gap, h, origin, dims, head, nxt)
+            if front_d[s] < clearance:
+                b = front[s]
+            else:
+                b = crowded(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
+                            clearance, gap, h, origin, dims, head, nxt)
             if b >= 0 and fluid[cand[b]] != k:
                 # crowded by another fluid: the nearest particle of this one takes it
                 b = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, radius, False, m,
@@ -301,31 +335,33 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
 
 
 @njit(cache=True)
-def split_excess(cand, x, col, fluid, m, m_min, m_max, r_s, n_s, dx, clearance, gap,
+def split_excess(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s, dx, clearance, gap,
                  radius, grid, skip, born, excess_seg, excess_fluid, excess_mass):
-    """Rule 5: candidates heavier than ``m_max`` keep ``m_max`` and hand the excess over.
+    """Rule 5: candidates heavier than ``m_max`` by ``m_min`` or more keep ``m_max`` and
+    hand the excess over.
 
     The excess fills the particles of their fluid within ``radius`` that are not full,
     nearest first; the rest (at most ``m_max``; from ``m_min``, the lightest particle
     kept) is born on their
-    column's segment when the birth crowds nobody
-    (:func:`~hybrid.coupling.spacing.crowded`) and nothing was born there this step
+    column's segment when the birth crowds nobody (that column's front at least
+    ``clearance`` deep, and :func:`~hybrid.coupling.spacing.crowded`) and nothing was born there this step
     (``born[s, k]``, updated), and stays on the particle otherwise. Candidates flagged in
     ``skip`` take no part. Returns the number of births (to ``excess_seg/fluid/mass``).
     """
     h, origin, dims, head, nxt = grid
+    front, front_d = column_fronts(cand, col, depth, skip, r_s.shape[0])
     n = 0
     for c in range(cand.shape[0]):
         i = cand[c]
         k = fluid[i]
-        if skip[c] or m[i] <= m_max[k] * (1.0 + 1e-12):
+        if skip[c] or m[i] - m_max[k] < m_min[k]:
             continue
         excess = fill_around(m[i] - m_max[k], x[i], k, cand, x, fluid, m, m_max, radius,
                              skip, i, h, origin, dims, head, nxt)
         m[i] = m_max[k]
         s = col[c]
         out = min(excess, m_max[k])
-        if (excess >= m_min[k] and s >= 0 and not born[s, k]
+        if (excess >= m_min[k] and s >= 0 and not born[s, k] and front_d[s] >= clearance
                 and crowded(s, k, out, cand, x, fluid, skip, m, m_max, r_s, n_s, dx,
                             clearance, gap, h, origin, dims, head, nxt) < 0):
             excess_seg[n] = s

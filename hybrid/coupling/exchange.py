@@ -243,7 +243,7 @@ class InterfaceExchange:
         xs = np.zeros(cap, dtype=np.int64)
         xf = np.zeros(cap, dtype=np.int64)
         xm = np.zeros(cap)
-        n_split = split_excess(cand_k, x_s, col, fluid, m, self.m_min, self.m_max, self.r,
+        n_split = split_excess(cand_k, x_s, col, depth, fluid, m, self.m_min, self.m_max, self.r,
                                self.n, self.dx, clearance, gap, radius, grid, drained, born,
                                xs, xf, xm)
         # one new particle per segment and fluid

@@ -120,6 +120,12 @@ def _crowded_scan(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clea
     return _nearest_scan(centre, -1, cand, x, fluid, skip, gap, False, m, m_max)
 
 
+def _front_scan(s, cand, col, depth, skip):
+    """The shallowest undrained candidate of segment s's column, any fluid (-1, inf)."""
+    best = sorted((depth[c], c) for c in range(len(cand)) if col[c] == s and not skip[c])
+    return (best[0][1], best[0][0]) if best else (-1, np.inf)
+
+
 def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
                           m_create, r_s, n_s, dx, clearance, gap, radius, cs, cf, cm,
                           drained):
@@ -179,12 +185,22 @@ def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_m
                 continue
             if dm == 0.0:
                 continue
+            if dm < m_min[k]:
+                column = sorted((depth[c], c) for c in range(len(cand))
+                                if col[c] == s and fluid[cand[c]] == k)
+                front = column[0][1] if column else -1
+                if front >= 0 and not drained[front]:
+                    m[cand[front]] += dm
+                else:
+                    pending[s, k] += dm
+                continue
             dm = _fill_scan(dm, r_s[s], k, cand, x, fluid, m, m_max, radius, drained)
             if dm <= 0.0:
                 continue
             born = min(dm, m_max[k])
-            b = _crowded_scan(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
-                              clearance, gap)
+            f, f_d = _front_scan(s, cand, col, depth, drained)
+            b = f if f_d < clearance else _crowded_scan(s, k, born, cand, x, fluid, drained,
+                                                        m, m_max, r_s, n_s, dx, clearance, gap)
             if b >= 0 and fluid[cand[b]] != k:
                 b = _nearest_scan(r_s[s], k, cand, x, fluid, drained, radius, False, m, m_max)
                 if b < 0:
@@ -202,19 +218,20 @@ def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_m
     return n_new
 
 
-def split_excess_scan(cand, x, col, fluid, m, m_min, m_max, r_s, n_s, dx, clearance, gap,
-                      radius, skip, born, xs, xf, xm):
+def split_excess_scan(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s, dx, clearance,
+                      gap, radius, skip, born, xs, xf, xm):
+    fronts = {s: _front_scan(s, cand, col, depth, skip) for s in range(len(r_s))}
     n = 0
     for c in range(len(cand)):
         i, k = cand[c], fluid[cand[c]]
-        if skip[c] or m[i] <= m_max[k] * (1.0 + 1e-12):
+        if skip[c] or m[i] - m_max[k] < m_min[k]:
             continue
         excess = _fill_scan(m[i] - m_max[k], x[i], k, cand, x, fluid, m, m_max, radius, skip,
                             exclude=i)
         m[i] = m_max[k]
         s = col[c]
         out = min(excess, m_max[k])
-        if (excess >= m_min[k] and s >= 0 and not born[s, k]
+        if (excess >= m_min[k] and s >= 0 and not born[s, k] and fronts[s][1] >= clearance
                 and _crowded_scan(s, k, out, cand, x, fluid, skip, m, m_max, r_s, n_s, dx,
                                   clearance, gap) < 0):
             xs[n], xf[n], xm[n] = s, k, out
@@ -240,7 +257,7 @@ def random_layer(seed, S=30, F=2, C=90, N=400):
     # the last segments have nobody around them (births there)
     x = np.column_stack([rng.uniform(0, 0.7 * S * DX, N), rng.uniform(-0.3, 2.5, N) * DX])
     x[cand[:8]] = x[cand[8:16]]  # coincident pairs: equal distances on purpose
-    col = rng.integers(-1, S, C).astype(np.int64)
+    col = rng.integers(-1, int(0.7 * S), C).astype(np.int64)  # columns of the filled part
     depth = np.round(rng.uniform(-0.5, 1.5, C) * 4) / 4 * DX
     fluid = rng.integers(0, F, N).astype(np.int64)
     m = rng.uniform(0.005, 1.3, N) * m0[fluid]
@@ -249,6 +266,7 @@ def random_layer(seed, S=30, F=2, C=90, N=400):
     for a, s in enumerate(range(22, S, 2)):
         i = cand[20 + a]
         x[i] = r_s[s] + [0.0, 0.3 * DX]
+        col[20 + a], depth[20 + a] = s, 0.3 * DX
         fluid[i] = a % 2
         m[i] = m0[fluid[i]]
         imbalance[s] = np.abs(imbalance[s]) + 0.2 * m0
@@ -285,9 +303,14 @@ def test_place_increments_equal_a_scan_per_segment(seed):
 def test_split_excess_equals_a_scan(seed):
     from hybrid.coupling.correction import split_excess
 
-    _, _, cand, x, col, _, fluid, m, m0, r_s, n_s = random_layer(seed)
+    _, _, cand, x, col, depth, fluid, m, m0, r_s, n_s = random_layer(seed)
     S, F, C = len(r_s), 2, len(cand)
-    skip = np.random.default_rng(seed + 10).random(C) < 0.1
+    rng = np.random.default_rng(seed + 10)
+    skip = rng.random(C) < 0.1
+    # some heavy ones belong to the empty segments' columns, 0.8 dx deep: births there
+    heavy = np.flatnonzero(m[cand] > m0[fluid[cand]])[:6]
+    col[heavy] = np.arange(23, 23 + 2 * len(heavy), 2) % S
+    depth[heavy] = 0.8 * DX
     # a short fill radius leaves excess to be born (the grid's cells stay 2 dx)
     args = (m0 * 0.01, m0, r_s, n_s, DX, 0.6 * DX, 0.5 * DX, 0.7 * DX)
     res = []
@@ -297,7 +320,7 @@ def test_split_excess_equals_a_scan(seed):
         buf = (np.zeros(C, np.int64), np.zeros(C, np.int64), np.zeros(C))
         mm = m.copy()
         grid = (_grid(cand, x, 2.0 * DX),) if fn is split_excess else ()
-        k = fn(cand, x, col, fluid, mm, *args, *grid, skip, born, *buf)
+        k = fn(cand, x, col, depth, fluid, mm, *args, *grid, skip, born, *buf)
         res.append((k, mm, born, buf[0][:k], buf[1][:k], buf[2][:k]))
     for a, b in zip(*res):
         assert np.array_equal(a, b)
