@@ -48,10 +48,11 @@ Rules (documented reasoning):
    alone lets a lattice sliding along the interface, its front 0.5 dx deep but 0.35 dx
    to the side, spawn a row of light particles.) A rest below ``m_min`` skips all this
    and goes to the column's front (or waits): too little to matter for the spacing, and
-   it keeps a full lattice sliding along the interface as it was. Otherwise the particle it would crowd takes the mass and hands its
-   excess over later (rule 5); if that one is of the other fluid, the nearest particle
-   of ``chi`` within ``radius`` does, and without one the mass waits. Pending mass is counted as SPH mass in the bookkeeping
-   (:func:`pending_mass`), so the balance is exact at every step.
+   it keeps a full lattice sliding along the interface as it was. Otherwise the
+   particle it would crowd takes the mass and hands its excess over later (rule 5); if
+   that one is of the other fluid, the nearest particle of ``chi`` within ``radius``
+   does, and without one the mass waits. Pending mass is counted as SPH mass in the
+   bookkeeping (:func:`pending_mass`), so the balance is exact at every step.
 4. *Removal*: an outflowing boundary particle shrinks by what crosses (eq. (8)); it is
    removed once its mass is below ``m_min`` (its rest enters the imbalance), or when it
    is more than ``dx`` outside the region (then the next row takes its mass).
@@ -342,11 +343,11 @@ def split_excess(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s, dx, clea
 
     The excess fills the particles of their fluid within ``radius`` that are not full,
     nearest first; the rest (at most ``m_max``; from ``m_min``, the lightest particle
-    kept) is born on their
-    column's segment when the birth crowds nobody (that column's front at least
-    ``clearance`` deep, and :func:`~hybrid.coupling.spacing.crowded`) and nothing was born there this step
-    (``born[s, k]``, updated), and stays on the particle otherwise. Candidates flagged in
-    ``skip`` take no part. Returns the number of births (to ``excess_seg/fluid/mass``).
+    kept) is born on their column's segment when the birth crowds nobody (that column's
+    front at least ``clearance`` deep, and :func:`~hybrid.coupling.spacing.crowded`) and
+    nothing was born there this step (``born[s, k]``, updated), and stays on the
+    particle otherwise. Candidates flagged in ``skip`` take no part. Returns the number
+    of births (to ``excess_seg/fluid/mass``).
     """
     h, origin, dims, head, nxt = grid
     front, front_d = column_fronts(cand, col, depth, skip, r_s.shape[0])
