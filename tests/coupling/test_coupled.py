@@ -114,3 +114,19 @@ def test_segment_without_neighbours_stops_the_run():
     P.x[: P.n, 1] = 0.5  # every particle on one line, far from both interfaces
     with pytest.raises(SolverFailure, match="no SPH neighbour"):
         st.segment_states()
+
+
+def test_a_lattice_sliding_along_the_interface_creates_nothing():
+    """Before the roll-up reaches them, the coupled boundaries see the SPH lattice slide
+    along them at U: the fronts are full and 0.5 dx deep but up to 0.5 dx to the side of
+    their segment's midpoint. Nothing is to be created or removed there (with a
+    distance-only birth clearance 11 particles were created from step 146 on, each of
+    ~0.01 m0; correction.py rule 3)."""
+    from hybrid.coupling import build
+
+    st = build(make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 4.0}))
+    for _ in range(300):
+        st.advance(st.stable_dt())
+    assert st.stats["created"] == 0 and st.stats["removed"] == 0
+    assert st.stats["merged"] == 0
+    assert np.abs(st.stats["exchanged"]).max() > 0  # mass did cross the boundaries
