@@ -201,6 +201,22 @@ def column_fronts(cand, col, depth, skip, S):
 
 
 @njit(cache=True)
+def drain(dm, c, cand, m, m_min_k, drained, pending, s, k):
+    """Take ``dm < 0`` from candidate ``c`` (at most its mass); below ``m_min_k`` it is
+    flagged in ``drained`` and its rest waits in ``pending[s, k]``. Returns what is
+    still to take."""
+    i = cand[c]
+    put = max(dm, -m[i])
+    m[i] += put
+    dm -= put
+    if m[i] < m_min_k:
+        drained[c] = True
+        pending[s, k] += m[i]
+        m[i] = 0.0
+    return dm
+
+
+@njit(cache=True)
 def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
                      m_create, r_s, n_s, dx, clearance, gap, radius, grid, create_seg,
                      create_fluid, create_mass, drained):
@@ -263,15 +279,7 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
                     rest[s, k] = dm
             else:
                 if g1 > g0:
-                    f = order[g0]
-                    i = cand[f]
-                    put = max(dm, -m[i])
-                    m[i] += put
-                    dm -= put
-                    if m[i] < m_min[k]:
-                        drained[f] = True
-                        pending[s, k] += m[i]
-                        m[i] = 0.0
+                    dm = drain(dm, order[g0], cand, m, m_min[k], drained, pending, s, k)
                 rest[s, k] = dm
     front, front_d = column_fronts(cand, col, depth, drained, S)
     for s in range(S):
@@ -284,14 +292,7 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
                                          m, m_max, -1, h, origin, dims, head, nxt)
                     if c < 0:
                         break
-                    i = cand[c]
-                    put = max(dm, -m[i])
-                    m[i] += put
-                    dm -= put
-                    if m[i] < m_min[k]:
-                        drained[c] = True
-                        pending[s, k] += m[i]
-                        m[i] = 0.0
+                    dm = drain(dm, c, cand, m, m_min[k], drained, pending, s, k)
                 pending[s, k] += dm
                 continue
             if dm == 0.0:
