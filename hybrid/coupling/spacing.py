@@ -1,4 +1,4 @@
-r"""Keeping the particles at the coupled interface apart (rules 3 and 5 of
+r"""Keeping the particles at the coupled interface apart (rules 3, 5 and 6 of
 :mod:`hybrid.coupling.correction`).
 
 The issue's spacing requirement is that no two particles come closer than ``dx / 2``.
@@ -7,17 +7,18 @@ interface obliquely (a curved one) particles slide from column to column, and tw
 mechanisms bring them together (measured on the disc of
 ``tests/coupling/test_stepper.py``, docs/VALIDATION.md):
 
-* *births next to a particle of another column* (or next to a shallow front that the
-  depth of a column's front did not see), and
+* *births next to a particle*: a heavy particle's excess born on its segment while a
+  light front was already filling there, or a birth next to a particle of a
+  neighbouring column, which the depth of the column's own front does not see; and
 * *attraction into light particles*: the shifting's concentration gradient
   ``sum_j V_j grad W_ij`` (seed eq. (3)) sees a light boundary particle, of volume
   ``m / rho << dx^2``, as a partial hole, and pulls its neighbours into it; two nearly
   coincident particles then hardly repel (``grad W -> 0`` as ``r -> 0``).
 
-So a birth is only made where it crowds nobody (:func:`crowded`), mass that cannot be
-born fills the particles around that are not full (:func:`fill_around`), and two
-particles of one fluid closer than ``gap`` near the interface become one
-(:func:`merge_close`), conserving mass and momentum.
+So a birth is only made where it crowds nobody (its column's front deep enough, and
+:func:`crowded`), mass that cannot be born fills the particles around that are not
+full (:func:`fill_around`), and two particles of one fluid closer than ``gap`` near the
+interface become one (:func:`merge_close`), conserving mass and momentum.
 
 All searches go through a cell grid over the exchange's candidates
 (:func:`candidate_grid`), of cell size at least the largest search radius, so each
