@@ -126,6 +126,18 @@ def _front_scan(s, cand, col, depth, skip):
     return (best[0][1], best[0][0]) if best else (-1, np.inf)
 
 
+def _drain_scan(dm, c, cand, m, m_min_k, drained, pending, s, k):
+    """Take dm < 0 from candidate c; below m_min it is flagged and its rest waits."""
+    put = max(dm, -m[cand[c]])
+    m[cand[c]] += put
+    dm -= put
+    if m[cand[c]] < m_min_k:
+        drained[c] = True
+        pending[s, k] += m[cand[c]]
+        m[cand[c]] = 0.0
+    return dm
+
+
 def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
                           m_create, r_s, n_s, dx, clearance, gap, radius, cs, cf, cm,
                           drained):
@@ -156,14 +168,7 @@ def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_m
                     rest[s, k] = dm
             else:
                 if column:
-                    f = column[0]
-                    put = max(dm, -m[cand[f]])
-                    m[cand[f]] += put
-                    dm -= put
-                    if m[cand[f]] < m_min[k]:
-                        drained[f] = True
-                        pending[s, k] += m[cand[f]]
-                        m[cand[f]] = 0.0
+                    dm = _drain_scan(dm, column[0], cand, m, m_min[k], drained, pending, s, k)
                 rest[s, k] = dm
     for s in range(S):
         for k in range(F):
@@ -174,13 +179,7 @@ def place_increments_scan(imbalance, pending, cand, x, col, depth, fluid, m, m_m
                                       m_max)
                     if c < 0:
                         break
-                    put = max(dm, -m[cand[c]])
-                    m[cand[c]] += put
-                    dm -= put
-                    if m[cand[c]] < m_min[k]:
-                        drained[c] = True
-                        pending[s, k] += m[cand[c]]
-                        m[cand[c]] = 0.0
+                    dm = _drain_scan(dm, c, cand, m, m_min[k], drained, pending, s, k)
                 pending[s, k] += dm
                 continue
             if dm == 0.0:
