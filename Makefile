@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export PYTHONDONTWRITEBYTECODE := 1
 
-.PHONY: deps venv demo test test-serial test-mpi validate bench clean
+.PHONY: deps venv demo test test-serial test-mpi validate bench clean reference reference-env
 
 # Debian packages: install only those that dpkg does not report as installed.
 deps:
@@ -51,5 +51,23 @@ bench: venv
 	$(VENV)/bin/hybrid bench sph
 	$(VENV)/bin/hybrid bench vof
 
+# Optional: the Kelvin–Helmholtz reference (Dedalus, in its own venv; make test does not
+# need it). Dedalus is built against Debian's numpy, mpi4py and FFTW with Cython 3.
+REF_VENV := .venv-reference
+REF_DEB := libfftw3-dev libfftw3-mpi-dev libopenmpi-dev
+reference-env: deps
+	@missing=$$(for p in $(REF_DEB); do dpkg-query -W -f='$${Status}' $$p 2>/dev/null \
+	    | grep -q "ok installed" || echo $$p; done); \
+	if [ -n "$$missing" ]; then $(SUDO) apt-get update -qq && \
+	    DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; fi
+	@[ -x $(REF_VENV)/bin/python ] || $(PY_SYS) -m venv --system-site-packages $(REF_VENV)
+	@OMP_NUM_THREADS=1 $(REF_VENV)/bin/python -c "import dedalus.public" 2>/dev/null || ( \
+	    $(REF_VENV)/bin/pip install -q "cython>=3,<3.2" "setuptools<75" wheel && \
+	    FFTW_PATH=/usr MPI_PATH=/usr/lib/x86_64-linux-gnu/openmpi $(REF_VENV)/bin/pip install -q \
+	    --no-cache-dir --no-build-isolation -c workflows/reference-constraints.txt dedalus==3.0.5 )
+
+reference: venv reference-env
+	OMP_NUM_THREADS=1 $(REF_VENV)/bin/python workflows/kh_reference.py --nx 128 256
+
 clean:
-	rm -rf $(VENV) results .pytest_cache
+	rm -rf $(VENV) $(REF_VENV) results .pytest_cache

@@ -14,6 +14,8 @@ the SPH band at ``y in [L/4, 3L/4]`` (the upper interface) and VoF cells of
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from hybrid.scene import (Box, Domain, Fluid, Initial, MeshSpec, Output, Physics, Regions,
@@ -38,9 +40,63 @@ def kh_velocity(x: np.ndarray) -> np.ndarray:
     return np.column_stack([ux, uy])
 
 
+def _seed_profile(y: np.ndarray) -> np.ndarray:
+    """``g(y)`` of the seeded ``u_y = A sin(k x) g(y)``: the two Gaussians."""
+    return (np.exp(-((y + 0.5 * L) ** 2) / (S_SEED * L) ** 2)
+            + np.exp(-((y - 0.5 * L) ** 2) / (S_SEED * L) ** 2))
+
+
+@lru_cache(maxsize=1)
+def _solenoidal_profiles(n: int = 1 << 14) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(y, g_v, h)`` on a fine periodic grid of ``[-L, L)`` (see :func:`kh_velocity_solenoidal`)."""
+    y = -L + 2.0 * L * np.arange(n) / n
+    q = 2.0 * np.pi * np.fft.fftfreq(n, d=2.0 * L / n)
+    k = 2.0 * np.pi / L
+    g_hat = np.fft.fft(_seed_profile(y))
+    g_v = np.fft.ifft(k * k / (k * k + q * q) * g_hat).real
+    h = np.fft.ifft(1j * q * k / (k * k + q * q) * g_hat).real
+    return y, g_v, h
+
+
+def kh_velocity_solenoidal(x: np.ndarray) -> np.ndarray:
+    r"""The seed's field projected onto divergence-free fields (Leray projection).
+
+    The shear layer is divergence-free already; the seeded mode
+    :math:`u_y = A \sin(kx)\, g(y)` is not. Its projection keeps the vorticity and reads
+
+    .. math::
+
+        u_x = U_0(y) + A \cos(kx)\, h(y),\quad u_y = A \sin(kx)\, g_v(y),\qquad
+        \hat g_v = \frac{k^2}{k^2 + q^2}\hat g,\quad
+        \hat h = \frac{i q k}{k^2 + q^2}\hat g
+
+    (``q`` the wavenumber in ``y`` on the period ``2L``; ``h = g_v'/k`` makes
+    :math:`\nabla\cdot\vec u = 0`). ``g_v`` and ``h`` come from a 16384-point FFT and
+    are interpolated linearly (error below 1e-8 of ``A``). This is the initial state
+    of the incompressible reference (``workflows/kh_reference.py``); the seed's field
+    differs from it by an irrotational part that a compressible run sheds as sound.
+    """
+    y0, g_v, h = _solenoidal_profiles()
+    y = x[:, 1]
+    yy = (y + L) % (2.0 * L) - L
+    period = 2.0 * L
+    yg = np.concatenate([y0, [y0[0] + period]])
+    gv = np.interp(yy, yg, np.concatenate([g_v, g_v[:1]]))
+    hh = np.interp(yy, yg, np.concatenate([h, h[:1]]))
+    kx = 2.0 * np.pi * x[:, 0] / L
+    ux = (U * (np.tanh((y + 0.5 * L) / (A_SHEAR * L)) - np.tanh((y - 0.5 * L) / (A_SHEAR * L)) - 1.0)
+          + A_SEED * U * np.cos(kx) * hh)
+    uy = A_SEED * U * np.sin(kx) * gv
+    return np.column_stack([ux, uy])
+
+
 def kh_fluid(x: np.ndarray) -> np.ndarray:
     """``inner`` in ``|y| < L/2``, ``outer`` elsewhere."""
     return np.where(np.abs(x[:, 1]) < 0.5 * L, "inner", "outer")
+
+
+#: the initial velocity fields a scene may start from
+INITIAL = {"seed": kh_velocity, "solenoidal": kh_velocity_solenoidal}
 
 
 @scene("kelvin_helmholtz")
@@ -48,12 +104,15 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
                      t_end: float = 4.0, re: float = 1e4, ma: float = 0.1,
                      gamma: float = 7.0, kernel: str = "quintic", cfl: float = 0.25,
                      courant: float = 0.5, disorder: float = 0.0, series_dt: float = 0.05,
-                     output_dt: float = 1.0) -> Scene:
-    """Seed's Kelvin–Helmholtz benchmark (Re=1e4, Ma=0.1), mode coupled|sph|vof."""
+                     output_dt: float = 1.0, initial: str = "seed") -> Scene:
+    """Seed's Kelvin–Helmholtz benchmark (Re=1e4, Ma=0.1), mode coupled|sph|vof;
+    initial seed|solenoidal (the seed's field or its divergence-free projection)."""
     from hybrid.errors import ConfigError
 
     if mode not in MODES:
         raise ConfigError(f"mode = {mode!r} is not allowed: one of {MODES}")
+    if initial not in INITIAL:
+        raise ConfigError(f"initial = {initial!r} is not allowed: one of {tuple(INITIAL)}")
     if resolution <= 0 or resolution % 3:
         raise ConfigError(
             f"resolution = {resolution!r} is not allowed: L/dx must be a positive multiple "
@@ -86,7 +145,7 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
         name="kelvin_helmholtz",
         domain=domain,
         fluids=fluids,
-        initial=Initial(fluid=kh_fluid, velocity=kh_velocity),
+        initial=Initial(fluid=kh_fluid, velocity=INITIAL[initial]),
         regions=regions,
         resolution=Resolution(dx=dx, kernel=kernel, disorder=disorder),
         time=Time(t_end=t_end, cfl=cfl, courant=courant),

@@ -1,0 +1,37 @@
+"""The Kelvin–Helmholtz scene's initial fields."""
+
+import numpy as np
+import pytest
+
+from hybrid.errors import ConfigError
+from hybrid.scenes import make
+from hybrid.scenes.kelvin_helmholtz import kh_velocity, kh_velocity_solenoidal
+
+
+def test_solenoidal_initial_field_keeps_the_vorticity():
+    n = 256
+    h = 1.0 / n
+    x = (np.arange(n) + 0.5) * h
+    y = -1.0 + (np.arange(2 * n) + 0.5) * h
+    X, Y = np.meshgrid(x, y, indexing="ij")
+    P = np.column_stack([X.ravel(), Y.ravel()])
+
+    def div_curl(f):
+        u = f(P).reshape(n, 2 * n, 2)
+        d = lambda a, ax: (np.roll(a, -1, ax) - np.roll(a, 1, ax)) / (2 * h)  # noqa: E731
+        return d(u[..., 0], 0) + d(u[..., 1], 1), d(u[..., 1], 0) - d(u[..., 0], 1)
+
+    div0, curl0 = div_curl(kh_velocity)
+    div1, curl1 = div_curl(kh_velocity_solenoidal)
+    assert np.abs(div0).max() > 0.04            # the seed's field is not solenoidal
+    assert np.abs(div1).max() < 1e-5            # its projection is, to the FD error
+    assert np.abs(curl1 - curl0).max() < 1e-5 * np.abs(curl0).max()
+
+
+def test_initial_field_is_a_scene_key():
+    seed = make("kelvin_helmholtz", {"mode": "sph", "resolution": 36, "initial": "seed"})
+    sol = make("kelvin_helmholtz", {"mode": "sph", "resolution": 36, "initial": "solenoidal"})
+    assert sol.initial.velocity is kh_velocity_solenoidal
+    assert seed.hash() != sol.hash()
+    with pytest.raises(ConfigError, match="initial"):
+        make("kelvin_helmholtz", {"initial": "potential"})
