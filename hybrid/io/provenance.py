@@ -1,0 +1,63 @@
+"""Where a generated page's numbers come from: the machine, the threads, the code.
+
+Used by :mod:`hybrid.io.validation_page` and :mod:`hybrid.io.bench_page`, so that every
+generated page says on what it was measured.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+from pathlib import Path
+
+#: the repository root (``hybrid/io/provenance.py`` -> three levels up)
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def cpu_model() -> str:
+    """The CPU's model name from ``/proc/cpuinfo`` (``platform.processor()`` elsewhere)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine()
+
+
+def machine() -> dict[str, object]:
+    """CPU model, logical cores, 1-minute load average and the thread settings."""
+    try:
+        load = round(os.getloadavg()[0], 2)
+    except OSError:  # pragma: no cover - not on Linux
+        load = None
+    return {
+        "cpu": cpu_model(),
+        "cores": os.cpu_count(),
+        "load_1min": load,
+        "NUMBA_NUM_THREADS": os.environ.get("NUMBA_NUM_THREADS", "(all cores)"),
+        "OMP_NUM_THREADS": os.environ.get("OMP_NUM_THREADS", "(unset)"),
+    }
+
+
+def code_version() -> str:
+    """``git describe --always --dirty`` of the repository, or the package version."""
+    try:
+        out = subprocess.run(["git", "-C", str(ROOT), "describe", "--always", "--dirty"],
+                             capture_output=True, text=True, timeout=10)
+        if out.returncode == 0 and out.stdout.strip():
+            return out.stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        pass
+    from hybrid import __version__
+
+    return __version__
+
+
+def machine_line(info: dict[str, object] | None = None) -> str:
+    """One Markdown line: CPU, cores, load and threads."""
+    m = machine() if info is None else info
+    return (f"{m['cpu']}, {m['cores']} logical cores, 1-minute load {m['load_1min']} "
+            f"before the run; `NUMBA_NUM_THREADS` {m['NUMBA_NUM_THREADS']}, "
+            f"`OMP_NUM_THREADS` {m['OMP_NUM_THREADS']}")
