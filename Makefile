@@ -44,12 +44,16 @@ test: venv
 	$(MPIRUN) $(PY) -m pytest -q -m "mpi and not slow" -p no:cacheprovider tests; \
 	rc=$$?; [ $$rc -eq 0 ] || [ $$rc -eq 5 ] || exit $$rc
 
+# every validation case writes its page (docs/validation/), then the slow tests run;
+# a failed check or test fails the target after both have run
 validate: venv
-	$(PY) -m pytest -q -m slow tests
+	$(PY) workflows/validate.py; rc=$$?; \
+	$(PY) -m pytest -q -m slow tests || rc=1; exit $$rc
 
+# hybrid bench sph|vof|coupled in fresh processes, written to docs/benchmarks.md
+# (THREADS=N sets NUMBA_NUM_THREADS and OMP_NUM_THREADS of every run; default all cores)
 bench: venv
-	$(VENV)/bin/hybrid bench sph
-	$(VENV)/bin/hybrid bench vof
+	$(PY) -m hybrid.io.bench_page $(if $(THREADS),--threads $(THREADS))
 
 # Optional: the Kelvin–Helmholtz reference (Dedalus, in its own venv; make test does not
 # need it). Dedalus is built against Debian's numpy, mpi4py and FFTW with Cython 3.

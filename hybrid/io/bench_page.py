@@ -1,0 +1,177 @@
+"""``docs/benchmarks.md``: one current table per solver, written by ``make bench``.
+
+``python -m hybrid.io.bench_page`` runs the benchmarks of :mod:`hybrid.bench` in fresh
+processes (``hybrid bench sph|vof|coupled --json``; the VoF's advection-only case through
+``python -m hybrid.vof_fem.bench``), each with the same thread settings, and writes the
+page: per solver the command, the machine (CPU model, cores), the thread count and the
+load before each run, and one table. Timings on a machine shared with other jobs are
+lower bounds; the page records the load so a reader can tell. ``--pending`` writes the
+page without running anything (commands, no numbers).
+
+Options: ``--threads N`` (``NUMBA_NUM_THREADS`` and ``OMP_NUM_THREADS`` of every run;
+default all cores), ``--out PATH``, ``--solvers sph vof coupled``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+from hybrid.io.provenance import ROOT, code_version, cpu_model
+
+DEFAULT_PATH = ROOT / "docs" / "benchmarks.md"
+HYBRID = [sys.executable, "-m", "hybrid.cli"]
+
+#: per solver: (row label, command line after ``hybrid`` or a module run)
+RUNS: dict[str, list[tuple[str, list[str]]]] = {
+    "sph": [("Taylor–Green box, one fluid, inviscid", ["bench", "sph", "--json"]),
+            ("Kelvin–Helmholtz box, two fluids, viscous",
+             ["bench", "sph", "--case", "kh", "--json"])],
+    "vof": [("Kelvin–Helmholtz box, pressure-coupled, density ratio 2",
+             ["bench", "vof", "--json"]),
+            ("single vortex, prescribed velocity (advection only)",
+             ["-m", "hybrid.vof_fem.bench", "--case", "vortex"])],
+    "coupled": [("Kelvin–Helmholtz, coupled against SPH-only, L/dx = 120",
+                 ["bench", "coupled", "-n", "120", "--steps", "100", "--json"])],
+}
+TITLES = {"sph": "SPH", "vof": "VoF", "coupled": "Coupled"}
+
+
+def _argv(cmd: list[str]) -> list[str]:
+    return [sys.executable, *cmd] if cmd[0] == "-m" else [*HYBRID, *cmd]
+
+
+def _shown(cmd: list[str]) -> str:
+    return "python " + " ".join(cmd) if cmd[0] == "-m" else "hybrid " + " ".join(cmd)
+
+
+def run_one(cmd: list[str], threads: int) -> tuple[dict[str, Any], float]:
+    """Run one benchmark in a fresh process; its JSON result and the load before it."""
+    env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), OMP_NUM_THREADS=str(threads))
+    load = os.getloadavg()[0]
+    out = subprocess.run(_argv(cmd), capture_output=True, text=True, env=env, cwd=ROOT)
+    if out.returncode != 0:
+        raise RuntimeError(f"{_shown(cmd)} failed:\n{out.stderr}")
+    text = out.stdout.strip()
+    return json.loads(text[text.index("{"):]), load
+
+
+def _f(v: Any, spec: str) -> str:
+    return format(v, spec) if isinstance(v, (int, float)) else str(v)
+
+
+def sph_row(label: str, r: dict[str, Any]) -> dict[str, str]:
+    split = r.get("time_split_s", {})
+    total = sum(split.values()) or 1.0
+    parts = ", ".join(f"{k} {v / total:.0%}" for k, v in split.items() if v > 0)
+    return {"case": label, "particles": _f(r["n_particles"], ",d"),
+            "steps": str(r["steps"]), "wall s": _f(r["wall_s"], ".3f"),
+            "particle-steps/s": _f(r["particle_steps_per_s"] / 1e6, ".2f") + " M",
+            "per CPU-s": _f(r["particle_steps_per_cpu_s"] / 1e6, ".2f") + " M",
+            "threads": str(r.get("threads")), "split of a step": parts}
+
+
+def vof_row(label: str, r: dict[str, Any]) -> dict[str, str]:
+    keys = ("reconstruction", "advection", "momentum", "assembly", "solve", "other")
+    wall = r["wall_s"] or 1.0
+    parts = ", ".join(f"{k} {r[k + '_s'] / wall:.0%}" for k in keys
+                      if r.get(k + "_s", 0) > 0)
+    return {"case": label, "cells": _f(r["n_cells"], ",d"), "ranks": str(r["ranks"]),
+            "steps": str(r["steps"]), "ms/step": _f(1e3 * r["s_per_step"], ".2f"),
+            "cell-steps/s": _f(r["cell_steps_per_s"], ".3g"),
+            "KSP its/step": _f(r["ksp_iterations_per_step"], ".2f"),
+            "mixed cells": _f(r["mixed_cells_per_step"], ".0f"), "split of a step": parts}
+
+
+def coupled_row(label: str, r: dict[str, Any]) -> dict[str, str]:
+    sp = r["coupled_split_s"]
+    split = " / ".join(_f(1e3 * v / r["steps"], ".2f") for v in sp.values())
+    return {"case": label, "SPH rows (coupled / SPH-only)":
+            f"{r['coupled_n_sph_rows']:,} / {r['sph_n_sph_rows']:,}",
+            "VoF cells": _f(r["n_cells"], ",d"), "steps": str(r["steps"]),
+            "coupled ms/step": _f(1e3 * r["coupled_s_per_step"], ".2f"),
+            "SPH-only ms/step": _f(1e3 * r["sph_s_per_step"], ".2f"),
+            f"split {' / '.join(sp)} (ms)": split,
+            "coupling overhead": _f(r["coupling_overhead"], ".1%"),
+            "speed-up per simulated time": _f(r["speedup_coupled_over_sph"], ".2f") + "x",
+            "threads": str(r.get("threads"))}
+
+
+ROWS = {"sph": sph_row, "vof": vof_row, "coupled": coupled_row}
+
+WHAT = {
+    "sph": ("Particle-steps per second of the fused SPH step, 50 timed steps after two "
+            "warm-up steps (`hybrid.sph.bench.bench`); per CPU-s: process CPU time of all "
+            "threads. The split is the share of the step's timers (rate loop, neighbour "
+            "search, updates, walls)."),
+    "vof": ("20 timed steps after two warm-up steps (`hybrid.vof_fem.bench.bench`), one "
+            "rank; the split is the share of the wall time per part."),
+    "coupled": ("100 coupled steps and 100 SPH-only steps of the same case at the same `dx` "
+                "(`hybrid.coupling.bench.bench`): the split of a coupled step, the coupling "
+                "overhead (coupling / (SPH + coupling + VoF)) and the speed-up in wall time "
+                "per unit simulated time of the coupled run over the SPH-only one."),
+}
+
+
+def _table(rows: list[dict[str, str]]) -> list[str]:
+    keys = list(rows[0])
+    return ["| " + " | ".join(keys) + " |", "|" + "---|" * len(keys),
+            *("| " + " | ".join(r[k] for k in keys) + " |" for r in rows), ""]
+
+
+def write(results: dict[str, list[tuple[str, list[str], dict | None, float | None]]],
+          threads: int | None, path: Path = DEFAULT_PATH) -> Path:
+    """Write the page from ``results[solver] = [(label, cmd, result, load), ...]``
+    (``result`` None: not run, the command only)."""
+    ran = any(res is not None for rows in results.values() for _, _, res, _ in rows)
+    lines = ["# Benchmarks", "",
+             "*Generated by `make bench` (`python -m hybrid.io.bench_page`); do not edit.*", "",
+             f"Machine: {cpu_model()}, {os.cpu_count()} logical cores. "
+             + (f"Threads: `NUMBA_NUM_THREADS={threads}`, `OMP_NUM_THREADS={threads}` for "
+                f"every run. Code `{code_version()}`." if ran else
+                "Not run yet: `make bench` runs the commands below and writes the tables."),
+             "",
+             "A timing is only as good as the machine was quiet: the 1-minute load before "
+             "each run is given with it; with other jobs on the cores the figures are lower "
+             "bounds.", ""]
+    for solver, rows in results.items():
+        lines += [f"## {TITLES[solver]}", "", WHAT[solver], "", "```sh",
+                  *(_shown(cmd) for _, cmd, _, _ in rows), "```", ""]
+        done = [(label, res, load) for label, _, res, load in rows if res is not None]
+        if done:
+            lines += _table([{**ROWS[solver](label, res), "load before": f"{load:.2f}"}
+                             for label, res, load in done])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(lines))
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--threads", type=int, default=os.cpu_count())
+    p.add_argument("--solvers", nargs="+", choices=list(RUNS), default=list(RUNS))
+    p.add_argument("--out", type=Path, default=DEFAULT_PATH)
+    p.add_argument("--pending", action="store_true", help="write the commands, run nothing")
+    args = p.parse_args(argv)
+    results = {}
+    for solver in args.solvers:
+        results[solver] = []
+        for label, cmd in RUNS[solver]:
+            if args.pending:
+                results[solver].append((label, cmd, None, None))
+                continue
+            print(f"[bench] {_shown(cmd)}", flush=True)
+            res, load = run_one(cmd, args.threads)
+            results[solver].append((label, cmd, res, load))
+    path = write(results, None if args.pending else args.threads, args.out)
+    print(f"[bench] wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
