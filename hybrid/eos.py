@@ -1,6 +1,6 @@
 r"""Barotropic (Tait) equation of state shared by the SPH and the VoF solver.
 
-The seed's eq. (4) prints ``+ 1``; the physically meaningful law (DESIGN.md errata) is
+The seed's eq. (4) prints ``+ 1``; the physically meaningful law (docs/method/README.md) is
 
 .. math::
 

@@ -4,7 +4,7 @@ The loop is the same for every mode: pick ``dt`` (fixed, or the solver's stable 
 shortened to land on output times and ``t_end``), advance, record the scene's analyses
 at series times, write fields at output times, and stop cleanly on a
 :class:`~hybrid.errors.SolverFailure` after restoring and writing the last good state.
-Results follow the contract of DESIGN.md: ``summary.json``, ``series.csv``,
+Results follow the output contract of the README: ``summary.json``, ``series.csv``,
 ``fields/``, ``figures/``.
 """
 

@@ -1,7 +1,7 @@
 """A stream through an SPH disc: particle count and spacing at a curved coupled interface.
 
 The set-up of ``tests/coupling/test_stepper.py::test_curved_interface_with_a_crossing_flow``
-(issue 5, "the same with a curved interface and a flow crossing it"): an SPH disc whose
+(a curved interface with a flow crossing it): an SPH disc whose
 boundary is a regular polygon of ``3 dx`` facets, in a uniform stream ``U`` given by an
 analytic outer flow, ``dx = 1/40``. Particles enter through the upstream half and leave
 through the downstream one; 2,000 steps are three flow-through times.
@@ -9,7 +9,7 @@ through the downstream one; 2,000 steps are three flow-through times.
 Per step it records the fluid particle count, the SPH mass, the smallest distance
 between two particles (all of them, and those of at least half the nominal mass), the
 particles heavier than nominal, and the creations and merges. Writes ``disc.csv``
-(every step of every disc), ``disc.md`` (the table docs/VALIDATION.md quotes) and
+(every step of every disc), ``disc.md`` (the table of docs/validation/coupled_disc.md) and
 ``disc.png`` (count and smallest distance against step, one colour per disc).
 
 Usage::

@@ -31,7 +31,7 @@ Rules (documented reasoning):
    deficit into the interior for good, and the particle count then creeps up at a
    constant mass (measured on the disc of ``tests/coupling/test_stepper.py``: the count
    of the two halves of the steady run 1.6-3.2 % apart with the front alone, 0.4 % with
-   the column filled; docs/VALIDATION.md).
+   the column filled; docs/method/coupling.md).
 3. *Around the segment, then creation*: what the columns cannot take (all columns first,
    then the rests segment by segment, so that at a straight interface no column hands
    its rest to a neighbour that has not yet filled itself) fills the particles of
@@ -63,7 +63,7 @@ Rules (documented reasoning):
    later step. A smaller excess stays until it has grown to ``m_min``.
 6. *Close pairs*: two particles of one fluid near the interface closer than ``gap``
    merge (:func:`~hybrid.coupling.spacing.merge_close`; mass and momentum conserved),
-   so that no two particles come closer than ``dx / 2``, the issue's spacing
+   so that no two particles come closer than ``dx / 2``, the required spacing
    requirement. Rules 3, 5 and 6 and the reasons for them: :mod:`hybrid.coupling.spacing`.
 """
 

@@ -88,7 +88,7 @@ def nearest_d2(x, n, rs, lo, inv_h, nx, ny, start, near, r2max, out):
     index indirection; the minimum does not depend on the order). ``near``
     (:func:`_near_map`, ``pad = 2``) rejects a point whose 5x5 cells are empty with one look-up.
     Serial on purpose: a few tens of microseconds of work, where waking worker threads
-    costs more than it saves on a shared machine (docs/BENCHMARKS.md).
+    costs more than it saves on a shared machine (docs/method/coupling.md).
     """
     lo0, lo1 = lo[0], lo[1]
     ih0, ih1 = inv_h[0], inv_h[1]

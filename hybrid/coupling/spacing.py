@@ -1,11 +1,11 @@
 r"""Keeping the particles at the coupled interface apart (rules 3, 5 and 6 of
 :mod:`hybrid.coupling.correction`).
 
-The issue's spacing requirement is that no two particles come closer than ``dx / 2``.
+The spacing requirement is that no two particles come closer than ``dx / 2``.
 At a straight interface the column rules alone keep it; where the flow crosses the
 interface obliquely (a curved one) particles slide from column to column, and two
 mechanisms bring them together (measured on the disc of
-``tests/coupling/test_stepper.py``, docs/VALIDATION.md):
+``tests/coupling/test_stepper.py``, docs/validation/coupled_disc.md):
 
 * *births next to a particle*: a heavy particle's excess born on its segment while a
   light front was already filling there, or a birth next to a particle of a
@@ -129,7 +129,7 @@ def crowded(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance,
     deep"), or within ``gap`` of the new particle's centre, which sits half its cuboid
     height ``born / m_max dx`` inside (``n_s`` points out of the SPH). The nearest
     such. (Any fluid: where the two fluids meet the boundary, a birth next to a particle
-    of the other fluid made close pairs no merge can undo; docs/VALIDATION.md.)"""
+    of the other fluid made close pairs no merge can undo; docs/method/coupling.md.)"""
     b = nearest_of_fluid(r_s[s], -1, cand, x, fluid, skip, clearance, False, m, m_max, -1, h,
                          origin, dims, head, nxt)
     if b >= 0:

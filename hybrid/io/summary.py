@@ -1,4 +1,4 @@
-"""``summary.json``: the results contract of DESIGN.md, written atomically."""
+"""``summary.json``: the results contract of the README, written atomically."""
 
 from __future__ import annotations
 

@@ -1,5 +1,5 @@
 """``hybrid bench coupled`` at a tiny size: the split adds up and the counts are the
-scene's (the benchmark the speed targets of issue 5 are reported with)."""
+scene's (the benchmark the coupled speed is reported with, docs/benchmarks.md)."""
 
 from hybrid.coupling.bench import bench
 

@@ -23,7 +23,7 @@ def reflection(resolution: int) -> tuple[float, dict]:
 
 @pytest.mark.slow
 def test_pulse_reflection_below_five_percent():
-    # measured at L/dx = 72: 3.0 % (docs/VALIDATION.md)
+    # measured at L/dx = 72: 3.1 % (docs/validation/pressure_pulse.md)
     ratio, summary = reflection(72)
     assert summary["stable"]
     assert ratio < 0.05

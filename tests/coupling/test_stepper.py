@@ -97,7 +97,7 @@ def test_curved_interface_with_a_crossing_flow(steps):
     assert st.stats["created"] > 20 and st.stats["removed"] > 20
     # no particle closer than dx/2 to another, at any step: births that would crowd one
     # are not made and close pairs at the interface merge (spacing.py; without the merge
-    # particles of at least m0/2 came within 0.27 dx, docs/VALIDATION.md)
+    # particles of at least m0/2 came within 0.27 dx, docs/method/coupling.md)
     assert spacing >= 0.5 * dx * (1 - 1e-12)
     assert abs(sum(st.mass().values()) - m0) / m0 <= 1e-10
     assert np.allclose(st.outer.interface["u"][:, 0], U, rtol=0.01)
@@ -106,7 +106,7 @@ def test_curved_interface_with_a_crossing_flow(steps):
     if steps >= 2000:  # steady after the start-up (one flow-through)
         # mass and count of the two halves of the steady part (measured: 0.21 % and
         # 0.37 %; the count was 1.6-3.2 % apart while inflow filled only the front of a
-        # column, correction.py rule 2; docs/VALIDATION.md)
+        # column, correction.py rule 2; docs/validation/coupled_disc.md)
         a, b = np.mean(masses[700:1350]), np.mean(masses[1350:])
         assert abs(b / a - 1) < 0.01
         a, b = np.mean(counts[700:1350]), np.mean(counts[1350:])
@@ -179,7 +179,7 @@ def test_two_fluids_interface_perpendicular_to_the_boundary():
     # edge by edge in the boundary rows: the midpoint between the last particle of one
     # fluid and the first of the other, against the outer interface. Measured 0.00 dx in
     # every row (it was 1.49 dx in the boundary row while ghosts that changed fluid kept
-    # their first fluid's mass, hence a wrong volume m / rho; docs/VALIDATION.md)
+    # their first fluid's mass, hence a wrong volume m / rho; docs/method/coupling.md)
     worst = 0.0
     for y_row in (0.25 + 0.5 * dx, 0.25 + 1.5 * dx, 0.25 + 2.5 * dx,
                   0.75 - 0.5 * dx, 0.75 - 1.5 * dx, 0.75 - 2.5 * dx):

@@ -1,7 +1,7 @@
 """Validation runs: Taylor–Green decay (Re = 100) and the hydrostatic column.
 
-Tolerances come from the convergence study in docs/VALIDATION.md (SPH) (measured decay
-rate errors through ``hybrid run taylor_green``: see that file for the table).
+Tolerances come from the convergence study of docs/validation/taylor_green.md and
+hydrostatic.md (measured through ``hybrid run``: see those pages for the tables).
 """
 
 import numpy as np

@@ -147,7 +147,7 @@ def test_single_vortex_32_conserves_and_stays_bounded():
     hi = COMM.allreduce(float(s.alpha[: s.fv.n_own].max()), op=MPI.MAX)
     assert lo >= -1e-10 and hi <= 1 + 1e-10
     assert s.clip_count == 0
-    # measured 0.0529 serially (see the test below and VALIDATION.md (VoF))
+    # measured 0.0529 serially (see the test below and docs/method/vof.md)
     assert 0.045 < e1 < 0.060
 
 
@@ -160,7 +160,7 @@ def test_single_vortex_steps_match_serial():
     differed from serial by 1.2e-8 from step 13 on (LVIRA's minimiser ends anywhere in
     the flat misfit valley of a sliver cell, so round-off moved it). Later in the period
     the runs still part (measured: bitwise to step 50, 1.3e-8 at 100, O(1) in single
-    cells of the thin filament at 150): see docs/VALIDATION.md.
+    cells of the thin filament at 150): see docs/method/vof.md.
     """
     import hybrid.scenes as S
 
