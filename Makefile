@@ -44,10 +44,12 @@ test: venv
 	$(MPIRUN) $(PY) -m pytest -q -m "mpi and not slow" -p no:cacheprovider tests; \
 	rc=$$?; [ $$rc -eq 0 ] || [ $$rc -eq 5 ] || exit $$rc
 
-# every validation case writes its page (docs/validation/), then the slow tests run;
-# a failed check or test fails the target after both have run
+# every validation case writes its page (docs/validation/; the Kelvin–Helmholtz page
+# comes from its workflow), then the slow tests run; a failed check or test fails the
+# target after all have run
 validate: venv
 	$(PY) workflows/validate.py; rc=$$?; \
+	$(PY) workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz || rc=1; \
 	$(PY) -m pytest -q -m slow tests || rc=1; exit $$rc
 
 # hybrid bench sph|vof|coupled in fresh processes, written to docs/benchmarks.md

@@ -143,7 +143,8 @@ def taylor_green(args: argparse.Namespace):
     fig.tight_layout()
     desc = dataclasses.replace(desc, **{"command": _cmd("taylor_green", args),
                    "setup": desc.setup + _sizes_note(args, TG_FULL)})
-    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0, out_dir=args.out)
+    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
+                      out_dir=args.out)
 
 
 HS_FULL, HS_QUICK = ((20, 1.0), (40, 3.0)), ((20, 1.0),)
@@ -195,7 +196,8 @@ def hydrostatic(args: argparse.Namespace):
     fig.tight_layout()
     desc = dataclasses.replace(desc, **{"command": _cmd("hydrostatic", args),
                    "setup": desc.setup + _sizes_note(args, HS_FULL, "runs (nx, t_end)")})
-    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0, out_dir=args.out)
+    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
+                      out_dir=args.out)
 
 
 # ---------------------------------------------------------------- VoF advection
@@ -275,7 +277,8 @@ def single_vortex(args: argparse.Namespace):
                             {n: solvers[n] for n in list(solvers)[-3:]}, _circle)
     desc = dataclasses.replace(desc, **{"command": _cmd("single_vortex", args),
                    "setup": desc.setup + _sizes_note(args, SV_FULL + ("90 (triangles)",))})
-    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0, out_dir=args.out)
+    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
+                      out_dir=args.out)
 
 
 ZK_FULL, ZK_QUICK = (32, 64, 128), (32, 64)
@@ -302,7 +305,8 @@ def zalesak(args: argparse.Namespace):
     fig = _interface_figure("Zalesak", solvers)
     desc = dataclasses.replace(desc, **{"command": _cmd("zalesak", args),
                    "setup": desc.setup + _sizes_note(args, ZK_FULL)})
-    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0, out_dir=args.out)
+    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
+                      out_dir=args.out)
 
 
 # ---------------------------------------------------------------- coupling
@@ -352,7 +356,8 @@ def pressure_pulse(args: argparse.Namespace):
     fig.tight_layout()
     desc = dataclasses.replace(desc, **{"command": _cmd("pressure_pulse", args),
                    "setup": desc.setup + _sizes_note(args, (PULSE_FULL,), "resolution")})
-    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0, out_dir=args.out)
+    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
+                      out_dir=args.out)
 
 
 CH_FULL, CH_QUICK = (40, 2000), (20, 600)
@@ -439,7 +444,8 @@ def coupled_channel(args: argparse.Namespace):
     desc = dataclasses.replace(desc, **{"command": _cmd("coupled_channel", args),
                    "setup": desc.setup + _sizes_note(args, (f"dx = 1/{CH_FULL[0]}, "
                                                            f"{CH_FULL[1]} steps",), "run")})
-    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0, out_dir=args.out)
+    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
+                      out_dir=args.out)
 
 
 DISC_FULL, DISC_QUICK = ((16, 21, 32), 2000), ((16,), 400)
@@ -462,8 +468,8 @@ DISC_FULL, DISC_QUICK = ((16, 21, 32), 2000), ((16,), 400)
                "step."),
     tests=("tests/coupling/test_stepper.py::test_curved_interface_with_a_crossing_flow",),
     notes=("The spacing is held by a rule: two particles of one fluid near the boundary "
-           "closer than `0.5 dx` merge (see docs/method/coupling.md); the table counts those "
-           "merges.")))
+           "closer than `0.5 dx` merge (see [the coupling method](../method/coupling.md)); "
+           "the table counts those merges.")))
 def coupled_disc(args: argparse.Namespace):
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     import coupled_disc as cd
@@ -497,7 +503,8 @@ def coupled_disc(args: argparse.Namespace):
         desc = dataclasses.replace(desc, **{"command": _cmd("coupled_disc", args),
                        "setup": desc.setup + _sizes_note(
                            args, ("16, 21, 32 facets, 2000 steps",), "run")})
-        return write_page(desc, checks, rows, [png], wall_s=time.perf_counter() - t0, out_dir=args.out)
+        return write_page(desc, checks, rows, [png], wall_s=time.perf_counter() - t0,
+                          out_dir=args.out)
 
 
 # ---------------------------------------------------------------- other codes and maps
@@ -600,11 +607,12 @@ KH = Case(
            "shear layers at `y = ±L/2`, Re = 1e4, Ma = 0.1, the seeded mode `k = 2π/L`; VoF "
            "only, SPH only, and coupled (SPH band `y in [L/4, 3L/4]`, VoF cells of `3 dx` "
            "elsewhere)."),
-    command="python workflows/kelvin_helmholtz.py",
+    command="python workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz",
     reference=("Linear growth rate of the seeded mode: Rayleigh's inviscid value 3.5327 "
                "for this profile at density ratio 1; `M(0) = 0.00646`."),
     tolerance="Written by the Kelvin–Helmholtz workflow with its own checks.",
-    tests=("tests/coupling/test_coupled.py::test_coupled_kh_conserves_each_fluid_through_the_roll_up",
+    tests=("tests/coupling/test_coupled.py::"
+           "test_coupled_kh_conserves_each_fluid_through_the_roll_up",
            "tests/vof_fem/test_flow.py::test_kh_growth_rate_l128_density_ratio_1"))
 
 
@@ -626,7 +634,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.pending:
         for name in args.pending:
             if name == KH.name:
-                write_pending(KH, "the Kelvin–Helmholtz workflow writes this page.", args.out)
+                write_pending(KH, "the Kelvin–Helmholtz workflow (`workflows/kelvin_helmholtz"
+                                  ".py`, run by `make validate`) writes this page; it has "
+                                  "not written it yet.", args.out)
             elif name in DESCRIPTIONS:
                 d = DESCRIPTIONS[name]
                 write_pending(d, "this case has not been run on the machine that generated "
