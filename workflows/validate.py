@@ -73,6 +73,10 @@ def _sizes_note(args: argparse.Namespace, full: tuple, name: str = "sizes") -> s
             "those.")
 
 
+def _quick_note(args: argparse.Namespace) -> str:
+    return "smaller sizes than the slow test; `make validate` runs those" if args.quick else ""
+
+
 def _cmd(name: str, args: argparse.Namespace) -> str:
     return f"python workflows/validate.py {'--quick ' if args.quick else ''}{name}"
 
@@ -144,7 +148,7 @@ def taylor_green(args: argparse.Namespace):
     desc = dataclasses.replace(desc, **{"command": _cmd("taylor_green", args),
                    "setup": desc.setup + _sizes_note(args, TG_FULL)})
     return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
-                      out_dir=args.out)
+                      index_note=_quick_note(args), out_dir=args.out)
 
 
 HS_FULL, HS_QUICK = ((20, 1.0), (40, 3.0)), ((20, 1.0),)
@@ -197,7 +201,7 @@ def hydrostatic(args: argparse.Namespace):
     desc = dataclasses.replace(desc, **{"command": _cmd("hydrostatic", args),
                    "setup": desc.setup + _sizes_note(args, HS_FULL, "runs (nx, t_end)")})
     return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
-                      out_dir=args.out)
+                      index_note=_quick_note(args), out_dir=args.out)
 
 
 # ---------------------------------------------------------------- VoF advection
@@ -278,7 +282,7 @@ def single_vortex(args: argparse.Namespace):
     desc = dataclasses.replace(desc, **{"command": _cmd("single_vortex", args),
                    "setup": desc.setup + _sizes_note(args, SV_FULL + ("90 (triangles)",))})
     return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
-                      out_dir=args.out)
+                      index_note=_quick_note(args), out_dir=args.out)
 
 
 ZK_FULL, ZK_QUICK = (32, 64, 128), (32, 64)
@@ -306,7 +310,7 @@ def zalesak(args: argparse.Namespace):
     desc = dataclasses.replace(desc, **{"command": _cmd("zalesak", args),
                    "setup": desc.setup + _sizes_note(args, ZK_FULL)})
     return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
-                      out_dir=args.out)
+                      index_note=_quick_note(args), out_dir=args.out)
 
 
 # ---------------------------------------------------------------- coupling
@@ -357,7 +361,7 @@ def pressure_pulse(args: argparse.Namespace):
     desc = dataclasses.replace(desc, **{"command": _cmd("pressure_pulse", args),
                    "setup": desc.setup + _sizes_note(args, (PULSE_FULL,), "resolution")})
     return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
-                      out_dir=args.out)
+                      index_note=_quick_note(args), out_dir=args.out)
 
 
 CH_FULL, CH_QUICK = (40, 2000), (20, 600)
@@ -445,7 +449,7 @@ def coupled_channel(args: argparse.Namespace):
                    "setup": desc.setup + _sizes_note(args, (f"dx = 1/{CH_FULL[0]}, "
                                                            f"{CH_FULL[1]} steps",), "run")})
     return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
-                      out_dir=args.out)
+                      index_note=_quick_note(args), out_dir=args.out)
 
 
 DISC_FULL, DISC_QUICK = ((16, 21, 32), 2000), ((16,), 400)
@@ -504,7 +508,7 @@ def coupled_disc(args: argparse.Namespace):
                        "setup": desc.setup + _sizes_note(
                            args, ("16, 21, 32 facets, 2000 steps",), "run")})
         return write_page(desc, checks, rows, [png], wall_s=time.perf_counter() - t0,
-                          out_dir=args.out)
+                          index_note=_quick_note(args), out_dir=args.out)
 
 
 # ---------------------------------------------------------------- other codes and maps
@@ -554,7 +558,8 @@ def vs_interisofoam(args: argparse.Namespace):
                           results="CPU times per step are from a machine shared by other jobs "
                                   "unless the provenance load says otherwise; "
                                   "docs/benchmarks.md holds the solver benchmarks.",
-                          wall_s=time.perf_counter() - t0, out_dir=args.out)
+                          wall_s=time.perf_counter() - t0, index_note=_quick_note(args),
+                          out_dir=args.out)
 
 
 @case(Case(
@@ -598,7 +603,8 @@ def stress(args: argparse.Namespace):
                                               "L/24, t_end = 0.2)." if args.quick else "")})
         return write_page(desc, checks, table, figs,
                           results=f"{n_ok} of {len(rows)} runs stable.",
-                          wall_s=time.perf_counter() - t0, out_dir=args.out)
+                          wall_s=time.perf_counter() - t0, index_note=_quick_note(args),
+                          out_dir=args.out)
 
 
 KH = Case(

@@ -131,8 +131,10 @@ def markdown_table(rows: Sequence[dict[str, Any]], spec: str = ".4g") -> str:
     return "\n".join(lines) + "\n"
 
 
-def _status_line(case: Case, status: str, passed: bool | None) -> str:
+def _status_line(case: Case, status: str, passed: bool | None, note: str = "") -> str:
     info = {"case": case.name, "title": case.title, "status": status, "passed": passed}
+    if note:
+        info["note"] = note
     return f"<!-- validation-page {json.dumps(info, ensure_ascii=False)} -->"
 
 
@@ -161,12 +163,13 @@ def _head(case: Case) -> list[str]:
 
 def write_page(case: Case, checks: Sequence[Check], table: Sequence[dict[str, Any]] = (),
                figures: Sequence[Any] = (), *, results: str = "", wall_s: float | None = None,
-               out_dir: Path | str | None = None) -> Page:
+               index_note: str = "", out_dir: Path | str | None = None) -> Page:
     """Write ``<out_dir>/<case.name>.md`` (default ``docs/validation``) and its figures.
 
     ``checks`` are the measured values against their bounds (the verdict of the page);
     ``table`` rows of results (dicts, one column per key); ``results`` extra Markdown
-    below the table (from the run, not typed numbers); ``wall_s`` the run's wall time.
+    below the table (from the run, not typed numbers); ``wall_s`` the run's wall time;
+    ``index_note`` a few words for the index row (e.g. that smaller sizes were run).
     Returns the :class:`Page`; the index is refreshed.
     """
     out = Path(out_dir) if out_dir is not None else DEFAULT_DIR
@@ -174,7 +177,8 @@ def write_page(case: Case, checks: Sequence[Check], table: Sequence[dict[str, An
     info = machine()
     figs = _save_figures(case, figures, out)
     passed = all(c.passed() for c in checks)
-    lines = [_status_line(case, "generated", passed), *_head(case), "## Current result", ""]
+    lines = [_status_line(case, "generated", passed, index_note), *_head(case),
+             "## Current result", ""]
     if checks:
         lines += ["| check | measured | bound | |", "|---|---|---|---|"]
         for c in checks:
@@ -242,6 +246,8 @@ def write_index(out_dir: Path | str | None = None) -> Path:
             verdict = "not run here yet: `make validate` writes it"
         else:
             verdict = "pass" if st["passed"] else "**fail**"
+        if st.get("note"):
+            verdict += f" ({st['note']})"
         rows.append(f"| [{st['title']}]({p.name}) | {verdict} |")
     text = "\n".join([
         "# Validation", "",

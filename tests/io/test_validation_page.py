@@ -41,7 +41,7 @@ def test_page_carries_the_run_its_verdict_and_the_index_lists_it(tmp_path):
     fig.savefig(png)
     page = write_page(CASE, [Check("error", 0.05, "<=", 0.1), Check("order", 1.5, ">", 2.0)],
                       table=[{"n": 16, "error": 0.05}], figures=[fig, png], wall_s=3.0,
-                      out_dir=tmp_path)
+                      index_note="small sizes", out_dir=tmp_path)
     plt.close(fig)
     text = page.path.read_text()
     assert not page.passed and "**fail**" in text and "| 16 | 0.05 |" in text
@@ -51,13 +51,14 @@ def test_page_carries_the_run_its_verdict_and_the_index_lists_it(tmp_path):
                     "## Current result", "## Provenance", "tests/x.py::test_y"):
         assert section in text
     assert read_status(page.path) == {"case": "demo_case", "title": "A demo case",
-                                      "status": "generated", "passed": False}
+                                      "status": "generated", "passed": False,
+                                      "note": "small sizes"}
     pending = write_pending(Case(name="later", title="Later case", setup="s", command="c",
                                  reference="r", tolerance="t"), "not run here.", tmp_path)
     assert read_status(pending.path)["status"] == "pending"
     assert "Not generated yet: not run here." in pending.path.read_text()
     index = write_index(tmp_path).read_text()
-    assert "| [A demo case](demo_case.md) | **fail** |" in index
+    assert "| [A demo case](demo_case.md) | **fail** (small sizes) |" in index
     assert "| [Later case](later.md) | not run here yet" in index
 
 
