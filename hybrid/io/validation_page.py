@@ -116,6 +116,8 @@ class Page:
 def fmt(value: Any, spec: str = ".4g") -> str:
     """A table cell: floats by ``spec``, everything else by ``str``."""
     if isinstance(value, float):
+        if math.isnan(value):
+            return "–"
         return format(value, spec) if math.isfinite(value) else str(value)
     return str(value)
 
