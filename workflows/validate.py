@@ -581,7 +581,7 @@ def stress(args: argparse.Namespace):
     desc = DESCRIPTIONS["stress"]
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
-        argv = ["--out", tmp, "--quick"] if args.quick else ["--out", tmp]
+        argv = ["--out", tmp, "--quick"]  # the slow test's maps; the full ones: stress.py
         if sw.main(argv) != 0:
             raise RuntimeError("workflows/stress.py failed")
         import csv
@@ -599,12 +599,13 @@ def stress(args: argparse.Namespace):
                         len(clean) / len(rows), ">=", 1.0, fmt=".3f")]
         figs = sorted(Path(tmp).glob("stability_*.png"))
         desc = dataclasses.replace(desc, **{"command": _cmd("stress", args),
-                       "setup": desc.setup + ("\n\nGenerated with `--quick` (small maps, "
-                                              "L/24, t_end = 0.2)." if args.quick else "")})
+                       "setup": desc.setup + ("\n\nThe maps of the slow test: `--quick` "
+                                              "sizes, L/24, t_end = 0.2; the full maps "
+                                              "(L/36, t_end = 2, and a long run) are "
+                                              "`python workflows/stress.py`.")})
         return write_page(desc, checks, table, figs,
                           results=f"{n_ok} of {len(rows)} runs stable.",
-                          wall_s=time.perf_counter() - t0, index_note=_quick_note(args),
-                          out_dir=args.out)
+                          wall_s=time.perf_counter() - t0, out_dir=args.out)
 
 
 KH = Case(

@@ -10,7 +10,7 @@ For the interface at :math:`y_0`, over the half-domain holding it,
 
     M = 2 \sqrt{s^2 + c^2} / d ,
 
-with :math:`k = 2\pi/L` (the seed prints :math:`2\pi L`; docs/method/README.md) and
+with :math:`k = 2\pi/L` (the seed prints :math:`2\pi L`; DESIGN.md errata) and
 :math:`V_i` the particle volume or the cell area. The linear growth rate is the
 least-squares slope of :math:`\ln M` over :math:`t \in [0.4, 1.2]`; the inviscid
 Rayleigh value for the seed's tanh profile is 3.5327.
