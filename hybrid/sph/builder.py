@@ -63,7 +63,7 @@ def disorder(x: np.ndarray, scene: Scene, seed: int = 20261213) -> np.ndarray:
 
 
 def terms_for(scene: Scene) -> TermSet:
-    """Only the terms the scene needs (docs/method/sph.md: the fused, specialised loop)."""
+    """Only the terms the scene needs (see DESIGN.md, "build only what is needed")."""
     ph = scene.physics
     return TermSet(
         multi=len(scene.fluids) > 1,
