@@ -59,5 +59,5 @@ def machine_line(info: dict[str, object] | None = None) -> str:
     """One Markdown line: CPU, cores, load and threads."""
     m = machine() if info is None else info
     return (f"{m['cpu']}, {m['cores']} logical cores, 1-minute load {m['load_1min']} "
-            f"before the run; `NUMBA_NUM_THREADS` {m['NUMBA_NUM_THREADS']}, "
+            f"at the start of the run; `NUMBA_NUM_THREADS` {m['NUMBA_NUM_THREADS']}, "
             f"`OMP_NUM_THREADS` {m['OMP_NUM_THREADS']}")

@@ -40,6 +40,9 @@ DEFAULT_DIR = ROOT / "docs" / "validation"
 #: first line of every generated page: the status the index reads back
 _STATUS = re.compile(r"^<!-- validation-page (\{.*\}) -->$")
 _RELATIONS = ("<=", "<", ">=", ">", "within")
+#: the machine and the code when the validation run started (this module's first import,
+#: at the top of a validation run): what the pages' provenance records
+RUN_START: dict[str, Any] = {"machine": machine(), "code": code_version()}
 
 
 @dataclass(frozen=True)
@@ -176,7 +179,6 @@ def write_page(case: Case, checks: Sequence[Check], table: Sequence[dict[str, An
     """
     out = Path(out_dir) if out_dir is not None else DEFAULT_DIR
     out.mkdir(parents=True, exist_ok=True)
-    info = machine()
     figs = _save_figures(case, figures, out)
     passed = all(c.passed() for c in checks)
     lines = [_status_line(case, "generated", passed, index_note), *_head(case),
@@ -199,7 +201,7 @@ def write_page(case: Case, checks: Sequence[Check], table: Sequence[dict[str, An
         lines += ["## Notes", "", case.notes.strip(), ""]
     run = f"; wall time {wall_s:.0f} s" if wall_s is not None else ""
     lines += ["## Provenance", "",
-              f"Code `{code_version()}`; {machine_line(info)}{run}.", ""]
+              f"Code `{RUN_START['code']}`; {machine_line(RUN_START['machine'])}{run}.", ""]
     path = out / f"{case.name}.md"
     path.write_text("\n".join(lines))
     write_index(out)
