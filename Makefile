@@ -49,7 +49,7 @@ test: venv
 # target after all have run
 validate: venv
 	$(PY) workflows/validate.py; rc=$$?; \
-	$(PY) workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz || rc=1; \
+	$(PY) workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz --resolution 120 --page || rc=1; \
 	$(PY) -m pytest -q -m slow tests || rc=1; exit $$rc
 
 # hybrid bench sph|vof|coupled in fresh processes, written to docs/benchmarks.md
@@ -73,7 +73,7 @@ reference-env: deps
 	    --no-cache-dir --no-build-isolation -c workflows/reference-constraints.txt dedalus==3.0.5 )
 
 reference: venv reference-env
-	OMP_NUM_THREADS=1 $(REF_VENV)/bin/python workflows/kh_reference.py --nx 128 256
+	OMP_NUM_THREADS=1 $(REF_VENV)/bin/python workflows/kh_reference.py --nx 128 192
 
 clean:
 	rm -rf $(VENV) $(REF_VENV) results .pytest_cache

@@ -173,12 +173,23 @@ class Regions:
 BOUNDARY_KINDS = ("periodic", "wall", "slip", "coupled")
 
 
+#: the choices of ``Physics.shifting_step``
+SHIFTING_STEPS = ("acoustic", "adaptive")
+
+
 @dataclass(frozen=True)
 class Physics:
     """Physics switches and constants. A switch that is off builds no term.
 
     ``density_band`` is the allowed ``rho / rho0`` range; a run leaving it stops with a
     clear failure.
+
+    ``shifting_step`` is the ``delta t`` of the shifting velocity (seed eq. (3)):
+    ``"acoustic"`` (default) the acoustic step of the fluids at rest, ``cfl dx / max c``,
+    fixed for the run; ``"adaptive"`` the step being taken. With ``"adaptive"`` a large
+    shift shortens the step (its CFL limit contains ``|u + du|``), which enlarges the
+    next shift: on the Kelvin–Helmholtz braids at t ~ 0.95 this runs away to shifts of
+    several ``c`` and pressure spikes of ``7 rho U^2`` (docs/method/sph.md).
     """
 
     gravity: tuple[float, float] = (0.0, 0.0)
@@ -190,6 +201,7 @@ class Physics:
     delta: float = 0.1
     epsilon: float = 0.5
     epsilon_rif: float = 0.01
+    shifting_step: str = "adaptive"
     density_band: tuple[float, float] = (0.5, 2.0)
 
 
@@ -396,6 +408,8 @@ def _validate(s: Scene, check_mesh: bool) -> None:
     lo, hi = s.physics.density_band
     if not (0 < lo < 1 < hi):
         _fail("physics.density_band", s.physics.density_band, "0 < lo < 1 < hi")
+    if s.physics.shifting_step not in SHIFTING_STEPS:
+        _fail("physics.shifting_step", s.physics.shifting_step, f"one of {SHIFTING_STEPS}")
     # regions
     reg = s.regions
     if reg.sph is None and reg.mesh is None:

@@ -7,7 +7,9 @@ Writes, in ``--out``:
 - ``fig3_mode_amplitude.png``: ``M(t)`` of the ``k = 2 pi / L`` mode per run (Fig. 3);
 - ``M.csv``: the ``M(t)`` series of every run on the common output times;
 - ``report.md``: growth rate, ``M`` at t = 1..4, RMS differences, mass drift, wall time;
-- one results folder per run (``summary.json``, ``series.csv``, ``fields/``).
+- one results folder per run (``summary.json``, ``series.csv``, ``fields/``);
+- with ``--page``: the validation page ``docs/validation/kelvin_helmholtz.md`` (the runs
+  against the converged incompressible reference, with both figures).
 
 Usage::
 
@@ -42,6 +44,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--density-ratio", type=float, default=1.0)
     p.add_argument("--t-end", type=float, default=4.0)
     p.add_argument("--quiet", action="store_true")
+    p.add_argument("--page", action="store_true",
+                   help="write docs/validation/kelvin_helmholtz.md from these runs")
     return p.parse_args(argv)
 
 
@@ -86,6 +90,20 @@ def fluid_distribution(ax, result, title: str) -> None:
     ax.set_xlabel("x / L")
 
 
+def reference_for(results: dict):
+    """The converged reference when every run's scene is its problem, else None."""
+    from hybrid.diagnostics import kh_reference
+
+    ref = kh_reference.load()
+    ok = all("M_error_upper" in r.summary or "reference_growth_rate" in r.summary
+             for r in results.values())
+    return ref if ok else None
+
+
+def _pct(v) -> str:
+    return "—" if v is None else f"{100 * v:.2f} %"
+
+
 def figures_and_report(args: argparse.Namespace, results: dict) -> None:
     import matplotlib
 
@@ -104,15 +122,15 @@ def figures_and_report(args: argparse.Namespace, results: dict) -> None:
     plt.close(fig)
 
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), dpi=130, sharey=True)
-    t = np.linspace(0.0, 1.6, 50)
-    M0 = results[modes[0]].series["M"][0]
+    ref = reference_for(results)
     for ax, key, where in ((axes[0], "M_upper", "upper interface y = L/2 (SPH band when coupled)"),
                            (axes[1], "M_lower", "lower interface y = -L/2 (VoF when coupled)")):
+        if ref is not None:
+            ax.semilogy(ref.t, getattr(ref, key), "k-", lw=2.6, alpha=0.35,
+                        label="reference (incompressible, converged)")
         for mode in modes:
             s = results[mode].series
             ax.semilogy(s["t"], s[key], color=COLOURS[mode], lw=1.8, label=mode)
-        ax.semilogy(t, M0 * np.exp(RAYLEIGH_RATE * t), "k:", lw=1,
-                    label=f"exp({RAYLEIGH_RATE} t)")
         ax.set_xlabel("t")
         ax.set_title(where, fontsize=10)
         ax.grid(alpha=0.3, which="both")
@@ -141,7 +159,17 @@ def figures_and_report(args: argparse.Namespace, results: dict) -> None:
         fmt = " | ".join("—" if v is None else f"{v:.4g}" for v in ms)
         lines.append(f"| {mode} | {s['stable']} | {s['growth_rate']:.4g} | {fmt} | "
                      f"{drift:.2e} | {s['steps']} | {s['wall_s']:.1f} |")
-    lines += ["", f"Inviscid Rayleigh growth rate: {RAYLEIGH_RATE}.", ""]
+    lines += [""]
+    if ref is not None:
+        lines += ["Against the converged incompressible reference (growth rate "
+                  f"{ref.growth_rate:.4f}; RMS of M - M_ref over t in [0.5, t_end] / max M_ref):",
+                  "", "| run | error upper | error lower |", "|---|---|---|"]
+        for mode in modes:
+            s = results[mode].summary
+            lines.append(f"| {mode} | {_pct(s.get('M_error_upper'))} | "
+                         f"{_pct(s.get('M_error_lower'))} |")
+        lines += [""]
+    lines += [f"Inviscid Rayleigh growth rate (a bound at Re = 1e4): {RAYLEIGH_RATE}.", ""]
     for a, b in (("coupled", "sph"), ("coupled", "vof"), ("sph", "vof")):
         if a in results and b in results:
             sa, sb = results[a].series, results[b].series
@@ -154,6 +182,62 @@ def figures_and_report(args: argparse.Namespace, results: dict) -> None:
     print("\n".join(lines))
 
 
+# ---------------------------------------------------------------- validation page
+#: bounds of the page's checks, from the convergence study (docs/validation)
+GROWTH_TOLERANCE = 0.10
+
+
+def write_validation_page(args: argparse.Namespace, results: dict) -> None:
+    """``docs/validation/kelvin_helmholtz.md`` from these runs (hybrid.io.validation_page)."""
+    from hybrid.diagnostics import kh_reference
+    from hybrid.io.validation_page import Case, Check, write_page
+
+    ref = kh_reference.load()
+    meta = ref.meta
+    diffs = ", ".join(f"{k}: {v:.1e}" for k, v in meta["max_rel_diff_coarser"].items())
+    case = Case(
+        name="kelvin_helmholtz", title="Kelvin–Helmholtz instability (VoF, SPH, coupled)",
+        setup=("The seed's Kelvin–Helmholtz case: periodic `x in [0, L]`, `y in [-L, L]`, "
+               "two shear layers at `y = ±L/2`, Re = 1e4, Ma = 0.1, the seeded mode "
+               f"`k = 2π/L`, density ratio {args.density_ratio:g}; VoF only (cells of "
+               "`3 dx`), SPH only, and coupled (SPH band `y in [L/4, 3L/4]`, VoF cells of "
+               f"`3 dx` elsewhere), `dx = L/{args.resolution}`, to `t = {args.t_end:g}`."),
+        command=("python workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz "
+                 f"--resolution {args.resolution} --page"),
+        reference=(f"The same initial-value problem in the incompressible limit, solved by "
+                   f"{meta['solver']} at {meta['resolution']} (largest relative difference "
+                   f"in `M(t)` from the coarser resolution: {diffs}); growth fit on "
+                   f"`t in [0.4, 1.2]`: {ref.growth_rate:.4f} (Rayleigh's inviscid bound "
+                   f"3.5327). `{meta['command']}` makes it; "
+                   "`hybrid/diagnostics/data/kh_reference.csv` holds it."),
+        tolerance=(f"Growth fit within {100 * GROWTH_TOLERANCE:g} % of the reference's; the "
+                   "error of `M(t)` (RMS of `M - M_ref` over `t in [0.5, t_end]` / max "
+                   "`M_ref`) is reported per interface. At Ma = 0.1 about 1.2 % of it is "
+                   "compressibility (VoF at Ma = 0.1 against 0.05, extrapolated as Ma²)."),
+        tests=("tests/diagnostics/test_kh_reference.py",
+               "tests/coupling/test_coupled.py::"
+               "test_coupled_kh_conserves_each_fluid_through_the_roll_up"))
+    checks, table = [], []
+    for mode, r in results.items():
+        s = r.summary
+        gr = s.get("growth_rate", float("nan"))
+        checks.append(Check(f"{mode}: growth fit", gr, "within", GROWTH_TOLERANCE,
+                            reference=ref.growth_rate, fmt=".4f"))
+        table.append({"run": mode, "error upper": _pct(s.get("M_error_upper")),
+                      "error lower": _pct(s.get("M_error_lower")),
+                      "growth": f"{gr:.4f}", "steps": s["steps"],
+                      "wall s": f"{s['wall_s']:.0f}", "stable": s["stable"]})
+        if mode == "coupled":
+            drift = max(abs(v) for v in s["mass_drift"].values())
+            checks.append(Check("coupled: mass drift per fluid", drift, "<=", 1e-12, fmt=".1e"))
+    out = Path(args.out)
+    write_page(case, checks, table,
+               [out / "fig3_mode_amplitude.png", out / "fig2_fluid_distribution.png"],
+               results="The upper interface of the coupled run lies in the SPH band, the "
+                       "lower one in the VoF.",
+               wall_s=sum(r.summary["wall_s"] for r in results.values()))
+
+
 # ---------------------------------------------------------------- main
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
@@ -164,6 +248,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"kelvin_helmholtz: error: {exc}", file=sys.stderr)
         return 2
     figures_and_report(args, results)
+    if args.page:
+        write_validation_page(args, results)
     return 0 if all(r.summary["stable"] for r in results.values()) else 1
 
 

@@ -1,21 +1,23 @@
-"""Run time against error: a resolution ladder per method, one curve per method.
+"""Run time against error on the seed's Kelvin–Helmholtz case: SPH, VoF and coupled.
 
-Cases with a reference:
+Every run of a resolution ladder per method is measured against the converged
+incompressible reference (:mod:`hybrid.diagnostics.kh_reference`): the error of an
+interface is the RMS of ``M(t) - M_ref(t)`` over ``t in [0.5, t_end]`` divided by the
+largest ``M_ref``; a run's error is the larger of its two interfaces (the coupled run's
+upper interface lies in the SPH band, the lower one in the VoF).
 
-- ``taylor_green`` (SPH): relative error of the decay rate against ``8 pi^2 / Re``;
-- ``single_vortex`` (VoF): shape error ``E1`` against the exact final state;
-- ``kelvin_helmholtz`` (SPH, VoF, coupled): relative error of the linear growth rate
-  against the inviscid Rayleigh value 3.5327, and the RMS difference of ``M(t)`` against
-  the finest run of the same method.
-
-Writes ``time_vs_error.png`` (log-log error against wall time), ``time_vs_error.csv``
-and ``.md`` (the table with observed orders). Runs are cached by scene hash and code
-version: a rerun skips what is there (and says so); ``--force`` reruns.
+Writes ``time_vs_error.png`` (error against wall time on the machine's cores, and error
+against resolution with the observed orders), ``time_vs_error.csv`` (``method,
+resolution, wall_s, steps, unknowns, error_upper, error_lower, growth_rate``) and
+``time_vs_error.md`` (the table, the orders, and the answer: the wall time each method
+needs for the target error, by log-log interpolation along its ladder). Runs are
+cached by scene hash and code version; a rerun skips what is there (and says so);
+``--force`` reruns.
 
 Usage::
 
-    python workflows/time_vs_error.py --out results/time_vs_error
-    python workflows/time_vs_error.py --quick          # small ladder (the slow test)
+    python workflows/time_vs_error.py --out results/time_vs_error    # full ladder, hours
+    python workflows/time_vs_error.py --quick                        # small ladder (a test)
 """
 
 from __future__ import annotations
@@ -27,17 +29,17 @@ from pathlib import Path
 
 import numpy as np
 
-from hybrid.diagnostics.kh_mode import RAYLEIGH_RATE
 from hybrid.io.cache import run_cached
 from hybrid.scenes import make
 
+#: L/dx of the particles (SPH, coupled) or 3 L/Δx of the cells (VoF: Δx = 3 dx)
 LADDERS = {
-    "full": {"taylor_green": [25, 50, 100], "single_vortex": [32, 64, 128],
-             "kh": [24, 48, 96]},
-    "quick": {"taylor_green": [12, 24], "single_vortex": [16, 32], "kh": [12, 24]},
+    "full": {"sph": [60, 120, 240], "vof": [96, 192, 384, 768], "coupled": [60, 120, 240]},
+    "quick": {"sph": [24, 36], "vof": [48, 96], "coupled": [24, 36]},
 }
-KH_T_END = {"full": 1.6, "quick": 0.6}
-TG_T_END = {"full": 1.0, "quick": 0.2}
+T_END = {"full": 4.0, "quick": 0.7}
+TARGET = 0.02
+COLOURS = {"vof": "tab:orange", "sph": "tab:blue", "coupled": "tab:green"}
 
 
 def parse(argv: list[str] | None = None) -> argparse.Namespace:
@@ -45,8 +47,9 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default="results/time_vs_error")
     p.add_argument("--quick", action="store_true", help="small ladder, short runs")
     p.add_argument("--force", action="store_true", help="rerun cached results")
-    p.add_argument("--cases", nargs="+", default=["taylor_green", "single_vortex", "kh_sph",
-                                                   "kh_vof", "kh_coupled"])
+    p.add_argument("--methods", nargs="+", default=["sph", "vof", "coupled"],
+                   choices=["sph", "vof", "coupled"])
+    p.add_argument("--target", type=float, default=TARGET, help="error the answer is for")
     return p.parse_args(argv)
 
 
@@ -55,53 +58,72 @@ def ladder(args: argparse.Namespace) -> list[dict]:
     size = "quick" if args.quick else "full"
     cache = Path(args.out) / "runs"
     rows = []
-
-    def add(method: str, h: float, summary: dict, error: float, cached: bool) -> None:
-        rows.append({"method": method, "h": h, "wall_s": summary["wall_s"], "error": error,
-                     "stable": summary["stable"], "steps": summary["steps"],
-                     "n": summary["n_particles"] + summary["n_cells"], "cached": cached})
-
-    if "taylor_green" in args.cases:
-        for nx in LADDERS[size]["taylor_green"]:
-            sc = make("taylor_green", {"nx": nx, "t_end": TG_T_END[size]})
+    for method in args.methods:
+        for res in LADDERS[size][method]:
+            sc = make("kelvin_helmholtz", {"mode": method, "resolution": res,
+                                           "t_end": T_END[size], "output_dt": 0.0})
             s, _, cached = run_cached(sc, cache, args.force)
-            add("taylor_green (SPH)", 1.0 / nx, s, abs(s["decay_rate_error"]), cached)
-    if "single_vortex" in args.cases:
-        for n in LADDERS[size]["single_vortex"]:
-            sc = make("single_vortex", {"n": n})
-            s, _, cached = run_cached(sc, cache, args.force)
-            add("single_vortex (VoF)", 1.0 / n, s, s["E1"], cached)
-    for mode in ("sph", "vof", "coupled"):
-        if f"kh_{mode}" not in args.cases:
-            continue
-        runs = []
-        for res in LADDERS[size]["kh"]:
-            sc = make("kelvin_helmholtz", {"mode": mode, "resolution": res,
-                                           "t_end": KH_T_END[size], "output_dt": 0.0})
-            s, series, cached = run_cached(sc, cache, args.force)
-            runs.append((res, s, series, cached))
-        for res, s, _, cached in runs:
-            gr = s.get("growth_rate")
-            err = abs(gr - RAYLEIGH_RATE) / RAYLEIGH_RATE if gr is not None else np.nan
-            add(f"KH growth rate ({mode})", 1.0 / res, s, err, cached)
-        ref = runs[-1][2]
-        for res, s, series, cached in runs[:-1]:
-            m = np.interp(ref["t"], series["t"], series["M"])
-            err = float(np.sqrt(np.mean((m - np.asarray(ref["M"])) ** 2) / np.mean(np.square(ref["M"]))))
-            add(f"KH M(t) vs finest ({mode})", 1.0 / res, s, err, cached)
+            rows.append({
+                "method": method,
+                "resolution": res // 3 if method == "vof" else res,
+                "wall_s": s["wall_s"], "steps": s["steps"],
+                "unknowns": s["n_particles"] + s["n_cells"],
+                "error_upper": s.get("M_error_upper", float("nan")),
+                "error_lower": s.get("M_error_lower", float("nan")),
+                "growth_rate": s.get("growth_rate", float("nan")),
+                "reference_growth_rate": s.get("reference_growth_rate", float("nan")),
+                "stable": s["stable"], "cached": cached,
+            })
     return rows
 
 
 # ---------------------------------------------------------------- analysis
-def observed_orders(rows: list[dict]) -> dict[str, float]:
-    """Least-squares slope of ``log error`` against ``log h`` per method."""
-    out = {}
+def run_error(r: dict) -> float:
+    """The larger of the two interfaces' errors."""
+    return float(np.nanmax([r["error_upper"], r["error_lower"]]))
+
+
+def observed_order(rows: list[dict]) -> float:
+    """Least-squares slope of ``-log error`` against ``log resolution``."""
+    pts = [(r["resolution"], run_error(r)) for r in rows
+           if np.isfinite(run_error(r)) and run_error(r) > 0]
+    if len(pts) < 2:
+        return float("nan")
+    n, e = np.log(np.array(pts)).T
+    return float(-np.polyfit(n, e, 1)[0])
+
+
+def time_for(rows: list[dict], target: float) -> float | None:
+    """Wall time at ``target`` error, log-log interpolated between the two runs of the
+    ladder that bracket it; None when no run of the ladder reaches it."""
+    pts = sorted((run_error(r), r["wall_s"]) for r in rows if np.isfinite(run_error(r)))
+    if not pts or pts[0][0] > target:
+        return None
+    below = [p for p in pts if p[0] <= target]
+    above = [p for p in pts if p[0] > target]
+    if not above:
+        return min(w for _, w in below)
+    (e0, w0), (e1, w1) = max(below), min(above)
+    f = (np.log(target) - np.log(e1)) / (np.log(e0) - np.log(e1))
+    return float(np.exp(np.log(w1) + f * (np.log(w0) - np.log(w1))))
+
+
+def answer(rows: list[dict], target: float) -> list[str]:
+    """Sentences stating the cheapest method for ``target`` error."""
+    times = {}
     for method in dict.fromkeys(r["method"] for r in rows):
-        pts = [(r["h"], r["error"]) for r in rows if r["method"] == method
-               and r["error"] is not None and np.isfinite(r["error"]) and r["error"] > 0]
-        if len(pts) >= 2:
-            h, e = np.log(np.array(pts)).T
-            out[method] = float(np.polyfit(h, e, 1)[0])
+        times[method] = time_for([r for r in rows if r["method"] == method], target)
+    reached = {m: t for m, t in times.items() if t is not None}
+    out = []
+    for m, t in times.items():
+        out.append(f"- {m}: " + (f"{t:.0f} s for {100 * target:g} % error" if t is not None
+                                 else f"no run of the ladder reaches {100 * target:g} %"))
+    if reached:
+        best = min(reached, key=reached.get)
+        others = [f"{reached[m] / reached[best]:.1f}x cheaper than {m}"
+                  for m in reached if m != best]
+        out.append(f"- cheapest for {100 * target:g} % error: **{best}**"
+                   + (f" ({', '.join(others)})" if others else ""))
     return out
 
 
@@ -112,34 +134,52 @@ def write_outputs(args: argparse.Namespace, rows: list[dict]) -> None:
     import matplotlib.pyplot as plt
 
     out = Path(args.out)
-    orders = observed_orders(rows)
-    fig, ax = plt.subplots(figsize=(7, 5), dpi=130)
-    for method in dict.fromkeys(r["method"] for r in rows):
-        rr = [r for r in rows if r["method"] == method and np.isfinite(r["error"])
-              and r["error"] > 0]
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    orders = {m: observed_order([r for r in rows if r["method"] == m]) for m in methods}
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6), dpi=130)
+    for m in methods:
+        rr = [r for r in rows if r["method"] == m and np.isfinite(run_error(r))]
         if not rr:
             continue
-        ax.loglog([r["wall_s"] for r in rr], [r["error"] for r in rr], "o-", lw=1.6,
-                  label=f"{method}" + (f", order {orders[method]:.2f}" if method in orders else ""))
-    ax.set_xlabel("wall time [s]")
-    ax.set_ylabel("error")
-    ax.set_title("Run time against error")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=8)
+        ax.loglog([r["wall_s"] for r in rr], [run_error(r) for r in rr], "o-", lw=1.6,
+                  color=COLOURS[m], label=m)
+        for r in rr:
+            ax.annotate(f"L/{r['resolution']}", (r["wall_s"], run_error(r)), fontsize=7,
+                        textcoords="offset points", xytext=(4, 4))
+        bx.loglog([r["resolution"] for r in rr], [r["error_upper"] for r in rr], "o-",
+                  color=COLOURS[m], label=f"{m} upper, order {orders[m]:.2f}")
+        bx.loglog([r["resolution"] for r in rr], [r["error_lower"] for r in rr], "s--",
+                  color=COLOURS[m], alpha=0.6, label=f"{m} lower")
+    for a in (ax, bx):
+        a.axhline(args.target, color="0.4", lw=0.8, ls=":")
+        a.grid(alpha=0.3, which="both")
+        a.legend(fontsize=8)
+        a.set_ylabel("RMS of M - M_ref over t in [0.5, t_end] / max M_ref")
+    ax.set_xlabel("wall time on this machine [s]")
+    ax.set_title("Kelvin–Helmholtz: error against run time")
+    bx.set_xlabel("L / dx (SPH, coupled) or L / Δx (VoF)")
+    bx.set_title("error against resolution")
     fig.tight_layout()
     fig.savefig(out / "time_vs_error.png")
     plt.close(fig)
-    keys = ["method", "h", "n", "steps", "wall_s", "error", "stable", "cached"]
+    keys = ["method", "resolution", "wall_s", "steps", "unknowns", "error_upper",
+            "error_lower", "growth_rate", "stable", "cached"]
     with open(out / "time_vs_error.csv", "w") as fh:
         fh.write(",".join(keys) + "\n")
         for r in rows:
             fh.write(",".join(str(r[k]) for k in keys) + "\n")
-    md = ["| method | h | unknowns | steps | wall s | error | stable |", "|---|---|---|---|---|---|---|"]
+    md = ["| method | L/dx | unknowns | steps | wall s | error upper | error lower | growth | stable |",
+          "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        md.append(f"| {r['method']} | {r['h']:.4g} | {r['n']} | {r['steps']} | "
-                  f"{r['wall_s']:.2f} | {r['error']:.3e} | {r['stable']} |")
-    md += ["", "Observed orders (slope of log error against log h):", ""]
-    md += [f"- {k}: {v:.2f}" for k, v in orders.items()]
+        md.append(f"| {r['method']} | {r['resolution']} | {r['unknowns']} | {r['steps']} | "
+                  f"{r['wall_s']:.1f} | {100 * r['error_upper']:.2f} % | "
+                  f"{100 * r['error_lower']:.2f} % | {r['growth_rate']:.3f} | {r['stable']} |")
+    ref_rate = next((r["reference_growth_rate"] for r in rows
+                     if np.isfinite(r["reference_growth_rate"])), float("nan"))
+    md += ["", f"Reference growth rate: {ref_rate:.4f}.", "",
+           "Observed orders (slope of -log error against log resolution):", ""]
+    md += [f"- {m}: {orders[m]:.2f}" for m in methods]
+    md += ["", "Run time for the target error:", ""] + answer(rows, args.target)
     (out / "time_vs_error.md").write_text("\n".join(md) + "\n")
     print("\n".join(md))
 

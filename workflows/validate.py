@@ -614,9 +614,12 @@ KH = Case(
            "shear layers at `y = ±L/2`, Re = 1e4, Ma = 0.1, the seeded mode `k = 2π/L`; VoF "
            "only, SPH only, and coupled (SPH band `y in [L/4, 3L/4]`, VoF cells of `3 dx` "
            "elsewhere)."),
-    command="python workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz",
-    reference=("Linear growth rate of the seeded mode: Rayleigh's inviscid value 3.5327 "
-               "for this profile at density ratio 1; `M(0) = 0.00646`."),
+    command=("python workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz "
+             "--resolution 120 --page"),
+    reference=("`M(t)` of the same initial-value problem in the incompressible limit, "
+               "solved by Dedalus at two resolutions that agree to 1e-3 "
+               "(`hybrid/diagnostics/data/kh_reference.csv`, `make reference`); its growth "
+               "fit is 3.37 (Rayleigh's inviscid bound 3.5327)."),
     tolerance="Written by the Kelvin–Helmholtz workflow with its own checks.",
     tests=("tests/coupling/test_coupled.py::"
            "test_coupled_kh_conserves_each_fluid_through_the_roll_up",

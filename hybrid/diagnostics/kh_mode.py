@@ -10,10 +10,15 @@ For the interface at :math:`y_0`, over the half-domain holding it,
 
     M = 2 \sqrt{s^2 + c^2} / d ,
 
-with :math:`k = 2\pi/L` (the seed prints :math:`2\pi L`; DESIGN.md errata) and
+with :math:`k = 2\pi/L` (the seed prints :math:`2\pi L`; docs/method/README.md) and
 :math:`V_i` the particle volume or the cell area. The linear growth rate is the
 least-squares slope of :math:`\ln M` over :math:`t \in [0.4, 1.2]`; the inviscid
 Rayleigh value for the seed's tanh profile is 3.5327.
+
+The Rayleigh value is a bound only: the answer at ``Re = 1e4`` is the converged
+incompressible reference of :mod:`hybrid.diagnostics.kh_reference` (growth 3.37),
+against which a run with the reference's parameters gets ``M_error_upper`` and
+``M_error_lower``.
 """
 
 from __future__ import annotations
@@ -22,6 +27,7 @@ from typing import Any
 
 import numpy as np
 
+from hybrid.diagnostics import kh_reference
 from hybrid.diagnostics.registry import analysis
 from hybrid.solver import Sample
 
@@ -64,6 +70,8 @@ class KHMode:
         self.L = scene.domain.size[0]
         self.y_mid = 0.5 * (scene.domain.lo[1] + scene.domain.hi[1])
         self.lo, self.hi = scene.domain.lo[1], scene.domain.hi[1]
+        ref = kh_reference.load()
+        self.reference = ref if kh_reference.matches(scene, ref) else None
 
     def _reduce(self, v: np.ndarray) -> np.ndarray:
         if self.comm is None or self.comm.size == 1:
@@ -94,4 +102,20 @@ class KHMode:
             if len(t) and t[-1] >= tt - 1e-9:
                 out[f"M_t{int(tt)}"] = float(np.interp(tt, t, M))
         out["rayleigh_rate"] = RAYLEIGH_RATE
+        out.update(self._against_reference(t, series))
+        return out
+
+    def _against_reference(self, t: np.ndarray, series: dict[str, list[float]]) -> dict[str, Any]:
+        """``M_error_upper``, ``M_error_lower`` and ``reference_growth_rate`` against the
+        converged incompressible reference (:mod:`hybrid.diagnostics.kh_reference`), for a
+        scene with the reference's parameters only; nothing otherwise."""
+        if self.reference is None:
+            return {}
+        ref = self.reference
+        out: dict[str, Any] = {"reference_growth_rate": ref.growth_rate}
+        for which in ("upper", "lower"):
+            M = np.asarray(series.get(f"M_{which}", []))
+            err = ref.error(t, M, which) if len(M) == len(t) and len(t) else float("nan")
+            if np.isfinite(err):
+                out[f"M_error_{which}"] = err
         return out

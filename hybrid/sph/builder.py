@@ -63,7 +63,8 @@ def disorder(x: np.ndarray, scene: Scene, seed: int = 20261213) -> np.ndarray:
 
 
 def terms_for(scene: Scene) -> TermSet:
-    """Only the terms the scene needs (see DESIGN.md, "build only what is needed")."""
+    """Only the terms the scene needs: a term it does not ask for is not compiled
+    (docs/method/sph.md)."""
     ph = scene.physics
     return TermSet(
         multi=len(scene.fluids) > 1,
@@ -163,7 +164,7 @@ def build(scene: Scene, comm: Any = None,
                      mu_f=mu_f, p_b=p_b, kernel=kernel, terms=terms, rates=rates,
                      neighbours=nl, lo=lo, period=period, dx=dx, gravity=ph.gravity,
                      delta=ph.delta, epsilon=ph.epsilon, epsilon_rif=ph.epsilon_rif,
-                     density_band=ph.density_band, cfl=t.cfl, viscous=t.viscous,
+                     shifting_step=ph.shifting_step, density_band=ph.density_band, cfl=t.cfl, viscous=t.viscous,
                      force=t.force, has_walls=bool(len(wx)), comm=comm, halo=halo)
 
 

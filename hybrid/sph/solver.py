@@ -68,7 +68,7 @@ class SPHSolver:
                  gravity: tuple[float, float], delta: float, epsilon: float,
                  epsilon_rif: float, density_band: tuple[float, float], cfl: float,
                  viscous: float, force: float, has_walls: bool, comm: Any = None,
-                 halo: Halo | None = None) -> None:
+                 halo: Halo | None = None, shifting_step: str = "adaptive") -> None:
         self.particles = particles
         self.fluid_names = fluid_names
         self.rho0_f, self.c_f, self.gamma_f, self.mu_f = rho0_f, c_f, gamma_f, mu_f
@@ -84,6 +84,10 @@ class SPHSolver:
         self.diff_f = delta * kernel.h_sigma * c_f
         self.epsilon = float(epsilon)
         self.eps_rif = float(epsilon_rif)
+        #: the ``delta t`` of eq. (3): the acoustic step of the fluids at rest, fixed
+        #: (None: the step being taken; see ``Physics.shifting_step``)
+        self.shift_dt = (float(cfl) * float(dx) / float(np.max(c_f))
+                         if shifting_step == "acoustic" else None)
         self.band = (float(density_band[0]), float(density_band[1]))
         self.cfl, self.c_visc, self.c_force = cfl, viscous, force
         self.has_walls = has_walls
@@ -114,6 +118,11 @@ class SPHSolver:
         self.refresh()
 
     # ------------------------------------------------------------------ stages
+    def shift_coef(self, dt: float) -> float:
+        """``epsilon h_sigma^2 / delta t`` of eq. (3) for a step of size ``dt``."""
+        step = self.shift_dt if self.shift_dt is not None else dt
+        return self.epsilon * self.kernel.h_sigma**2 / step
+
     def invalidate_neighbours(self) -> None:
         """Force a neighbour rebuild (after changing ``x``, ``kind`` or ``n`` outside)."""
         self.nl.valid = False
@@ -185,7 +194,7 @@ class SPHSolver:
         t2 = _time.perf_counter()
         self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.end,
                    nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale, self.mu_f, self.diff_f,
-                   self.epsilon * self.kernel.h_sigma**2 / dt, self.eps_rif,
+                   self.shift_coef(dt), self.eps_rif,
                    SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
         t3 = _time.perf_counter()
         tm = self.timers
@@ -336,7 +345,7 @@ class SPHSolver:
         t0 = _time.perf_counter()
         self.rates(P.n_own, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
                    nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale,
-                   self.mu_f, self.diff_f, self.epsilon * self.kernel.h_sigma**2 / dt,
+                   self.mu_f, self.diff_f, self.shift_coef(dt),
                    self.eps_rif, SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
         self.timers["rates"] += _time.perf_counter() - t0
 

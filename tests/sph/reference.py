@@ -78,9 +78,10 @@ def wall_reference(x, u, rho, p, kind, fluid, box, kernel, H, g, rho0_f, c_f, ga
 
 
 def rates_reference(x, u, rho, p, V, m, fluid, kind, box, kernel, H, h_sigma, mu_f, c_f,
-                    delta, eps, eps_rif, dt, shift_cap_len, g, terms):
+                    delta, eps, eps_rif, dt, shift_cap_len, g, terms, shift_dt=None):
     """Eqs. (1)-(3) by dense sums. ``terms``: dict of booleans (viscous, shifting,
-    diffusion, tic, gravity). Returns ``drho, du, ds`` (zero for non-fluid)."""
+    diffusion, tic, gravity); ``shift_dt`` the ``delta t`` of eq. (3) (None: ``dt``).
+    Returns ``drho, du, ds`` (zero for non-fluid)."""
     n = len(x)
     d, r = pair_geometry(x, box)
     active = kind != DEACTIVATED
@@ -99,7 +100,7 @@ def rates_reference(x, u, rho, p, V, m, fluid, kind, box, kernel, H, h_sigma, mu
         gc = VgW[i].sum(axis=0)
         rif = (VgW[i] * (~same[i])[:, None]).sum(axis=0)
         if terms["shifting"]:
-            s = -eps * h_sigma**2 / dt * (gc + eps_rif * rif)
+            s = -eps * h_sigma**2 / (dt if shift_dt is None else shift_dt) * (gc + eps_rif * rif)
             smax = shift_cap_len / dt
             if np.linalg.norm(s) > smax:
                 s *= smax / np.linalg.norm(s)

@@ -22,7 +22,7 @@ def _ref_rates(s, sc, x, u, rho, dt):
     return ref.rates_reference(x, u, rho, p, V, P.m[:n], fl, P.kind[:n], tuple(s.nl.box),
                                sc.resolution.kernel, s.kernel.H, s.kernel.h_sigma, s.mu_f,
                                s.c_f, ph.delta, ph.epsilon, ph.epsilon_rif, dt,
-                               SHIFT_CAP * s.dx, ph.gravity, terms)
+                               SHIFT_CAP * s.dx, ph.gravity, terms, s.shift_dt)
 
 
 @pytest.mark.parametrize("fluids,mu", [(1, 0.0), (2, 0.02)])

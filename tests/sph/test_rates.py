@@ -49,7 +49,7 @@ def test_rates_match_reference(case):
     r_drho, r_du, r_ds = ref.rates_reference(
         st["x"], st["u"], st["rho"], st["p"], st["V"], st["m"], st["fluid"], st["kind"], box,
         sc.resolution.kernel, s.kernel.H, s.kernel.h_sigma, s.mu_f, s.c_f, ph.delta,
-        ph.epsilon, ph.epsilon_rif, dt, SHIFT_CAP * s.dx, ph.gravity, terms)
+        ph.epsilon, ph.epsilon_rif, dt, SHIFT_CAP * s.dx, ph.gravity, terms, s.shift_dt)
     sc_rho = np.abs(r_drho).max()
     sc_u = np.abs(r_du).max()
     assert np.abs(drho[:n] - r_drho).max() <= 1e-10 * sc_rho
@@ -82,3 +82,20 @@ def test_wall_states_match_reference(case):
     assert np.abs(st["u"][w] - uw[w]).max() <= 1e-10
     assert np.allclose(st["V"][w], s.dx**2, rtol=0, atol=1e-15)
     assert n == len(st["x"])
+
+
+def test_shifting_step_is_fixed_unless_adaptive():
+    """``Physics.shifting_step``: the ``delta t`` of eq. (3) is the acoustic step of the
+    fluids at rest (a shift does not shorten the step that sets the next shift), or,
+    with ``"adaptive"``, the step being taken."""
+    import dataclasses
+
+    sc = box_scene(n=14, fluids=2, mu=0.02)
+    sc = sc.replace(physics=dataclasses.replace(sc.physics, shifting_step="acoustic"))
+    s = build(sc)
+    assert s.shift_dt == pytest.approx(sc.time.cfl * s.dx / s.c_f.max(), rel=1e-15)
+    assert s.shift_coef(1e-3) == s.shift_coef(1e-5)
+    ad = build(sc.replace(physics=dataclasses.replace(sc.physics, shifting_step="adaptive")))
+    assert ad.shift_dt is None
+    h2 = ad.kernel.h_sigma ** 2
+    assert ad.shift_coef(1e-3) == pytest.approx(sc.physics.epsilon * h2 / 1e-3, rel=1e-15)

@@ -33,16 +33,33 @@ def test_kelvin_helmholtz_smoke(tmp_path):
 @pytest.mark.slow
 def test_time_vs_error_quick_and_cache(tmp_path, capsys):
     tve = load("time_vs_error")
-    args = ["--out", str(tmp_path), "--quick", "--cases", "taylor_green", "single_vortex", "kh_sph"]
+    args = ["--out", str(tmp_path), "--quick", "--methods", "sph", "vof"]
     assert tve.main(args) == 0
     assert (tmp_path / "time_vs_error.png").exists()
-    table = (tmp_path / "time_vs_error.csv").read_text().splitlines()
-    assert len(table) >= 1 + 2 + 2 + 2
+    rows = list(csv.DictReader(open(tmp_path / "time_vs_error.csv")))
+    assert len(rows) == 2 + 2
+    # every run is measured against the converged reference, on both interfaces
+    assert all(0 < float(r["error_upper"]) < 1 and 0 < float(r["error_lower"]) < 1
+               for r in rows)
+    assert "cheapest for" in (tmp_path / "time_vs_error.md").read_text() or \
+        "no run of the ladder reaches" in (tmp_path / "time_vs_error.md").read_text()
     capsys.readouterr()
     assert tve.main(args) == 0  # second run: everything cached
     assert "cached" in capsys.readouterr().out
-    assert all(line.endswith("True") for line in
-               (tmp_path / "time_vs_error.csv").read_text().splitlines()[1:])
+    assert all(r["cached"] == "True" for r in csv.DictReader(open(tmp_path / "time_vs_error.csv")))
+
+
+def test_time_vs_error_answer_interpolates_along_the_ladder():
+    tve = load("time_vs_error")
+    rows = [{"method": "a", "resolution": n, "wall_s": w, "error_upper": e, "error_lower": e}
+            for n, w, e in ((60, 10.0, 0.04), (120, 80.0, 0.01))]
+    # log-log between (0.04, 10 s) and (0.01, 80 s): 2 % at 10 * 8 ** 0.5 s
+    assert tve.time_for(rows, 0.02) == pytest.approx(10.0 * 8 ** 0.5)
+    assert tve.time_for(rows, 0.005) is None
+    assert tve.observed_order(rows) == pytest.approx(2.0)
+    text = "\n".join(tve.answer(rows + [dict(r, method="b", wall_s=2 * r["wall_s"])
+                                        for r in rows], 0.02))
+    assert "cheapest for 2 % error: **a** (2.0x cheaper than b)" in text
 
 
 @pytest.mark.slow
@@ -73,3 +90,13 @@ def test_coupled_disc_smoke(tmp_path):
     on, off = disc.run_disc(16, 150, merge=True), disc.run_disc(16, 150, merge=False)
     assert on["info"]["merged_close"] > 0 and off["info"]["merged_close"] == 0
     assert exchange.merge_close is merge
+
+
+def test_kh_diagnosis_smoke(tmp_path):
+    diag = load("kh_diagnosis")
+    assert diag.main(["--out", str(tmp_path), "--resolution", "12", "--t-end", "0.6",
+                      "--variants", "default", "shifting step adaptive, epsilon 0.1"]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "kh_diagnosis.csv")))
+    assert [r["variant"] for r in rows] == ["default", "shifting step adaptive, epsilon 0.1"]
+    assert all(0 < float(r["error_upper"]) < 1 for r in rows)
+    assert (tmp_path / "kh_diagnosis.png").stat().st_size > 0
