@@ -185,11 +185,12 @@ class Physics:
     clear failure.
 
     ``shifting_step`` is the ``delta t`` of the shifting velocity (seed eq. (3)):
-    ``"acoustic"`` (default) the acoustic step of the fluids at rest, ``cfl dx / max c``,
-    fixed for the run; ``"adaptive"`` the step being taken. With ``"adaptive"`` a large
-    shift shortens the step (its CFL limit contains ``|u + du|``), which enlarges the
-    next shift: on the Kelvin–Helmholtz braids at t ~ 0.95 this runs away to shifts of
-    several ``c`` and pressure spikes of ``7 rho U^2`` (docs/method/sph.md).
+    ``"adaptive"`` (default, the seed's reading) the step being taken; ``"acoustic"`` the
+    acoustic step of the fluids at rest, ``cfl dx / max c``, fixed for the run. With
+    ``"adaptive"`` a large shift shortens the step (its CFL limit contains
+    ``|u + du|``), which enlarges the next shift: on the Kelvin–Helmholtz braids at
+    t ~ 0.95 this runs away to pressure spikes of ``7 rho U^2``; ``"acoustic"`` has no
+    such loop (docs/method/sph.md).
     """
 
     gravity: tuple[float, float] = (0.0, 0.0)
