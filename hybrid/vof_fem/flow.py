@@ -35,7 +35,8 @@ from hybrid.vof_fem import flow_kernels as fk
 from hybrid.vof_fem import momentum as mo
 from hybrid.vof_fem import phase_mass as pm
 from hybrid.vof_fem.boundary import DIRICHLET, BoundaryData
-from hybrid.vof_fem.pressure import PressureSystem, face_coefficients
+from hybrid.vof_fem import pressure as pr
+from hybrid.vof_fem.pressure import PressureSystem
 
 
 #: most floor sweeps per step and phase, and the negative mass (relative to the phase's
@@ -89,7 +90,7 @@ class Flow:
         self._eos_k = tuple(np.array([float(getattr(f, a)) for f in self.fluids])
                             for a in ("rho0", "c", "gamma"))
         #: densities at which an absent phase adds nothing to the compressibility
-        self._zero_term = fk.zero_term_range(*self._eos_k)
+        self._zero_term = pr.zero_term_range(*self._eos_k)
         self._g = np.zeros((nk, nf))
         self._mwork = np.zeros(n_own)
         self._negbuf = np.zeros(n_own)
@@ -165,9 +166,9 @@ class Flow:
 
     def _compressibility(self) -> np.ndarray:
         """``C = sum_k alpha_k psi_k / rho_k`` per extended cell (one fused pass,
-        :func:`~hybrid.vof_fem.flow_kernels.mixture_compressibility`)."""
+        :func:`~hybrid.vof_fem.pressure.mixture_compressibility`)."""
         a = self.S.alpha
-        return fk.mixture_compressibility(a, self.rho_k, *self._eos_k, len(self.fluids) == 2,
+        return pr.mixture_compressibility(a, self.rho_k, *self._eos_k, len(self.fluids) == 2,
                                           *self._zero_term, np.empty_like(a))
 
     # --------------------------------------------------------------- stepping
@@ -242,20 +243,20 @@ class Flow:
         # 3. pressure equation
         t0 = time.perf_counter()
         mo.face_interp(self.rho, fv.fo, fv.fn, fv.fw, self._rho_f)
-        face_coefficients(fv.fo, fv.fn, fv.flen, fv.fdelta, self._rho_f, dt, self._coef)
+        pr.face_coefficients(fv.fo, fv.fn, fv.flen, fv.fdelta, self._rho_f, dt, self._coef)
         mo.face_interp_normal(ut, fv.fo, fv.fn, fv.fw, fv.fnx, fv.fny, fv.flen, self._phis)
         if self.has_gravity:
             self._phis += dt * fv.flen * self.gn
         # boundary faces
         nb = len(fv.bc)
         bphis, bcoef, dirp = np.empty(nb), np.empty(nb), np.empty(nb, dtype=np.bool_)
-        fk.predicted_boundary(bd.kind, DIRICHLET, bd.has_p, bd.has_u, bd.u, ut, fv.bc, fv.blen,
+        pr.predicted_boundary(bd.kind, DIRICHLET, bd.has_p, bd.has_u, bd.u, ut, fv.bc, fv.blen,
                               fv.bnx, fv.bny, self.bgn, self.rho, fv.bdelta, dt, bphis, bcoef,
                               dirp)
         mo.pressure_convection(self.p, self.phi, fv.fo, fv.fn, n, fv.vol, self._pconv)
         mo.divergence(self._phis, fv.fo, fv.fn, n, fv.bc, bphis, self._div)
         cdiag, rhs = self._cdiag, self._rhs
-        fk.pressure_rhs(S.alpha, self.rho_k, *self._eos_k, len(self.fluids) == 2,
+        pr.pressure_rhs(S.alpha, self.rho_k, *self._eos_k, len(self.fluids) == 2,
                         *self._zero_term, fv.vol, dt, self.p, self._pconv, self._div, fv.bc,
                         dirp, bcoef, bd.p, n, cdiag, rhs)
         self.pressure.assemble(self._coef, cdiag, fv.bc[dirp], bcoef[dirp])
@@ -273,10 +274,10 @@ class Flow:
         # 4. corrections
         t0 = time.perf_counter()
         gn = self.gn
-        fk.corrected_fluxes(self.p, self._rho_f, fv.fo, fv.fn, fv.fdelta, gn, self._phis,
+        pr.corrected_fluxes(self.p, self._rho_f, fv.fo, fv.fn, fv.fdelta, gn, self._phis,
                             fv.flen, dt, self._af, self.phi)
         bacc = np.empty(nb)
-        fk.corrected_boundary(bd.kind, DIRICHLET, dirp, ut, fv.bc, fv.blen, fv.bnx, fv.bny,
+        pr.corrected_boundary(bd.kind, DIRICHLET, dirp, ut, fv.bc, fv.blen, fv.bnx, fv.bny,
                               self.bgn, bd.p, self.p, self.rho, fv.bdelta, dt, bphis, bacc,
                               self.bphi)
         mo.reconstruct(self._af, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,

@@ -1,4 +1,5 @@
-"""Fused per-cell and per-face passes of the pressure-coupled step (:mod:`flow`).
+"""Fused per-cell and per-face passes of the pressure-coupled step (:mod:`flow`); those
+of the pressure equation are in :mod:`hybrid.vof_fem.pressure`.
 
 Each kernel does in one loop what a few NumPy expressions did, with the same
 arithmetic per element in the same order, so the results are equal bit for bit (each
@@ -13,79 +14,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hybrid.eos import compressibility, density
-
-
-@njit(cache=True)
-def _phase_term(fr, r, rho0, c, gamma, zlo, zhi):
-    r"""``fr psi(r) / r``, one phase's share of the mixture compressibility. With
-    ``fr = 0`` and ``r`` in ``[zlo, zhi]`` (:func:`zero_term_range`) ``psi / r`` is
-    finite, so the term is a signed zero: 0 is returned without the power, and adding
-    either zero to the non-negative sum gives the same bits."""
-    if fr == 0.0 and r >= zlo and r <= zhi:
-        return 0.0
-    return fr * compressibility(r, rho0, c, gamma) / r
-
-
-@njit(cache=True)
-def _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i):
-    """``sum_k alpha_k psi_k(rho_k) / rho_k`` of cell ``i`` (see
-    :func:`mixture_compressibility`)."""
-    a = alpha[i]
-    if two:
-        return (0.0 + _phase_term(a, rho_k[0, i], rho0[0], c[0], gamma[0], zlo[0], zhi[0])
-                + _phase_term(1.0 - a, rho_k[1, i], rho0[1], c[1], gamma[1], zlo[1], zhi[1]))
-    return 0.0 + _phase_term(1.0, rho_k[0, i], rho0[0], c[0], gamma[0], zlo[0], zhi[0])
-
-
-def zero_term_range(rho0: np.ndarray, c: np.ndarray, gamma: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    r"""Per fluid, a density interval ``[rho0/2, 2 rho0]`` on which
-    ``psi(rho) / rho = 1 / (c^2 (rho/rho0)^(gamma-1) rho)`` is finite and far from
-    overflow (checked at both ends; it is monotone in between), so that ``0 psi / rho``
-    is a signed zero there; an empty interval when it is not (odd constants).
-    :func:`mixture_compressibility` skips absent phases inside it."""
-    k = len(rho0)
-    lo, hi = np.full(k, np.inf), np.full(k, -np.inf)
-    for j in range(k):
-        ends = (0.5 * rho0[j], 2.0 * rho0[j])
-        try:
-            vals = [compressibility(r, rho0[j], c[j], gamma[j]) / r for r in ends]
-        except ZeroDivisionError:  # the power underflowed to 0
-            continue
-        if all(np.isfinite(v) and 1e-250 < abs(v) < 1e250 for v in vals):
-            lo[j], hi[j] = ends
-    return lo, hi
-
-
-@njit(cache=True)
-def mixture_compressibility(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, out):
-    r"""``out = sum_k alpha_k psi_k(rho_k) / rho_k`` per cell (``alpha_1 = 1 - alpha``;
-    one fluid: ``alpha_0 = 1``), ``psi`` of :func:`hybrid.eos.compressibility`;
-    ``zlo, zhi`` of :func:`zero_term_range` (absent phases there cost no power)."""
-    for i in range(out.shape[0]):
-        out[i] = _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i)
-    return out
-
-
-@njit(cache=True)
-def pressure_rhs(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, vol, dt, p, pconv, div, bc,
-                 dirp, bcoef, b_p, n, cdiag, rhs):
-    r"""Diagonal and right-hand side of the pressure equation on owned cells
-    ``i < n``, with ``C_i`` of :func:`mixture_compressibility`:
-
-    .. math:: d_i = C_i V_i / \delta t, \qquad
-              b_i = d_i p_i - C_i V_i (u\cdot\nabla p)_i - (\nabla\cdot\Phi)_i
-
-    plus, in face order, ``bcoef_j p_b,j`` on the cells of the Dirichlet-pressure
-    boundary faces (``dirp``), as ``np.add.at`` added them."""
-    for i in range(n):
-        C = _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i)
-        cdiag[i] = C * vol[i] / dt
-        rhs[i] = cdiag[i] * p[i] - C * vol[i] * pconv[i] - div[i]
-    for j in range(bc.shape[0]):
-        if dirp[j]:
-            rhs[bc[j]] += bcoef[j] * b_p[j]
+from hybrid.eos import density
 
 
 @njit(cache=True)
@@ -118,15 +47,6 @@ def boundary_velocities(has_u, b_u, u, bc, dirichlet, bu, buv):
             v = b_u[j, k] if has_u[j] else u[bc[j], k]
             bu[j, k] = v
             buv[j, k] = v if dirichlet[j] else 0.0
-
-
-@njit(cache=True)
-def corrected_fluxes(p, rho_f, fo, fn, fdelta, gn, phis, flen, dt, af, phi):
-    r"""Face accelerations ``a_f = g.e_f - (p_N - p_P) / (rho_f delta_f)`` and the
-    corrected fluxes ``Phi_f = Phi~_f + dt L_f (a_f - g.e_f)``."""
-    for f in range(fo.shape[0]):
-        af[f] = gn[f] - (p[fn[f]] - p[fo[f]]) / (rho_f[f] * fdelta[f])
-        phi[f] = phis[f] + dt * flen[f] * (af[f] - gn[f])
 
 
 @njit(cache=True)
@@ -249,51 +169,6 @@ def boundary_masses(bphi, dt, bc, alpha, b_alpha, p, b_p, b_has_p, given, b_mass
         for j in range(bc.shape[0]):
             mk[k, bc[j]] -= out[j, k]
     return out
-
-
-@njit(cache=True)
-def predicted_boundary(kind, dirichlet, has_p, has_u, b_u, ut, bc, blen, bnx, bny, bgn, rho,
-                       bdelta, dt, bphis, bcoef, dirp):
-    r"""Boundary faces of the pressure equation. Dirichlet faces: the predicted flux
-    ``L n . u_b`` (the face's ``u`` where given, else the cell's); with a pressure,
-    plus ``dt L g.e`` and the coefficient ``dt L / (rho_P delta_b)`` (``dirp``);
-    walls: nothing."""
-    for j in range(bc.shape[0]):
-        c = bc[j]
-        dirich = kind[j] == dirichlet
-        dp = has_p[j] and dirich
-        dirp[j] = dp
-        bphis[j] = 0.0
-        bcoef[j] = 0.0
-        if dirich:
-            if has_u[j]:
-                ux, uy = b_u[j, 0], b_u[j, 1]
-            else:
-                ux, uy = ut[c, 0], ut[c, 1]
-            bphis[j] = blen[j] * (bnx[j] * ux + bny[j] * uy)
-        if dp:
-            bphis[j] += dt * blen[j] * bgn[j]
-            bcoef[j] = dt * blen[j] / (rho[c] * bdelta[j])
-
-
-@njit(cache=True)
-def corrected_boundary(kind, dirichlet, dirp, ut, bc, blen, bnx, bny, bgn, b_p, p, rho, bdelta,
-                       dt, bphis, bacc, bphi):
-    r"""Boundary accelerations and corrected fluxes: walls stop the normal flux
-    (``a = -n . u~ / dt``, no flux); Dirichlet faces with a pressure take
-    ``a = g.e - (p_b - p_P) / (rho_P delta_b)`` and the flux ``Phi~ + dt L (a - g.e)``;
-    those without keep the predicted flux."""
-    for j in range(bc.shape[0]):
-        c = bc[j]
-        bacc[j] = 0.0
-        bphi[j] = 0.0
-        if kind[j] != dirichlet:
-            bacc[j] = -(bnx[j] * ut[c, 0] + bny[j] * ut[c, 1]) / dt
-        elif dirp[j]:
-            bacc[j] = bgn[j] - (b_p[j] - p[c]) / (rho[c] * bdelta[j])
-            bphi[j] = bphis[j] + dt * blen[j] * (bacc[j] - bgn[j])
-        else:
-            bphi[j] = bphis[j]
 
 
 @njit(cache=True)

@@ -28,6 +28,16 @@ the set-up dominates the solve (measured on the KH box at 128 x 256: 3.2 s -> 0.
 for 20 solves, 5 iterations per solve either way).
 Rows are assembled by the rank owning the cell, so a face on a rank boundary enters
 each of its two rows exactly once (no off-process insertion).
+
+The kernels, in the order a step calls them (:meth:`hybrid.vof_fem.flow.Flow.advance`):
+:func:`face_coefficients` (the face Laplacian), :func:`predicted_boundary` (boundary
+faces of the equation), :func:`pressure_rhs` (the diagonal ``C_P V_P / dt`` with ``C`` of
+:func:`mixture_compressibility`, and the right-hand side), :func:`fill_values` (the CSR
+values), then after the solve :func:`corrected_fluxes` and :func:`corrected_boundary`
+(face accelerations and corrected fluxes). Each fused kernel does in one loop what a few
+NumPy expressions did, with the same arithmetic per element in the same order, so the
+results are equal bit for bit (each has its NumPy twin in
+``tests/vof_fem/test_pressure.py``).
 """
 
 from __future__ import annotations
@@ -35,6 +45,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from hybrid.eos import compressibility
 from hybrid.errors import SolverFailure
 
 
@@ -43,6 +54,103 @@ def face_coefficients(fo, fn, flen, fdelta, rho_f, dt, out):
     """``out[f] = dt L_f / (rho_f delta_f)``."""
     for f in range(fo.shape[0]):
         out[f] = dt * flen[f] / (rho_f[f] * fdelta[f])
+
+
+@njit(cache=True)
+def predicted_boundary(kind, dirichlet, has_p, has_u, b_u, ut, bc, blen, bnx, bny, bgn, rho,
+                       bdelta, dt, bphis, bcoef, dirp):
+    r"""Boundary faces of the pressure equation. Dirichlet faces: the predicted flux
+    ``L n . u_b`` (the face's ``u`` where given, else the cell's); with a pressure,
+    plus ``dt L g.e`` and the coefficient ``dt L / (rho_P delta_b)`` (``dirp``);
+    walls: nothing."""
+    for j in range(bc.shape[0]):
+        c = bc[j]
+        dirich = kind[j] == dirichlet
+        dp = has_p[j] and dirich
+        dirp[j] = dp
+        bphis[j] = 0.0
+        bcoef[j] = 0.0
+        if dirich:
+            if has_u[j]:
+                ux, uy = b_u[j, 0], b_u[j, 1]
+            else:
+                ux, uy = ut[c, 0], ut[c, 1]
+            bphis[j] = blen[j] * (bnx[j] * ux + bny[j] * uy)
+        if dp:
+            bphis[j] += dt * blen[j] * bgn[j]
+            bcoef[j] = dt * blen[j] / (rho[c] * bdelta[j])
+
+
+def zero_term_range(rho0: np.ndarray, c: np.ndarray, gamma: np.ndarray
+                    ) -> tuple[np.ndarray, np.ndarray]:
+    r"""Per fluid, a density interval ``[rho0/2, 2 rho0]`` on which
+    ``psi(rho) / rho = 1 / (c^2 (rho/rho0)^(gamma-1) rho)`` is finite and far from
+    overflow (checked at both ends; it is monotone in between), so that ``0 psi / rho``
+    is a signed zero there; an empty interval when it is not (odd constants).
+    :func:`mixture_compressibility` skips absent phases inside it."""
+    k = len(rho0)
+    lo, hi = np.full(k, np.inf), np.full(k, -np.inf)
+    for j in range(k):
+        ends = (0.5 * rho0[j], 2.0 * rho0[j])
+        try:
+            vals = [compressibility(r, rho0[j], c[j], gamma[j]) / r for r in ends]
+        except ZeroDivisionError:  # the power underflowed to 0
+            continue
+        if all(np.isfinite(v) and 1e-250 < abs(v) < 1e250 for v in vals):
+            lo[j], hi[j] = ends
+    return lo, hi
+
+
+@njit(cache=True)
+def _phase_term(fr, r, rho0, c, gamma, zlo, zhi):
+    r"""``fr psi(r) / r``, one phase's share of the mixture compressibility. With
+    ``fr = 0`` and ``r`` in ``[zlo, zhi]`` (:func:`zero_term_range`) ``psi / r`` is
+    finite, so the term is a signed zero: 0 is returned without the power, and adding
+    either zero to the non-negative sum gives the same bits."""
+    if fr == 0.0 and r >= zlo and r <= zhi:
+        return 0.0
+    return fr * compressibility(r, rho0, c, gamma) / r
+
+
+@njit(cache=True)
+def _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i):
+    """``sum_k alpha_k psi_k(rho_k) / rho_k`` of cell ``i`` (see
+    :func:`mixture_compressibility`)."""
+    a = alpha[i]
+    if two:
+        return (0.0 + _phase_term(a, rho_k[0, i], rho0[0], c[0], gamma[0], zlo[0], zhi[0])
+                + _phase_term(1.0 - a, rho_k[1, i], rho0[1], c[1], gamma[1], zlo[1], zhi[1]))
+    return 0.0 + _phase_term(1.0, rho_k[0, i], rho0[0], c[0], gamma[0], zlo[0], zhi[0])
+
+
+@njit(cache=True)
+def mixture_compressibility(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, out):
+    r"""``out = sum_k alpha_k psi_k(rho_k) / rho_k`` per cell (``alpha_1 = 1 - alpha``;
+    one fluid: ``alpha_0 = 1``), ``psi`` of :func:`hybrid.eos.compressibility`;
+    ``zlo, zhi`` of :func:`zero_term_range` (absent phases there cost no power)."""
+    for i in range(out.shape[0]):
+        out[i] = _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i)
+    return out
+
+
+@njit(cache=True)
+def pressure_rhs(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, vol, dt, p, pconv, div, bc,
+                 dirp, bcoef, b_p, n, cdiag, rhs):
+    r"""Diagonal and right-hand side of the pressure equation on owned cells
+    ``i < n``, with ``C_i`` of :func:`mixture_compressibility`:
+
+    .. math:: d_i = C_i V_i / \delta t, \qquad
+              b_i = d_i p_i - C_i V_i (u\cdot\nabla p)_i - (\nabla\cdot\Phi)_i
+
+    plus, in face order, ``bcoef_j p_b,j`` on the cells of the Dirichlet-pressure
+    boundary faces (``dirp``), as ``np.add.at`` added them."""
+    for i in range(n):
+        C = _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i)
+        cdiag[i] = C * vol[i] / dt
+        rhs[i] = cdiag[i] * p[i] - C * vol[i] * pconv[i] - div[i]
+    for j in range(bc.shape[0]):
+        if dirp[j]:
+            rhs[bc[j]] += bcoef[j] * b_p[j]
 
 
 @njit(cache=True)
@@ -62,6 +170,35 @@ def fill_values(vals, diag_slot, off_o, off_n, fo, fn, coef, n_own, cdiag, bc_ce
             vals[off_n[f]] -= coef[f]
     for k in range(bc_cell.shape[0]):
         vals[diag_slot[bc_cell[k]]] += bcoef[k]
+
+
+@njit(cache=True)
+def corrected_fluxes(p, rho_f, fo, fn, fdelta, gn, phis, flen, dt, af, phi):
+    r"""Face accelerations ``a_f = g.e_f - (p_N - p_P) / (rho_f delta_f)`` and the
+    corrected fluxes ``Phi_f = Phi~_f + dt L_f (a_f - g.e_f)``."""
+    for f in range(fo.shape[0]):
+        af[f] = gn[f] - (p[fn[f]] - p[fo[f]]) / (rho_f[f] * fdelta[f])
+        phi[f] = phis[f] + dt * flen[f] * (af[f] - gn[f])
+
+
+@njit(cache=True)
+def corrected_boundary(kind, dirichlet, dirp, ut, bc, blen, bnx, bny, bgn, b_p, p, rho, bdelta,
+                       dt, bphis, bacc, bphi):
+    r"""Boundary accelerations and corrected fluxes: walls stop the normal flux
+    (``a = -n . u~ / dt``, no flux); Dirichlet faces with a pressure take
+    ``a = g.e - (p_b - p_P) / (rho_P delta_b)`` and the flux ``Phi~ + dt L (a - g.e)``;
+    those without keep the predicted flux."""
+    for j in range(bc.shape[0]):
+        c = bc[j]
+        bacc[j] = 0.0
+        bphi[j] = 0.0
+        if kind[j] != dirichlet:
+            bacc[j] = -(bnx[j] * ut[c, 0] + bny[j] * ut[c, 1]) / dt
+        elif dirp[j]:
+            bacc[j] = bgn[j] - (b_p[j] - p[c]) / (rho[c] * bdelta[j])
+            bphi[j] = bphis[j] + dt * blen[j] * (bacc[j] - bgn[j])
+        else:
+            bphi[j] = bphis[j]
 
 
 def limit_openmp_threads() -> int | None:

@@ -1,5 +1,5 @@
-"""Pressure-coupled solver: kernels against references, the PETSc matrix against a
-dense reference, still layers, acoustic speed, Kelvin–Helmholtz, serial = parallel."""
+"""Pressure-coupled solver: kernels against references, still layers, acoustic speed,
+Kelvin–Helmholtz, serial = parallel (the pressure matrix: ``test_pressure.py``)."""
 
 import numpy as np
 import pytest
@@ -20,13 +20,9 @@ def _solver(scene, n, cell="quad", comm=COMM, **kw):
 
 def _kh(n, ratio=1.0, comm=COMM, cell="quad"):
     """The lead's KH scene (mode vof) on a dolfinx mesh of the same box."""
-    import hybrid.scenes as S
-    from vof_meshes import rectangle
+    from vof_meshes import kh_solver
 
-    sc = S.make("kelvin_helmholtz", {"mode": "vof", "resolution": 3 * n,
-                                     "density_ratio": ratio})
-    mesh, tags, groups = rectangle(n, cell, lo=(0, -1), hi=(1, 1), ny=2 * n, comm=comm)
-    return sc, VoFSolver(sc, comm, mesh, tags, groups)
+    return kh_solver(n, ratio, comm, cell)
 
 
 def _random_state(s, seed=1):
@@ -89,40 +85,6 @@ def test_momentum_kernels_match_references():
     mo.reconstruct(acc_f, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
                    fv.blen, fv.bnx * A[0] + fv.bny * A[1], fl.r_minv, n, racc)
     np.testing.assert_allclose(racc, np.broadcast_to(A, racc.shape), atol=1e-13)
-
-
-def test_pressure_matrix_matches_dense_reference():
-    sc, s = _kh(6, 2.0, comm=MPI.COMM_SELF, cell="tri")
-    fv, fl = s.fv, s.flow
-    n = fv.n_own
-    dt = 0.01
-    rho_f = np.zeros(len(fv.fo))
-    mo.face_interp(fl.rho, fv.fo, fv.fn, fv.fw, rho_f)
-    from hybrid.vof_fem.pressure import face_coefficients
-
-    coef = np.zeros(len(fv.fo))
-    face_coefficients(fv.fo, fv.fn, fv.flen, fv.fdelta, rho_f, dt, coef)
-    cdiag = fl._compressibility()[:n] * fv.vol[:n] / dt
-    fl.pressure.assemble(coef, cdiag, np.zeros(0, dtype=np.int64), np.zeros(0))
-    dense = np.diag(cdiag)
-    own = {g: i for i, g in enumerate(fv.gid[:n])}
-    for f in range(len(fv.fo)):
-        o, q = fv.fo[f], fv.fn[f]
-        go, gq = own[fv.gid[o]], own[fv.gid[q]]
-        if o < n:
-            dense[go, go] += coef[f]
-            dense[go, gq] -= coef[f]
-        if q < n:
-            dense[gq, gq] += coef[f]
-            dense[gq, go] -= coef[f]
-    A = fl.pressure.A
-    x = A.createVecRight()
-    y = A.createVecLeft()
-    v = np.random.default_rng(0).normal(size=n)
-    x.array[:] = v
-    A.mult(x, y)
-    np.testing.assert_allclose(y.array, dense @ v, rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(dense, dense.T, atol=1e-14)
 
 
 @pytest.mark.mpi
@@ -223,34 +185,3 @@ def test_dirichlet_inflow_fills_channel_at_the_imposed_rate():
     assert s.volume() == pytest.approx(0.3, rel=1e-10)
     m = s.mass()
     assert m["in"] == pytest.approx(0.3, rel=1e-6) and m["old"] == pytest.approx(0.7, rel=1e-6)
-
-
-def test_pressure_matrix_direct_values_equal_set_values():
-    """One rank: the matrix on our value array equals the one filled by
-    setValuesLocalCSR, entry for entry and in its solution; a row with one global
-    column twice keeps the general path."""
-    from hybrid.vof_fem.pressure import PressureSystem
-
-    sc, s = _kh(6, 2.0, comm=MPI.COMM_SELF, cell="tri")
-    fv = s.fv
-    n = fv.n_own
-    rng = np.random.default_rng(3)
-    coef = rng.uniform(0.5, 2.0, len(fv.fo))
-    cdiag = rng.uniform(0.1, 1.0, n)
-    bc_cell = np.array([0, 5, 5], dtype=np.int64)
-    bcoef = rng.uniform(0.1, 1.0, 3)
-    rhs = rng.normal(size=n)
-    out = []
-    for direct in (True, False):
-        ps = PressureSystem(fv, direct=direct)
-        assert ps.direct == direct
-        for _ in range(2):  # refilled: the second fill must replace, not add
-            ps.assemble(coef, cdiag, bc_cell, bcoef)
-        indptr, cols, vals = ps.A.getValuesCSR()
-        out.append((indptr, cols, vals, ps.solve(rhs, np.zeros(n), 0, 0.0)))
-    for a, b in zip(*out):
-        assert np.array_equal(a, b)
-    ps = PressureSystem(fv)
-    gcols = fv.gid[ps.cols].copy()
-    gcols[ps.indptr[0] + 1] = gcols[ps.indptr[0]]
-    assert not ps._direct_pattern(gcols)

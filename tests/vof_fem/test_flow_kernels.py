@@ -6,30 +6,6 @@ from hybrid import eos
 from hybrid.vof_fem import flow_kernels as fk
 
 
-def _compressibility_reference(alpha, rho_k, fluids):
-    out = np.zeros_like(alpha)
-    fr = (alpha, 1.0 - alpha) if len(fluids) == 2 else (np.ones_like(alpha),)
-    for k, (r0, c, g) in enumerate(fluids):
-        r = rho_k[k]
-        out += fr[k] * eos.compressibility(r, r0, c, g) / r
-    return out
-
-
-def test_mixture_compressibility_equals_numpy():
-    rng = np.random.default_rng(0)
-    n = 5000
-    alpha = rng.uniform(0, 1, n)
-    alpha[:10] = [0, 1, 0, 1, 0.5, 0, 1, 0, 1, 0]
-    for fluids in ([(1.0, 10.0, 7.15), (2.0, 14.1, 7.0)], [(1000.0, 40.0, 7.0)]):
-        rho_k = np.array([f[0] * (1 + 1e-3 * rng.standard_normal(n)) for f in fluids])
-        const = [np.array([f[a] for f in fluids]) for a in range(3)]
-        zero = fk.zero_term_range(*const)
-        assert np.all(zero[0] == 0.5 * const[0]) and np.all(zero[1] == 2.0 * const[0])
-        out = fk.mixture_compressibility(alpha, rho_k, *const, len(fluids) == 2, *zero,
-                                         np.empty(n))
-        assert np.array_equal(out, _compressibility_reference(alpha, rho_k, fluids))
-
-
 def _faces(rng, n_own=300, n_ext=340, nf=900, nb=40):
     fo = rng.integers(0, n_ext, nf)
     fn = rng.integers(0, n_ext, nf)
@@ -141,55 +117,6 @@ def test_boundary_masses_equal_numpy():
         assert np.array_equal(mk, mk_ref)
 
 
-def _boundary_case(rng, nb=60, n_ext=90):
-    kind = rng.integers(0, 3, nb)  # wall, slip, Dirichlet (2)
-    return dict(kind=kind, has_p=rng.uniform(size=nb) < 0.6, has_u=rng.uniform(size=nb) < 0.6,
-                b_u=rng.normal(size=(nb, 2)), ut=rng.normal(size=(n_ext, 2)),
-                bc=rng.integers(0, 70, nb), blen=rng.uniform(0.5, 1, nb),
-                bnx=rng.normal(size=nb), bny=rng.normal(size=nb), bgn=rng.normal(size=nb),
-                rho=rng.uniform(1, 2, n_ext), bdelta=rng.uniform(0.1, 0.2, nb),
-                b_p=rng.normal(size=nb), p=rng.normal(size=n_ext))
-
-
-def test_boundary_fluxes_equal_numpy():
-    """The two boundary passes of Flow.advance against the NumPy code they replaced."""
-    D, dt = 2, 0.01
-    for seed in range(3):
-        q = _boundary_case(np.random.default_rng(seed))
-        kind, bc, blen, bnx, bny, bgn = (q[k] for k in ("kind", "bc", "blen", "bnx", "bny",
-                                                          "bgn"))
-        rho, bdelta, ut = q["rho"], q["bdelta"], q["ut"]
-        nb = len(bc)
-        # reference (Flow.advance before the kernels)
-        dirp = q["has_p"] & (kind == D)
-        bphis = np.zeros(nb)
-        ub = np.where(q["has_u"][:, None], q["b_u"], ut[bc])
-        dirich = kind == D
-        bphis[dirich] = blen[dirich] * (bnx[dirich] * ub[dirich, 0] + bny[dirich] * ub[dirich, 1])
-        bphis[dirp] += dt * blen[dirp] * bgn[dirp]
-        bcoef = np.zeros(nb)
-        bcoef[dirp] = dt * blen[dirp] / (rho[bc[dirp]] * bdelta[dirp])
-        bacc = np.zeros(nb)
-        wall = kind != D
-        uw = ut[bc[wall]]
-        bacc[wall] = -(bnx[wall] * uw[:, 0] + bny[wall] * uw[:, 1]) / dt
-        bacc[dirp] = bgn[dirp] - (q["b_p"][dirp] - q["p"][bc[dirp]]) / (rho[bc[dirp]] * bdelta[dirp])
-        bphi = np.zeros(nb)
-        dn = (kind == D) & ~dirp
-        bphi[dn] = bphis[dn]
-        bphi[dirp] = bphis[dirp] + dt * blen[dirp] * (bacc[dirp] - bgn[dirp])
-        # kernels
-        o_bphis, o_bcoef, o_dirp = np.empty(nb), np.empty(nb), np.empty(nb, dtype=np.bool_)
-        fk.predicted_boundary(kind, D, q["has_p"], q["has_u"], q["b_u"], ut, bc, blen, bnx, bny,
-                              bgn, rho, bdelta, dt, o_bphis, o_bcoef, o_dirp)
-        o_bacc, o_bphi = np.empty(nb), np.full(nb, np.nan)
-        fk.corrected_boundary(kind, D, o_dirp, ut, bc, blen, bnx, bny, bgn, q["b_p"], q["p"],
-                              rho, bdelta, dt, o_bphis, o_bacc, o_bphi)
-        assert np.array_equal(o_dirp, dirp) and dirp.any() and (dirich & ~dirp).any()
-        for a, b in ((o_bphis, bphis), (o_bcoef, bcoef), (o_bacc, bacc), (o_bphi, bphi)):
-            assert np.array_equal(a, b)
-
-
 def test_traced_face_points_equal_numpy():
     from hybrid.run import build_solver
     from hybrid.scenes import make
@@ -232,53 +159,6 @@ def test_negative_gather_and_clip_equal_numpy():
     assert np.array_equal(c, r) and (c[n:] < 0).any()
 
 
-def test_absent_phase_skip_keeps_the_bits():
-    """Pure cells with the absent phase's density inside, outside and NaN of the
-    zero-term range; constants whose range is empty (0 psi / rho would be NaN)."""
-    rng = np.random.default_rng(9)
-    n = 3000
-    alpha = rng.uniform(0, 1, n)
-    alpha[: n // 2] = rng.integers(0, 2, n // 2)
-    for fluids in ([(1.0, 10.0, 7.0), (1.0, 10.0, 7.0)], [(1.0, 10.0, 7.15), (2.0, 14.1, 900.0)]):
-        const = [np.array([f[a] for f in fluids]) for a in range(3)]
-        rho_k = const[0][:, None] * rng.uniform(0.5, 3.0, (2, n))
-        rho_k[:, :20] = np.nan
-        rho_k[0, 20:40] = 1e-3
-        zero = fk.zero_term_range(*const)
-        out = fk.mixture_compressibility(alpha, rho_k, *const, True, *zero, np.empty(n))
-        with np.errstate(all="ignore"):
-            ref = _compressibility_reference(alpha, rho_k, fluids)
-        assert np.array_equal(out, ref, equal_nan=True)
-    # gamma = 900: psi(rho0 / 2) / rho ~ 1e268, beyond the margin: no skipping there
-    assert zero[0][1] == np.inf and zero[0][0] == 0.5
-
-
-def test_pressure_rhs_equals_numpy():
-    rng = np.random.default_rng(10)
-    n, ne, nb = 400, 450, 60
-    for fluids in ([(1.0, 10.0, 7.15), (2.0, 14.1, 7.0)], [(1000.0, 40.0, 7.0)]):
-        two = len(fluids) == 2
-        const = [np.array([f[a] for f in fluids]) for a in range(3)]
-        alpha = rng.uniform(0, 1, ne)
-        alpha[::3] = rng.integers(0, 2, len(alpha[::3]))
-        rho_k = const[0][:, None] * (1 + 1e-3 * rng.standard_normal((len(fluids), ne)))
-        vol = rng.uniform(0.5, 1.5, ne)
-        p, pconv, div = rng.normal(size=ne), rng.normal(size=n), rng.normal(size=n)
-        bc = rng.integers(0, n, nb)
-        dirp = rng.uniform(size=nb) < 0.5
-        bcoef, b_p = rng.normal(size=nb), rng.normal(size=nb)
-        dt = 0.013
-        # reference: Flow.advance before the kernel
-        C = _compressibility_reference(alpha, rho_k, fluids)[:n]
-        cdiag = C * vol[:n] / dt
-        rhs = cdiag * p[:n] - C * vol[:n] * pconv - div
-        np.add.at(rhs, bc[dirp], bcoef[dirp] * b_p[dirp])
-        o_cdiag, o_rhs = np.empty(n), np.empty(n)
-        fk.pressure_rhs(alpha, rho_k, *const, two, *fk.zero_term_range(*const), vol, dt, p,
-                        pconv, div, bc, dirp, bcoef, b_p, n, o_cdiag, o_rhs)
-        assert np.array_equal(o_cdiag, cdiag) and np.array_equal(o_rhs, rhs)
-
-
 def test_predictor_and_correction_passes_equal_numpy():
     rng = np.random.default_rng(11)
     n, ne, nf, nb = 300, 340, 700, 50
@@ -296,16 +176,6 @@ def test_predictor_and_correction_passes_equal_numpy():
     ref3[:n] = ref2[:n] + dt * acc
     fk.add_scaled(x, acc, dt, n)
     assert np.array_equal(x, ref3)
-    # face accelerations and corrected fluxes
-    fo, fn = rng.integers(0, ne, nf), rng.integers(0, ne, nf)
-    p, rho_f = rng.normal(size=ne), rng.uniform(1, 2, nf)
-    fdelta, gn = rng.uniform(0.1, 0.2, nf), rng.normal(size=nf)
-    phis, flen = rng.normal(size=nf), rng.uniform(0.5, 1, nf)
-    af_ref = gn - (p[fn] - p[fo]) / (rho_f * fdelta)
-    phi_ref = phis + dt * flen * (af_ref - gn)
-    af, phi = np.empty(nf), np.empty(nf)
-    fk.corrected_fluxes(p, rho_f, fo, fn, fdelta, gn, phis, flen, dt, af, phi)
-    assert np.array_equal(af, af_ref) and np.array_equal(phi, phi_ref)
     # boundary velocities of the momentum terms
     has_u = rng.uniform(size=nb) < 0.5
     b_u = rng.normal(size=(nb, 2))

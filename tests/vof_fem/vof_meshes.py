@@ -41,6 +41,18 @@ def rectangle(n: int, cell: str = "quad", lo=(0.0, 0.0), hi=(1.0, 1.0), ny: int 
     return mesh, tags, dict(GROUPS)
 
 
+def kh_solver(n: int, ratio: float = 1.0, comm=MPI.COMM_WORLD, cell: str = "quad"):
+    """(scene, VoFSolver) of the lead's KH scene (mode vof) on a dolfinx mesh of the same
+    box, ``n x 2n`` cells."""
+    import hybrid.scenes as S
+    from hybrid.vof_fem.solver import VoFSolver
+
+    sc = S.make("kelvin_helmholtz", {"mode": "vof", "resolution": 3 * n,
+                                     "density_ratio": ratio})
+    mesh, tags, groups = rectangle(n, cell, lo=(0, -1), hi=(1, 1), ny=2 * n, comm=comm)
+    return sc, VoFSolver(sc, comm, mesh, tags, groups)
+
+
 def zero_velocity(x):
     return np.zeros((len(x), 2))
 
