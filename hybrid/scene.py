@@ -260,12 +260,38 @@ KERNELS = ("quintic", "wendland_c2")
 
 
 @dataclass(frozen=True)
+class PrescribedFlow:
+    r"""A velocity given for all time, for pure VoF advection (no pressure solve).
+
+    The stream function is separated in space and time, ``psi(x, t) = stream(x) g(t)``,
+    ``u = (-d psi/dy, d psi/dx)`` (the face fluxes of
+    :mod:`hybrid.vof_fem.prescribed`).
+
+    Parameters
+    ----------
+    stream : ``psi_s(x)``, the spatial part of the stream function.
+    velocity : ``u_s(x) -> (..., 2)``, the spatial part of ``u``.
+    g : the time factor ``g(t)``.
+    G : an antiderivative of ``g``.
+    g_max : a bound of ``|g|`` (for the Courant time step).
+    """
+
+    stream: PointFunction
+    velocity: PointFunction
+    g: Callable[[float], float]
+    G: Callable[[float], float]
+    g_max: float = 1.0
+
+
+@dataclass(frozen=True)
 class Scene:
     """A complete, validated description of one run.
 
     ``analysis`` names the scene's own diagnostics (``hybrid.diagnostics``), e.g.
     ``("kh_mode",)``; ``params`` are the named scene's keyword arguments (for the hash
-    and for ``summary.json``).
+    and for ``summary.json``). ``prescribed_flow``, when set, runs the VoF in the
+    prescribed mode: ``alpha`` advected by that flow's exact face fluxes, no pressure
+    system (VoF-only scenes: single vortex, Zalesak); None runs the pressure-coupled flow.
     """
 
     name: str
@@ -279,6 +305,7 @@ class Scene:
     output: Output = Output()
     analysis: tuple[str, ...] = ()
     params: Mapping[str, Any] = field(default_factory=dict)
+    prescribed_flow: PrescribedFlow | None = None
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -432,6 +459,11 @@ def _validate(s: Scene, check_mesh: bool) -> None:
     for group, kind in reg.boundaries.items():
         if kind not in BOUNDARY_KINDS:
             _fail(f"regions.boundaries[{group!r}]", kind, f"one of {BOUNDARY_KINDS}")
+    if s.prescribed_flow is not None:
+        if reg.mode != "vof":
+            _fail("prescribed_flow", type(s.prescribed_flow).__name__,
+                  f"only in a VoF-only scene (regions: mode {reg.mode!r})")
+        _positive("prescribed_flow.g_max", s.prescribed_flow.g_max)
     # initial condition: sample the callables on a lattice over the domain
     x = _sample_points(s)
     fluid_names = s.initial.fluid_names(x)

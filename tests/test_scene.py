@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from hybrid.errors import ConfigError
-from hybrid.scene import (Box, Disc, Domain, Fluid, Initial, Output, Regions, Resolution, Scene,
-                          Time)
+from hybrid.scene import (Box, Disc, Domain, Fluid, Initial, Output, PrescribedFlow, Regions,
+                          Resolution, Scene, Time)
 
 
 def still(x):
@@ -73,6 +73,8 @@ def fluid(**kw):
         (dict(time=Time(t_end=1.0, cfl=1.5)), "time.cfl"),
         (dict(time=Time(t_end=1.0, courant=2.0)), "time.courant"),
         (dict(time=Time(t_end=1.0, viscous=-0.1)), "time.viscous"),
+        (dict(prescribed_flow=PrescribedFlow(still, still, lambda t: 1.0, lambda t: t)),
+         "prescribed_flow"),  # an SPH scene
     ],
 )
 def test_bad_input_names_the_field(changes, field):
@@ -98,6 +100,10 @@ def test_hash_stable_and_sensitive():
     fast = base(initial=Initial(fluid="water", velocity=lambda x: 2 * x))
     slow = base(initial=Initial(fluid="water", velocity=lambda x: 3 * x))
     assert fast.hash() != slow.hash()
+    flow = PrescribedFlow(still, still, lambda t: 1.0, lambda t: t)
+    assert base(prescribed_flow=flow).hash() != a.hash()
+    assert (base(prescribed_flow=flow).hash()
+            != base(prescribed_flow=dataclasses.replace(flow, g_max=2.0)).hash())
 
 
 def test_hash_same_in_another_process():

@@ -9,10 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from hybrid.scene import (Disc, Domain, Fluid, Initial, MeshSpec, Output, Regions,
-                          Resolution, Scene, Time)
+from hybrid.scene import (Disc, Domain, Fluid, Initial, MeshSpec, Output, PrescribedFlow,
+                          Regions, Resolution, Scene, Time)
 from hybrid.scenes.registry import scene
-from hybrid.vof_fem.prescribed import PrescribedFlow, register
 
 PERIOD = 8.0
 DISC = Disc((0.5, 0.75), 0.15)
@@ -28,11 +27,11 @@ def _velocity(x: np.ndarray) -> np.ndarray:
     return np.stack([ux, uy], axis=-1)
 
 
-FLOW = register("single_vortex", PrescribedFlow(
+FLOW = PrescribedFlow(
     stream=_stream, velocity=_velocity,
     g=lambda t: float(np.cos(np.pi * t / PERIOD)),
     G=lambda t: float(PERIOD / np.pi * np.sin(np.pi * t / PERIOD)),
-    g_max=1.0))
+    g_max=1.0)
 
 
 def disc_fluid(x: np.ndarray) -> np.ndarray:
@@ -44,9 +43,10 @@ def initial_velocity(x: np.ndarray) -> np.ndarray:
     return _velocity(np.asarray(x, dtype=float))
 
 
-def advection_scene(name: str, fluid, velocity, n: int, cell: str, courant: float,
-                    t_end: float, builder_params: dict | None = None) -> Scene:
-    """Shared set-up of the prescribed-velocity advection scenes on the unit square."""
+def advection_scene(name: str, flow: PrescribedFlow, fluid, velocity, n: int, cell: str,
+                    courant: float, t_end: float, builder_params: dict | None = None) -> Scene:
+    """Shared set-up of the prescribed-velocity advection scenes on the unit square
+    (``flow`` the scene's :attr:`~hybrid.scene.Scene.prescribed_flow`)."""
     from hybrid.errors import ConfigError
 
     if cell not in ("quad", "tri"):
@@ -66,6 +66,7 @@ def advection_scene(name: str, fluid, velocity, n: int, cell: str, courant: floa
         time=Time(t_end=t_end, courant=courant),
         output=Output(every=0.0, series_every=t_end / 8.0, figures=False),
         analysis=("shape_error",),
+        prescribed_flow=flow,
     )
 
 
@@ -73,5 +74,5 @@ def advection_scene(name: str, fluid, velocity, n: int, cell: str, courant: floa
 def single_vortex(n: int = 64, cell: str = "quad", courant: float = 0.5,
                   structured: bool = True) -> Scene:
     """Rider–Kothe single vortex (T=8, reversed at T/2), shape error E1."""
-    return advection_scene("single_vortex", disc_fluid, initial_velocity, n, cell, courant, PERIOD,
-                           {"structured": structured} if cell == "tri" else None)
+    return advection_scene("single_vortex", FLOW, disc_fluid, initial_velocity, n, cell,
+                           courant, PERIOD, {"structured": structured} if cell == "tri" else None)

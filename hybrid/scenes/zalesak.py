@@ -9,10 +9,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from hybrid.scene import Scene
+from hybrid.scene import PrescribedFlow, Scene
 from hybrid.scenes.registry import scene
 from hybrid.scenes.single_vortex import advection_scene
-from hybrid.vof_fem.prescribed import PrescribedFlow, register
 
 OMEGA = 1.0
 PERIOD = 2.0 * np.pi / OMEGA
@@ -30,8 +29,8 @@ def _velocity(x: np.ndarray) -> np.ndarray:
     return np.stack([-OMEGA * (x[..., 1] - 0.5), OMEGA * (x[..., 0] - 0.5)], axis=-1)
 
 
-FLOW = register("zalesak", PrescribedFlow(stream=_stream, velocity=_velocity,
-                                          g=lambda t: 1.0, G=lambda t: float(t), g_max=1.0))
+FLOW = PrescribedFlow(stream=_stream, velocity=_velocity, g=lambda t: 1.0, G=lambda t: float(t),
+                      g_max=1.0)
 
 
 def slotted_disc(x: np.ndarray) -> np.ndarray:
@@ -50,5 +49,5 @@ def _initial_velocity(x: np.ndarray) -> np.ndarray:
 def zalesak(n: int = 64, cell: str = "quad", courant: float = 0.5,
             structured: bool = True) -> Scene:
     """Zalesak slotted disc, one revolution of solid-body rotation, shape error E1."""
-    return advection_scene("zalesak", slotted_disc, _initial_velocity, n, cell, courant, PERIOD,
-                           {"structured": structured} if cell == "tri" else None)
+    return advection_scene("zalesak", FLOW, slotted_disc, _initial_velocity, n, cell, courant,
+                           PERIOD, {"structured": structured} if cell == "tri" else None)

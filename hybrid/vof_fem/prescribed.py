@@ -10,43 +10,20 @@ divergence free:
     \Phi_f \delta t = (\psi_s(a) - \psi_s(b)) \, (G(t + \delta t) - G(t)),
     \qquad G' = g .
 
-Scenes register their flow under the scene's name; the VoF builder switches to the
-prescribed mode when the scene's name is registered here. Pure Python, no PETSc.
+A scene declares its flow in :attr:`hybrid.scene.Scene.prescribed_flow` (a
+:class:`~hybrid.scene.PrescribedFlow`); the VoF solver runs the prescribed mode when it
+is set. Pure Python, no PETSc.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
-
 import numpy as np
+
+from hybrid.scene import PrescribedFlow
 
 Array = np.ndarray
 
-
-@dataclass(frozen=True)
-class PrescribedFlow:
-    """``psi(x, t) = stream(x) g(t)``; ``velocity(x)`` the spatial part of ``u``.
-
-    ``G`` is an antiderivative of ``g``; ``g_max`` bounds ``|g|`` (for the Courant dt).
-    """
-
-    stream: Callable[[Array], Array]
-    velocity: Callable[[Array], Array]
-    g: Callable[[float], float]
-    G: Callable[[float], float]
-    g_max: float = 1.0
-
-
-PRESCRIBED: dict[str, PrescribedFlow] = {}
-
-
-def register(name: str, flow: PrescribedFlow) -> PrescribedFlow:
-    """Register ``flow`` for scene ``name`` (idempotent for the same object)."""
-    if name in PRESCRIBED and PRESCRIBED[name] is not flow:
-        raise RuntimeError(f"prescribed flow {name!r} registered twice")
-    PRESCRIBED[name] = flow
-    return flow
+__all__ = ["PrescribedFlow", "trace_back"]
 
 
 def trace_back(x: Array, flow: PrescribedFlow, t: float, dt: float) -> Array:

@@ -2,9 +2,9 @@
 
 Two modes, chosen at set-up from the scene:
 
-- *prescribed*: the scene's name is registered in :mod:`hybrid.vof_fem.prescribed`
-  (single vortex, Zalesak); only ``alpha`` is advected by the exact face fluxes, no
-  pressure system is built;
+- *prescribed*: the scene declares a ``prescribed_flow`` (single vortex, Zalesak;
+  :mod:`hybrid.vof_fem.prescribed`); only ``alpha`` is advected by the exact face
+  fluxes, no pressure system is built;
 - *coupled* pressure–velocity (compressibleInterIsoFoam without energy equation):
   :mod:`hybrid.vof_fem.flow` builds the momentum predictor, the implicit PETSc pressure
   equation and the corrections.
@@ -24,7 +24,7 @@ from hybrid.vof_fem import advection as adv
 from hybrid.vof_fem.faces import FVMesh, build_fv_mesh
 from hybrid.vof_fem.flow_kernels import alpha_ok
 from hybrid.vof_fem.initial import cell_fractions
-from hybrid.vof_fem.prescribed import PRESCRIBED, PrescribedFlow, trace_back
+from hybrid.vof_fem.prescribed import PrescribedFlow, trace_back
 from hybrid.vof_fem.reconstruction import Reconstruction
 
 #: alpha may leave [0, 1] by this much before the run stops
@@ -90,7 +90,7 @@ class VoFSolver:
         x = np.column_stack([fv.cx, fv.cy])
         self._u_stale = False
         self.u = np.asarray(scene.initial.velocity(x), dtype=float).copy()
-        self.prescribed: PrescribedFlow | None = PRESCRIBED.get(scene.name)
+        self.prescribed: PrescribedFlow | None = scene.prescribed_flow
         if self.prescribed is not None:
             pf = self.prescribed
             self._psi_a = pf.stream(fv.fa)

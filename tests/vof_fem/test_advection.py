@@ -5,17 +5,17 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
-from hybrid.scene import Domain, Fluid, Initial, MeshSpec, Regions, Resolution, Scene, Time
+from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, PrescribedFlow, Regions, Resolution,
+                          Scene, Time)
 from hybrid.vof_fem import advection as adv
-from hybrid.vof_fem.prescribed import PrescribedFlow, register
 from hybrid.vof_fem.solver import VoFSolver
 
 COMM = MPI.COMM_WORLD
 U, V = 1.0, 0.5
-register("test_translation", PrescribedFlow(
+TRANSLATION = PrescribedFlow(
     stream=lambda x: -U * x[..., 1] + V * x[..., 0],
     velocity=lambda x: np.broadcast_to(np.array([U, V]), x.shape).copy(),
-    g=lambda t: 1.0, G=lambda t: float(t)))
+    g=lambda t: 1.0, G=lambda t: float(t))
 BAND = (0.3, 0.55)
 
 
@@ -30,7 +30,8 @@ def _translation_scene(n):
         initial=Initial(fluid=_band, velocity=lambda x: np.zeros((len(x), 2))),
         regions=Regions(mesh=MeshSpec("periodic_box", {}),
                         boundaries={k: "periodic" for k in ("left", "right", "bottom", "top")}),
-        resolution=Resolution(dx=1 / n), time=Time(t_end=1.0, courant=0.5))
+        resolution=Resolution(dx=1 / n), time=Time(t_end=1.0, courant=0.5),
+        prescribed_flow=TRANSLATION)
 
 
 def _solver(scene, n, cell="quad", comm=COMM):
@@ -48,6 +49,15 @@ def _run(s, t_end):
 def _e1(s, a0):
     n = s.fv.n_own
     return s.comm.allreduce(float(np.sum(np.abs(s.alpha[:n] - a0) * s.fv.vol[:n])))
+
+
+def test_prescribed_mode_follows_the_scene_field():
+    """The mode is the scene's declared flow, whatever the scene is called."""
+    import hybrid.scenes as S
+
+    sc = S.make("single_vortex", {"n": 8}).replace(name="renamed")
+    s = _solver(sc, 8, comm=MPI.COMM_SELF)
+    assert s.prescribed is sc.prescribed_flow and s.flow is None
 
 
 def test_face_fluxes_match_reference():
