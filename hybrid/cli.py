@@ -142,6 +142,9 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from hybrid.runtime import configure
+
+    configure()  # before any command imports dolfinx, PETSc or starts Numba's threads
     args = parser().parse_args(argv)
     try:
         return int(args.func(args))

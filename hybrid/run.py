@@ -21,6 +21,7 @@ import numpy as np
 
 from hybrid import __version__
 from hybrid.errors import ConfigError, SolverFailure
+from hybrid.runtime import configure
 from hybrid.scene import Scene
 
 
@@ -35,7 +36,9 @@ class Result:
 
 
 def build_solver(scene: Scene, comm: Any = None) -> Any:
-    """The solver for ``scene.mode``; only that mode's modules are imported."""
+    """The solver for ``scene.mode``; only that mode's modules are imported, after the
+    process-wide settings of :func:`hybrid.runtime.configure`."""
+    configure()
     mode = scene.mode
     if mode == "sph":
         from hybrid.sph import build
@@ -97,6 +100,8 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
         checkpoint_every: int | None = None, resume: bool = False) -> Result:
     """Validate ``scene``, run it to ``t_end`` and write the results to ``out``.
 
+    The process-wide settings of :func:`hybrid.runtime.configure` are made first.
+
     Parameters
     ----------
     scene : the scene; validated first (``ConfigError`` before anything runs).
@@ -111,6 +116,7 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
         (atomically; :mod:`hybrid.io.checkpoint`).
     resume : continue from the checkpoint in ``out`` instead of the initial condition.
     """
+    configure()
     from hybrid import diagnostics
     from hybrid.diagnostics.mass import mass_report
     from hybrid.io.progress import Progress

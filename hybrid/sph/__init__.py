@@ -12,14 +12,6 @@ per-particle passes), ``integrator`` (two-stage scheme, step limits), ``solver``
 
 from __future__ import annotations
 
-import os
-
-# Numba's OpenMP workers spin while idle by default; on a loaded or oversubscribed
-# machine (other processes, MPI ranks) that makes every parallel launch wait for a
-# descheduled spinner (measured: 2 ms -> 100 ms per step). Passive waiting costs a few
-# microseconds per launch. Set before the OpenMP runtime loads; users may override.
-os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
-
 from hybrid.sph.builder import build
 from hybrid.sph.solver import SPHSolver
 

@@ -180,6 +180,9 @@ def _barrier(sync: str, peers: int, timeout: float = 600.0) -> None:
 
 def _worker(argv: Sequence[str] | None = None) -> int:
     """``python -m hybrid.sph.scaling --worker``: one bench, its JSON on stdout (rank 0)."""
+    from hybrid.runtime import configure
+
+    configure()
     from hybrid.sph.bench import bench
 
     p = argparse.ArgumentParser(prog="python -m hybrid.sph.scaling")

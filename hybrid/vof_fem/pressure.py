@@ -22,10 +22,11 @@ Dirichlet pressure faces add ``dt L / (rho_P delta_b)`` to the diagonal and its
 extended cells' global numbering (owned rows, columns through a local-to-global map
 over owned, ghost and periodic-image cells), refilled with ``setValuesLocalCSR`` every
 step and solved with KSP (default CG + hypre BoomerAMG; options prefix ``vof_p_`` so
-``-vof_p_ksp_type gmres -vof_p_pc_type gamg`` override from the command line). The
-AMG hierarchy is rebuilt every ``pc_reuse`` (20) solves: the matrix changes slowly and
-the set-up dominates the solve (measured on the KH box at 128 x 256: 3.2 s -> 0.73 s
-for 20 solves, 5 iterations per solve either way).
+``-vof_p_ksp_type gmres -vof_p_pc_type gamg`` override from the command line; hypre
+runs one OpenMP thread per rank, set by :func:`hybrid.runtime.configure`). The AMG
+hierarchy is rebuilt every ``pc_reuse`` (20) solves: the matrix changes slowly and the
+set-up dominates the solve (measured on the KH box at 128 x 256: 3.2 s -> 0.73 s for 20
+solves, 5 iterations per solve either way).
 Rows are assembled by the rank owning the cell, so a face on a rank boundary enters
 each of its two rows exactly once (no off-process insertion).
 
@@ -201,23 +202,6 @@ def corrected_boundary(kind, dirichlet, dirp, ut, bc, blen, bnx, bny, bgn, b_p, 
             bphi[j] = bphis[j]
 
 
-def limit_openmp_threads() -> int | None:
-    """Debian's hypre is built with OpenMP: with one MPI rank per core its default of one
-    thread per core oversubscribes the machine (measured: the KSP solve several times
-    slower on 2 ranks). Unless ``OMP_NUM_THREADS`` is set, use one thread per rank.
-    Returns the thread count set (None when left to the environment)."""
-    import ctypes
-    import os
-
-    if "OMP_NUM_THREADS" in os.environ:
-        return None
-    try:
-        ctypes.CDLL("libgomp.so.1").omp_set_num_threads(1)
-    except OSError:
-        return None
-    return 1
-
-
 class PressureSystem:
     """Matrix, vectors and KSP of the pressure equation, built once.
 
@@ -236,7 +220,6 @@ class PressureSystem:
                  direct: bool = True) -> None:
         from petsc4py import PETSc
 
-        self.omp_threads = limit_openmp_threads()
         self.PETSc = PETSc
         self.fv = fv
         n_own = fv.n_own
