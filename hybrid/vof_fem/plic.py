@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hybrid.vof_fem.polygon import MAXV, area_reference, clip_reference, clipped_area
+from hybrid.vof_fem.polygon import MAXV, clipped_area
 
 EMPTY, MIXED, FULL = 0, 1, 2
 
@@ -336,43 +336,3 @@ def pack_planes(flag, nrm, s, n_own, plic):
         plic[c, 1] = nrm[c, 0]
         plic[c, 2] = nrm[c, 1]
         plic[c, 3] = s[c]
-
-
-# ----------------------------------------------------------------- NumPy references
-def plane_constant_reference(poly: np.ndarray, n: np.ndarray, target: float) -> float:
-    """Bisection on the clipped area (slow reference of :func:`plane_constant`)."""
-    proj = poly @ n
-    lo, hi = float(proj.min()), float(proj.max())
-    for _ in range(200):
-        mid = 0.5 * (lo + hi)
-        if area_reference(clip_reference(poly, n, mid)) < target:
-            lo = mid
-        else:
-            hi = mid
-    return 0.5 * (lo + hi)
-
-
-def youngs_reference(alpha, vol, poly, vertex_cells):
-    """Youngs normal of one cell: ``poly`` (m, 2) ccw, ``vertex_cells[j]`` cells at vertex j."""
-    va = np.array([np.sum(alpha[v] * vol[v]) / np.sum(vol[v]) for v in vertex_cells])
-    g = np.zeros(2)
-    m = len(poly)
-    for j in range(m):
-        e = poly[(j + 1) % m] - poly[j]
-        g += 0.5 * (va[j] + va[(j + 1) % m]) * np.array([e[1], -e[0]])
-    return -g / np.linalg.norm(g)
-
-
-def lvira_cost_reference(theta, c, alpha, fv, stencil) -> float:
-    """Slow reference of the LVIRA misfit of cell ``c`` (NumPy clipper, bisection)."""
-    n = np.array([np.cos(theta), np.sin(theta)])
-    nv = fv.nvert[c]
-    poly = np.column_stack([fv.cvx[c, :nv], fv.cvy[c, :nv]])
-    cen = np.array([fv.cx[c], fv.cy[c]])
-    s = plane_constant_reference(poly - cen, n, alpha[c] * fv.vol[c]) + float(n @ cen)
-    cost = 0.0
-    for d in stencil:
-        nd = fv.nvert[d]
-        pd = np.column_stack([fv.cvx[d, :nd], fv.cvy[d, :nd]])
-        cost += (area_reference(clip_reference(pd, n, s)) / fv.vol[d] - alpha[d]) ** 2
-    return cost

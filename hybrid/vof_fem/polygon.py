@@ -84,28 +84,3 @@ def clipped_area(px, py, m, nx, ny, s, qx, qy):
     if k < 3:
         return 0.0
     return signed_area(qx, qy, k)
-
-
-# ----------------------------------------------------------------- NumPy references
-def clip_reference(poly: np.ndarray, n: np.ndarray, s: float) -> np.ndarray:
-    """Slow reference of :func:`clip` (same algorithm, plain Python/NumPy)."""
-    out = []
-    m = len(poly)
-    for i in range(m):
-        cur, prev = poly[i], poly[i - 1]
-        dc, dp = float(n @ cur - s), float(n @ prev - s)
-        if dc <= 0:
-            if dp > 0:
-                out.append(prev + dp / (dp - dc) * (cur - prev))
-            out.append(cur)
-        elif dp <= 0:
-            out.append(prev + dp / (dp - dc) * (cur - prev))
-    return np.array(out).reshape(-1, 2)
-
-
-def area_reference(poly: np.ndarray) -> float:
-    """Shoelace area in NumPy."""
-    if len(poly) < 3:
-        return 0.0
-    x, y = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))

@@ -109,13 +109,20 @@ def test_leaves_gmsh_as_it_found_it():
     assert not is_initialized()
 
 
-def test_check_is_fast_at_the_seed_resolution():
-    import time
+def test_check_meshes_curves_only_at_the_seed_resolution(monkeypatch):
+    """What keeps the check cheap at the seed's resolution: gmsh meshes the curves
+    (dimension 1), never the cells."""
+    dims = []
+    generate = gmsh.model.mesh.generate
 
-    t = time.perf_counter()
+    def record(dim=3):
+        dims.append(dim)
+        return generate(dim)
+
+    monkeypatch.setattr(gmsh.model.mesh, "generate", record)
     _scene(BAND, MeshSpec("kh_coupled_strip", {"dx": 1.0 / 600}),
            ).replace(resolution=Resolution(1.0 / 600)).validate()
-    assert time.perf_counter() - t < 2.0
+    assert dims == [1]
 
 
 def test_registry_and_drawers_agree():

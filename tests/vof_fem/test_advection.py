@@ -7,6 +7,7 @@ from mpi4py import MPI
 
 from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, PrescribedFlow, Regions, Resolution,
                           Scene, Time)
+import vof_reference as vref
 from hybrid.vof_fem import advection as adv
 from hybrid.vof_fem.solver import VoFSolver
 
@@ -72,7 +73,7 @@ def test_face_fluxes_match_reference():
     out = np.zeros(len(fv.fo))
     adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, ab, bb, mb, vflux,
                     s.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy, out)
-    ref = adv.face_fluxes_reference(fv, ab, bb, mb, vflux, s.alpha, plic)
+    ref = vref.face_fluxes_reference(fv, ab, bb, mb, vflux, s.alpha, plic)
     assert np.count_nonzero((out != 0) & (out != vflux)) > 50  # geometry was exercised
     np.testing.assert_allclose(out, ref, rtol=0, atol=1e-15)
 
@@ -111,7 +112,7 @@ def test_bound_transfer_matches_reference_and_conserves():
 
 def _band_fraction(fv, shift_y):
     """Exact band fraction after a translation by ``shift_y`` (mod 1), all cells."""
-    from hybrid.vof_fem.polygon import area_reference, clip_reference
+    from vof_reference import area_reference, clip_reference
 
     out = np.zeros(fv.n_own)
     for c in range(fv.n_own):

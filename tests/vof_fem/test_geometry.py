@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
+import vof_reference as vref
 from hybrid.vof_fem import plic
-from hybrid.vof_fem.polygon import MAXV, area_reference, clip, clip_reference, signed_area
+from hybrid.vof_fem.polygon import MAXV, clip, signed_area
 
 RNG = np.random.default_rng(7)
 
@@ -24,11 +25,11 @@ def test_clip_matches_reference():
         n = RNG.normal(size=2)
         s = float(n @ poly.mean(axis=0)) + RNG.normal() * 0.5
         k = clip(poly[:, 0].copy(), poly[:, 1].copy(), len(poly), n[0], n[1], s, qx, qy)
-        ref = clip_reference(poly, n, s)
+        ref = vref.clip_reference(poly, n, s)
         assert k == len(ref)
         if k:
             np.testing.assert_allclose(np.column_stack([qx[:k], qy[:k]]), ref, atol=1e-14)
-            assert abs(signed_area(qx, qy, k) - area_reference(ref)) < 1e-14
+            assert abs(signed_area(qx, qy, k) - vref.area_reference(ref)) < 1e-14
 
 
 def test_clip_signed_area_of_self_intersecting_polygon():
@@ -50,12 +51,12 @@ def test_plane_constant_matches_bisection_reference(m):
         poly -= poly.mean(axis=0)
         n = RNG.normal(size=2)
         n /= np.linalg.norm(n)
-        target = RNG.uniform(1e-6, 1 - 1e-6) * area_reference(poly)
+        target = RNG.uniform(1e-6, 1 - 1e-6) * vref.area_reference(poly)
         s = plic.plane_constant(poly[:, 0].copy(), poly[:, 1].copy(), m, n[0], n[1], target)
-        s_ref = plic.plane_constant_reference(poly, n, target)
+        s_ref = vref.plane_constant_reference(poly, n, target)
         assert s == pytest.approx(s_ref, abs=1e-12)
-        assert area_reference(clip_reference(poly, n, s)) == pytest.approx(target, rel=1e-12,
-                                                                          abs=1e-15)
+        area = vref.area_reference(vref.clip_reference(poly, n, s))
+        assert area == pytest.approx(target, rel=1e-12, abs=1e-15)
 
 
 def _line_alpha(fv, n, s):
@@ -64,7 +65,7 @@ def _line_alpha(fv, n, s):
     for c in range(fv.n_ext):
         nv = fv.nvert[c]
         poly = np.column_stack([fv.cvx[c, :nv], fv.cvy[c, :nv]])
-        out[c] = area_reference(clip_reference(poly, n, s)) / fv.vol[c]
+        out[c] = vref.area_reference(vref.clip_reference(poly, n, s)) / fv.vol[c]
     return out
 
 
@@ -111,7 +112,7 @@ def test_youngs_and_lvira_cost_match_references():
         nv = fv.nvert[c]
         poly = np.column_stack([fv.cvx[c, :nv], fv.cvy[c, :nv]])
         vc = [fv.vcells[fv.vptr[c * mx + j]:fv.vptr[c * mx + j + 1]] for j in range(nv)]
-        np.testing.assert_allclose(p[c, 1:3], plic.youngs_reference(alpha, fv.vol, poly, vc),
+        np.testing.assert_allclose(p[c, 1:3], vref.youngs_reference(alpha, fv.vol, poly, vc),
                                    atol=1e-13)
         stencil = rec.scells[rec.sptr[c]:rec.sptr[c + 1]]
         for th in (0.1, 1.7, -2.2):
@@ -119,7 +120,7 @@ def test_youngs_and_lvira_cost_match_references():
                                     fv.cy, rec.sptr, rec.scells, fv.cvx[c] - fv.cx[c],
                                     fv.cvy[c] - fv.cy[c], np.empty(MAXV), np.empty(MAXV),
                                     np.empty(MAXV), np.empty(MAXV))
-            ref = plic.lvira_cost_reference(th, c, alpha, fv, stencil)
+            ref = vref.lvira_cost_reference(th, c, alpha, fv, stencil)
             assert fast == pytest.approx(ref, rel=1e-9, abs=1e-14)
         checked += 1
     assert checked == 20

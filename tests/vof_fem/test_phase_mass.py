@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from mpi4py import MPI
 
+import vof_reference as vref
 from hybrid.vof_fem import phase_mass as pm
 from hybrid.vof_fem.solver import VoFSolver
 
@@ -33,7 +34,7 @@ def test_equilibrium_matches_bisection_reference():
     m0, m1 = a * vol * rho0[0] * s0, (1 - a) * vol * rho0[1] * s1
     p, al = np.zeros(n), np.zeros(n)
     pm.equilibrium(m0, m1, vol, np.full(n, pb), rho0, c, gamma, pb, n, p, al)
-    pr, ar = pm.equilibrium_reference(m0, m1, vol, rho0, c, gamma, pb)
+    pr, ar = vref.equilibrium_reference(m0, m1, vol, rho0, c, gamma, pb)
     np.testing.assert_allclose(p, pr, rtol=1e-11, atol=1e-11)
     np.testing.assert_allclose(al, ar, rtol=0, atol=1e-12)
     # in mixed cells the phase volumes add up to the cell
@@ -59,7 +60,7 @@ def test_mass_floor_matches_reference_and_conserves():
     fv.halo.update(m)  # periodic images hold their cells' values
     out = np.zeros(fv.n_own)
     pm.mass_floor(m, fv.nvert, fv.fo, fv.fn, fv.n_own, out)
-    ref = pm.mass_floor_reference(m, fv.nvert, fv.fo, fv.fn, fv.n_own)
+    ref = vref.mass_floor_reference(m, fv.nvert, fv.fo, fv.fn, fv.n_own)
     np.testing.assert_allclose(out, ref, rtol=0, atol=1e-15)
     # periodic box: a face across the periodic seam is held by both cells' sides, so
     # the total is kept
