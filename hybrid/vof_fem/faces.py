@@ -152,6 +152,14 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
                   comm: MPI.Comm) -> FVMesh:
     """Face and cell arrays of ``mesh`` (see module docstring).
 
+    In the order of the module docstring: the cell polygons of all ranks gathered and
+    their vertices matched by coordinates (:func:`_vertex_ids`), periodic vertices
+    identified (:func:`_periodic_roots`), the extended cells with their vertex rings
+    (:class:`_Extended`, :func:`_vertex_rings`), the interior and boundary faces
+    (:func:`_faces`), the swept-region candidates of each face (:func:`_candidates`),
+    both lists in a partition-independent order (:func:`_by_position`), the face
+    geometry (:func:`_interior_geometry`, :func:`_boundary_geometry`) and the halo.
+
     Parameters
     ----------
     mesh : dolfinx mesh (2D).
@@ -165,8 +173,8 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
         if name not in groups:
             raise ConfigError(f"regions.boundaries[{name!r}]: the mesh has no facet tag "
                               f"named {name!r}; its groups: {sorted(groups)}")
-    tag_kind = {int(groups[n]): k for n, k in kinds.items()}
-    tag_name = {int(groups[n]): n for n in kinds}
+    tags = _Tags({int(groups[n]): k for n, k in kinds.items()},
+                 {int(groups[n]): n for n in kinds}, dict(kinds))
     rank, size = comm.rank, comm.size
     poly, nvert = _owned_polygons(mesh)
     n_own = len(poly)
@@ -180,28 +188,100 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
     extent = float(np.ptp(gpoly[..., 0])) + float(np.ptp(gpoly[..., 1]))
     tol = 1e-9 * max(extent, 1e-300)
 
-    # ---- vertices by coordinates
     valid = np.arange(MAXNV)[None, :] < gnv[:, None]
+    vid, vertices, vcoord = _vertex_ids(gpoly, valid, tol)
+    mid_l, tag_l = _tagged_boundary_facets(mesh, facet_tags)
+    rid = _periodic_roots(comm, gpoly, gnv, vid, vertices, vcoord, mid_l, tag_l, periods,
+                          tags, tol)
+    ext = _Extended(my0, n_own, tol)
+    vptr, vcells = _vertex_rings(ext, gpoly, gnv, rid, valid, len(vcoord))
+    F, B = _faces(ext, gpoly, gnv, rid, mid_l, tag_l, tags)
+    vp = np.array(vptr, dtype=np.int64)
+    vc = np.array(vcells, dtype=np.int64)
+    cand_ptr, cand = _candidates(vp, vc, F["base"], F["slot"], gnv[ext.cell])
+
+    n_ext = len(ext.cell)
+    gid = np.array(ext.cell, dtype=np.int64)
+    shifts = np.array(ext.shift).reshape(-1, 2)
+    epoly = gpoly[gid] + shifts[:, None, :]
+    env = gnv[gid]
+    cvx = np.ascontiguousarray(epoly[..., 0])
+    cvy = np.ascontiguousarray(epoly[..., 1])
+    vol, cx, cy = _centroids(cvx, cvy, env)
+    qx, qy = np.round(cx / tol).astype(np.int64), np.round(cy / tol).astype(np.int64)
+    vc = np.array(_by_position(vp, vc.tolist(), qx, qy), dtype=np.int64)
+    cand = _by_position(cand_ptr, cand, qx, qy)
+
+    inner = _interior_geometry(F, cx, cy)
+    bound = _boundary_geometry(B, cx, cy)
+    halo_cells = gid[n_own:]
+    halo = Halo(comm, n_own, owner_rank[halo_cells].astype(np.int64),
+                (halo_cells - offsets[owner_rank[halo_cells]]).astype(np.int64))
+    return FVMesh(
+        comm=comm, n_own=n_own, n_ext=n_ext, n_global=n_global, gid=gid,
+        nvert=env.astype(np.int64), cvx=cvx, cvy=cvy, cx=cx, cy=cy, vol=vol,
+        **inner, **bound, btag=np.array(B["tag"], dtype=np.int64),
+        vptr=vp, vcells=vc,
+        fva=np.array(F["va"], dtype=np.int64), fvb=np.array(F["vb"], dtype=np.int64),
+        cand_ptr=np.array(cand_ptr, dtype=np.int64), cand=np.array(cand, dtype=np.int64),
+        halo=halo, groups={n: int(groups[n]) for n in kinds},
+    )
+
+
+@dataclass(frozen=True)
+class _Tags:
+    """The scene's boundary kinds by facet tag, and the tags' names (for messages)."""
+
+    kind: dict[int, str]
+    name: dict[int, str]
+    kinds: dict[str, str]
+
+
+class _PointTable:
+    """Values keyed by a point rounded to the tolerance ``tol``; a look-up also tries
+    the eight neighbouring keys (a point within round-off of a key's cell border), in
+    the order ``dx, dy`` in ``(0, -1, 1)``."""
+
+    def __init__(self, tol: float, table: dict | None = None) -> None:
+        self.tol = tol
+        self.table = {} if table is None else table
+
+    def get(self, pt: np.ndarray, default: Any = -1) -> Any:
+        k0 = np.round(pt / self.tol).astype(np.int64)
+        for dx in (0, -1, 1):
+            for dy in (0, -1, 1):
+                v = self.table.get((int(k0[0]) + dx, int(k0[1]) + dy))
+                if v is not None:
+                    return v
+        return default
+
+
+def _vertex_ids(gpoly: np.ndarray, valid: np.ndarray, tol: float
+                ) -> tuple[np.ndarray, _PointTable, np.ndarray]:
+    """Vertices by coordinates: the id of each cell's vertex slot (-1 where the cell has
+    fewer vertices), the table rounded point -> id, and the id's coordinates."""
+    n_global = len(gpoly)
     keys = np.round(gpoly / tol).astype(np.int64)  # (Ng, MAXNV, 2)
     flat = keys[valid]
     uniq, inv = np.unique(flat, axis=0, return_inverse=True)
     vid = np.full((n_global, MAXNV), -1, dtype=np.int64)
     vid[valid] = inv.reshape(-1)
-    key_to_vid = {(int(k[0]), int(k[1])): i for i, k in enumerate(uniq)}
+    table = _PointTable(tol, {(int(k[0]), int(k[1])): i for i, k in enumerate(uniq)})
     vcoord = np.zeros((len(uniq), 2))
     vcoord[vid[valid]] = gpoly[valid]
+    return vid, table, vcoord
 
-    def lookup(pt: np.ndarray) -> int:
-        k0 = np.round(pt / tol).astype(np.int64)
-        for dx in (0, -1, 1):
-            for dy in (0, -1, 1):
-                v = key_to_vid.get((int(k0[0]) + dx, int(k0[1]) + dy))
-                if v is not None:
-                    return v
-        return -1
 
-    # ---- periodic pairing by translated midpoints, vertices identified (union-find)
-    parent = np.arange(len(uniq))
+def _periodic_roots(comm: MPI.Comm, gpoly: np.ndarray, gnv: np.ndarray, vid: np.ndarray,
+                    vertices: _PointTable, vcoord: np.ndarray, mid_l: np.ndarray,
+                    tag_l: np.ndarray, periods: list[np.ndarray], tags: _Tags,
+                    tol: float) -> np.ndarray:
+    """Vertex ids with periodic partners identified: each periodic facet is paired with
+    the facet at its midpoint translated by a period, and its two vertices with the
+    translated ones (union-find, the smaller id the root). Returns the root id of every
+    cell's vertex slot (-1 where there is none)."""
+    n_vert = len(vcoord)
+    parent = np.arange(n_vert)
 
     def find(i: int) -> int:
         while parent[i] != i:
@@ -209,43 +289,24 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
             i = parent[i]
         return i
 
-    mid_l, tag_l = _tagged_boundary_facets(mesh, facet_tags)
     gmid = _allgather(comm, mid_l)
     gtag = _allgather(comm, tag_l)
-    periodic_tags = {t for t, k in tag_kind.items() if k == "periodic"}
+    periodic_tags = {t for t, k in tags.kind.items() if k == "periodic"}
     per = np.array([t in periodic_tags for t in gtag], dtype=bool)
     pmid, ptag = gmid[per], gtag[per]
     if len(pmid) and not periods:
-        raise ConfigError(f"boundary group {tag_name[int(ptag[0])]!r} is periodic but the "
+        raise ConfigError(f"boundary group {tags.name[int(ptag[0])]!r} is periodic but the "
                           "domain has no periodic direction (domain.periodic)")
-    mid_index = {tuple(np.round(m / tol).astype(np.int64)): i for i, m in enumerate(pmid)}
-
-    def find_mid(pt: np.ndarray) -> int:
-        k0 = np.round(pt / tol).astype(np.int64)
-        for dx in (0, -1, 1):
-            for dy in (0, -1, 1):
-                i = mid_index.get((int(k0[0]) + dx, int(k0[1]) + dy))
-                if i is not None:
-                    return i
-        return -1
-
+    mids = _PointTable(tol, {tuple(np.round(m / tol).astype(np.int64)): i
+                             for i, m in enumerate(pmid)})
     # facet end points: from the global polygons (the facet is an edge of its cell)
-    edge_table = _edge_table(gpoly, vid, gnv, tol) if len(pmid) else {}
-
-    def edge_lookup(pt: np.ndarray) -> tuple[int, int]:
-        k0 = np.round(pt / tol).astype(np.int64)
-        for dx in (0, -1, 1):
-            for dy in (0, -1, 1):
-                e = edge_table.get((int(k0[0]) + dx, int(k0[1]) + dy))
-                if e is not None:
-                    return e
-        return (-1, -1)
+    edges = _PointTable(tol, _edge_table(gpoly, vid, gnv, tol) if len(pmid) else {})
     for i, m in enumerate(pmid):
         partner = -1
         shift = None
         for t in periods:
             for sgn in (1.0, -1.0):
-                j = find_mid(m + sgn * t)
+                j = mids.get(m + sgn * t)
                 if j >= 0:
                     partner, shift = j, sgn * t
                     break
@@ -253,64 +314,76 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
                 break
         if partner < 0:
             raise ConfigError(
-                f"periodic boundary {tag_name[int(ptag[i])]!r}: the facet at "
+                f"periodic boundary {tags.name[int(ptag[i])]!r}: the facet at "
                 f"({m[0]:.6g}, {m[1]:.6g}) has no partner at a translated midpoint "
                 f"(periods {[tuple(map(float, t)) for t in periods]}): non-conforming "
                 "periodic pair")
-        va, vb = edge_lookup(m)
+        va, vb = edges.get(m, (-1, -1))
         if va < 0:
-            raise ConfigError(f"periodic boundary {tag_name[int(ptag[i])]!r}: facet at "
+            raise ConfigError(f"periodic boundary {tags.name[int(ptag[i])]!r}: facet at "
                               f"({m[0]:.6g}, {m[1]:.6g}) is not an edge of a cell")
         for v in (va, vb):
-            w = lookup(vcoord[v] + shift)
+            w = vertices.get(vcoord[v] + shift)
             if w < 0:
                 raise ConfigError(
-                    f"periodic boundary {tag_name[int(ptag[i])]!r}: vertex at "
+                    f"periodic boundary {tags.name[int(ptag[i])]!r}: vertex at "
                     f"({vcoord[v][0]:.6g}, {vcoord[v][1]:.6g}) of the facet at "
                     f"({m[0]:.6g}, {m[1]:.6g}) has no translated partner node: "
                     "non-conforming periodic pair")
             ra, rb = find(v), find(w)
             if ra != rb:
                 parent[max(ra, rb)] = min(ra, rb)
-    root = np.array([find(i) for i in range(len(uniq))], dtype=np.int64)
-    rid = np.where(vid >= 0, root[np.maximum(vid, 0)], -1)
+    root = np.array([find(i) for i in range(n_vert)], dtype=np.int64)
+    return np.where(vid >= 0, root[np.maximum(vid, 0)], -1)
 
-    # ---- vertex incidence by root: (root, cell, slot)
+
+class _Extended:
+    """The extended cells of this rank: the owned ones (global ``my0 + c`` at ``c``),
+    then each (global cell, periodic shift) met by :meth:`index`, numbered in the order
+    met. ``cell[e]``: global index, ``shift[e]``: translation into the owned frame."""
+
+    def __init__(self, my0: int, n_own: int, tol: float) -> None:
+        self.my0, self.n_own, self.tol = my0, n_own, tol
+        self.key: dict[tuple[int, int, int], int] = {}
+        self.cell: list[int] = []
+        self.shift: list[np.ndarray] = []
+        for c in range(n_own):
+            g = my0 + c
+            self.key[(g, 0, 0)] = c
+            self.cell.append(g)
+            self.shift.append(np.zeros(2))
+
+    def index(self, d: int, shift: np.ndarray) -> int:
+        """Extended index of global cell ``d`` translated by ``shift`` (a shift within
+        round-off of zero is none), added when new."""
+        sk = np.round(shift / self.tol).astype(np.int64)
+        if abs(sk[0]) <= 2 and abs(sk[1]) <= 2:
+            sk[:] = 0
+            shift = np.zeros(2)
+        key = (int(d), int(sk[0]), int(sk[1]))
+        e = self.key.get(key)
+        if e is None:
+            e = len(self.cell)
+            self.key[key] = e
+            self.cell.append(int(d))
+            self.shift.append(np.asarray(shift, dtype=float))
+        return e
+
+
+def _vertex_rings(ext: _Extended, gpoly: np.ndarray, gnv: np.ndarray, rid: np.ndarray,
+                  valid: np.ndarray, n_vert: int) -> tuple[list[int], list[int]]:
+    """The cells around every vertex of every owned cell, as extended cells (CSR over
+    ``c * MAXNV + j``): every (cell, slot) whose vertex has the same root, in the frame
+    of the owned cell's vertex."""
+    n_global = len(gpoly)
     cells_g = np.repeat(np.arange(n_global), MAXNV).reshape(n_global, MAXNV)
     slots_g = np.tile(np.arange(MAXNV), n_global).reshape(n_global, MAXNV)
     r_flat, c_flat, s_flat = rid[valid], cells_g[valid], slots_g[valid]
     order = np.argsort(r_flat, kind="stable")
     r_sorted, c_sorted, s_sorted = r_flat[order], c_flat[order], s_flat[order]
-    rstart = np.searchsorted(r_sorted, np.arange(len(uniq)), side="left")
-    rend = np.searchsorted(r_sorted, np.arange(len(uniq)), side="right")
-
-    # ---- extended cells: owned, then halo (cell, shift)
-    ext_key: dict[tuple[int, int, int], int] = {}
-    ext_cell: list[int] = []
-    ext_shift: list[np.ndarray] = []
-    for c in range(n_own):
-        g = my0 + c
-        ext_key[(g, 0, 0)] = c
-        ext_cell.append(g)
-        ext_shift.append(np.zeros(2))
-
-    def gid_of(e: int) -> int:
-        return ext_cell[e]
-
-    def ext_index(d: int, shift: np.ndarray) -> int:
-        sk = np.round(shift / tol).astype(np.int64)
-        if abs(sk[0]) <= 2 and abs(sk[1]) <= 2:
-            sk[:] = 0
-            shift = np.zeros(2)
-        key = (int(d), int(sk[0]), int(sk[1]))
-        e = ext_key.get(key)
-        if e is None:
-            e = len(ext_cell)
-            ext_key[key] = e
-            ext_cell.append(int(d))
-            ext_shift.append(np.asarray(shift, dtype=float))
-        return e
-
+    rstart = np.searchsorted(r_sorted, np.arange(n_vert), side="left")
+    rend = np.searchsorted(r_sorted, np.arange(n_vert), side="right")
+    my0, n_own = ext.my0, ext.n_own
     vptr = [0]
     vcells: list[int] = []
     for c in range(n_own):
@@ -320,10 +393,24 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
                 r = rid[g, j]
                 for q in range(rstart[r], rend[r]):
                     d, k = int(c_sorted[q]), int(s_sorted[q])
-                    vcells.append(ext_index(d, gpoly[g, j] - gpoly[d, k]))
+                    vcells.append(ext.index(d, gpoly[g, j] - gpoly[d, k]))
             vptr.append(len(vcells))
+    return vptr, vcells
 
-    # ---- faces by root edges
+
+def _faces(ext: _Extended, gpoly: np.ndarray, gnv: np.ndarray, rid: np.ndarray,
+           mid_l: np.ndarray, tag_l: np.ndarray, tags: _Tags
+           ) -> tuple[dict[str, list], dict[str, list]]:
+    """Interior faces ``F`` and boundary faces ``B`` of the owned cells, by root edges.
+
+    Cell edges with the same pair of root vertices are one face: two cells, an interior
+    face oriented from the lower global index to the higher, built in the frame of each
+    owned member (once when both are owned in the same frame); one cell, a boundary
+    face with the tag of this rank's tagged facet at its midpoint. ``F``: owner and
+    neighbour (extended), end points, the owned cell it was built from and its edge
+    slot, the vertex keys of its ends; ``B``: owned cell, end points, tag."""
+    my0, n_own = ext.my0, ext.n_own
+    n_global = len(gpoly)
     ekeys, ecell, eslot = [], [], []
     for j in range(MAXNV):
         has = gnv > j
@@ -343,22 +430,11 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
     grp_start = np.concatenate([[0], np.flatnonzero(~same_next) + 1])
     grp_end = np.concatenate([grp_start[1:], [len(ek)]])
     mine = (ec >= my0) & (ec < my0 + n_own)
+    local_tags = _PointTable(ext.tol, {tuple(np.round(m / ext.tol).astype(np.int64)): int(t)
+                                       for m, t in zip(mid_l, tag_l)})
 
-    local_mid, local_tag = mid_l, tag_l
-    local_mid_index = {tuple(np.round(m / tol).astype(np.int64)): int(t)
-                       for m, t in zip(local_mid, local_tag)}
-
-    def local_tag_at(pt: np.ndarray) -> int:
-        k0 = np.round(pt / tol).astype(np.int64)
-        for dx in (0, -1, 1):
-            for dy in (0, -1, 1):
-                t = local_mid_index.get((int(k0[0]) + dx, int(k0[1]) + dy))
-                if t is not None:
-                    return t
-        return -1
-
-    F = {k: [] for k in ("fo", "fn", "a", "b", "base", "slot", "va", "vb")}
-    B = {k: [] for k in ("bc", "a", "b", "tag")}
+    F: dict[str, list] = {k: [] for k in ("fo", "fn", "a", "b", "base", "slot", "va", "vb")}
+    B: dict[str, list] = {k: [] for k in ("bc", "a", "b", "tag")}
     for s0, s1 in zip(grp_start, grp_end):
         if not np.any(mine[s0:s1]):
             continue
@@ -366,27 +442,10 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
         if n_in > 2:
             p = gpoly[ec[s0], es[s0]]
             raise ConfigError(f"mesh edge at ({p[0]:.6g}, {p[1]:.6g}) is shared by {n_in} "
-                              "cells (a periodic direction needs at least 3 cells across, or the mesh is "
-                              "non-manifold)")
+                              "cells (a periodic direction needs at least 3 cells across, or "
+                              "the mesh is non-manifold)")
         if n_in == 1:
-            g, j = int(ec[s0]), int(es[s0])
-            a = gpoly[g, j]
-            b = gpoly[g, (j + 1) % gnv[g]]
-            m = 0.5 * (a + b)
-            t = local_tag_at(m)
-            if t < 0 or t not in tag_kind:
-                named = "untagged" if t < 0 else f"tag {t} not named in regions.boundaries"
-                raise ConfigError(
-                    f"boundary facet at ({m[0]:.6g}, {m[1]:.6g}) is {named}; the scene "
-                    f"must name a kind for every boundary group (known: {dict(kinds)})")
-            if tag_kind[t] == "periodic":
-                raise ConfigError(
-                    f"periodic boundary {tag_name[t]!r}: facet at ({m[0]:.6g}, {m[1]:.6g}) "
-                    "found no partner cell: non-conforming periodic pair")
-            B["bc"].append(g - my0)
-            B["a"].append(a)
-            B["b"].append(b)
-            B["tag"].append(t)
+            _boundary_face(B, int(ec[s0]), int(es[s0]), gpoly, gnv, local_tags, tags, my0)
             continue
         (g1, j1), (g2, j2) = (int(ec[s0]), int(es[s0])), (int(ec[s0 + 1]), int(es[s0 + 1]))
         if g1 == g2:
@@ -404,7 +463,7 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
             b = gpoly[base, (bj + 1) % gnv[base]]
             r_a = rid[base, bj]
             ko = [k for k in range(gnv[other]) if rid[other, k] == r_a][0]
-            e_other = ext_index(other, a - gpoly[other, ko])
+            e_other = ext.index(other, a - gpoly[other, ko])
             if e_other < n_own and base == g2:
                 continue  # both owned here, same frame: built from g1 already
             e_base = base - my0
@@ -422,43 +481,69 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
             j_next = (bj + 1) % int(gnv[base])
             F["va"].append(e_base * MAXNV + (bj if base == g1 else j_next))
             F["vb"].append(e_base * MAXNV + (j_next if base == g1 else bj))
+    return F, B
 
-    # candidate cells of each face's swept region: the cells around its end points
-    vp = np.array(vptr, dtype=np.int64)
-    vc = np.array(vcells, dtype=np.int64)
+
+def _boundary_face(B: dict[str, list], g: int, j: int, gpoly: np.ndarray, gnv: np.ndarray,
+                   local_tags: _PointTable, tags: _Tags, my0: int) -> None:
+    """Append edge ``j`` of owned cell ``g`` (global), an edge of no other cell, to the
+    boundary faces ``B``; its tag must be one the scene names, and not periodic."""
+    a = gpoly[g, j]
+    b = gpoly[g, (j + 1) % gnv[g]]
+    m = 0.5 * (a + b)
+    t = local_tags.get(m)
+    if t < 0 or t not in tags.kind:
+        named = "untagged" if t < 0 else f"tag {t} not named in regions.boundaries"
+        raise ConfigError(
+            f"boundary facet at ({m[0]:.6g}, {m[1]:.6g}) is {named}; the scene "
+            f"must name a kind for every boundary group (known: {tags.kinds})")
+    if tags.kind[t] == "periodic":
+        raise ConfigError(
+            f"periodic boundary {tags.name[t]!r}: facet at ({m[0]:.6g}, {m[1]:.6g}) "
+            "found no partner cell: non-conforming periodic pair")
+    B["bc"].append(g - my0)
+    B["a"].append(a)
+    B["b"].append(b)
+    B["tag"].append(t)
+
+
+def _candidates(vp: np.ndarray, vc: np.ndarray, base: list[int], slot: list[int],
+                nv_ext: np.ndarray) -> tuple[list[int], list[int]]:
+    """Candidate cells of each face's swept region (CSR): the cells around its two end
+    points, from the vertex rings ``vp, vc`` of the owned cell it was built from."""
     cand_ptr = [0]
     cand: list[int] = []
-    for e_base, bj in zip(F["base"], F["slot"]):
-        nvb = int(gnv[gid_of(e_base)])
+    for e_base, bj in zip(base, slot):
+        nvb = int(nv_ext[e_base])
         ks = (e_base * MAXNV + bj, e_base * MAXNV + (bj + 1) % nvb)
         cells = sorted(set(vc[vp[ks[0]]:vp[ks[0] + 1]]) | set(vc[vp[ks[1]]:vp[ks[1] + 1]]))
         cand.extend(cells)
         cand_ptr.append(len(cand))
+    return cand_ptr, cand
 
-    n_ext = len(ext_cell)
-    gid = np.array(ext_cell, dtype=np.int64)
-    shifts = np.array(ext_shift).reshape(-1, 2)
-    epoly = gpoly[gid] + shifts[:, None, :]
-    env = gnv[gid]
-    cvx = np.ascontiguousarray(epoly[..., 0])
-    cvy = np.ascontiguousarray(epoly[..., 1])
-    vol, cx, cy = _centroids(cvx, cvy, env)
-    # vertex rings and swept-region candidates in a partition-independent order, by cell
-    # centroid: sums over them (vertex velocities, Youngs gradients, swept pieces) run in
-    # the same order on any number of ranks, so a face on a partition boundary gets the
-    # same flux on both of its ranks and the serial one (phase mass conserved exactly)
-    qx, qy = np.round(cx / tol).astype(np.int64), np.round(cy / tol).astype(np.int64)
 
-    def by_position(ptr: list[int] | np.ndarray, items: list[int]) -> list[int]:
-        if not items:
-            return items
-        it = np.array(items, dtype=np.int64)
-        seg = np.repeat(np.arange(len(ptr) - 1), np.diff(ptr))
-        return it[np.lexsort((qx[it], qy[it], seg))].tolist()
+def _by_position(ptr: list[int] | np.ndarray, items: list[int], qx: np.ndarray,
+                 qy: np.ndarray) -> list[int]:
+    """Each CSR row of ``items`` (extended cells) sorted by cell centroid (``qx, qy``
+    rounded to the tolerance; ``y`` first). Vertex rings and swept-region candidates
+    in this partition-independent order make the sums over them (vertex velocities,
+    Youngs gradients, swept pieces) run in the same order on any number of ranks, so a
+    face on a partition boundary gets the same flux on both of its ranks and the serial
+    one (phase mass conserved exactly)."""
+    if not items:
+        return items
+    it = np.array(items, dtype=np.int64)
+    seg = np.repeat(np.arange(len(ptr) - 1), np.diff(ptr))
+    return it[np.lexsort((qx[it], qy[it], seg))].tolist()
 
-    vc = np.array(by_position(vp, vc.tolist()), dtype=np.int64)
-    cand = by_position(cand_ptr, cand)
 
+def _interior_geometry(F: dict[str, list], cx: np.ndarray, cy: np.ndarray
+                       ) -> dict[str, np.ndarray]:
+    r"""Interior-face arrays of :class:`FVMesh` (``fo`` ... ``fe``): normal
+    ``rot(b - a) / L``, length, midpoint, the centroid distances along the normal
+    ``d_P = (m - x_P) . n``, ``d_N = (x_N - m) . n`` (both positive, else the cell is
+    degenerate or inverted), ``delta = d_P + d_N``, ``e = (x_N - x_P) / delta`` and the
+    owner's interpolation weight ``w = d_N / delta``."""
     fo = np.array(F["fo"], dtype=np.int64)
     fn = np.array(F["fn"], dtype=np.int64)
     fa = np.array(F["a"]).reshape(-1, 2)
@@ -476,7 +561,15 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
     fdelta = dP + dN
     fe = np.column_stack([cx[fn] - cx[fo], cy[fn] - cy[fo]]) / fdelta[:, None]
     fw = dN / fdelta
+    return dict(fo=fo, fn=fn, fa=fa, fb=fb, fnx=fnx, fny=fny, flen=flen, fmx=fmx, fmy=fmy,
+                fdelta=fdelta, fw=fw, fe=fe)
 
+
+def _boundary_geometry(B: dict[str, list], cx: np.ndarray, cy: np.ndarray
+                       ) -> dict[str, np.ndarray]:
+    """Boundary-face arrays of :class:`FVMesh` (``bc`` ... ``be``): outward normal,
+    length, midpoint, the centroid distance along the normal ``delta = (m - x_P) . n``
+    and ``e = (m - x_P) / delta``."""
     bc = np.array(B["bc"], dtype=np.int64)
     ba = np.array(B["a"]).reshape(-1, 2)
     bb = np.array(B["b"]).reshape(-1, 2)
@@ -489,22 +582,8 @@ def build_fv_mesh(mesh: Any, facet_tags: Any, groups: Mapping[str, int],
     bdelta = (bmx - cx[bc]) * bnx + (bmy - cy[bc]) * bny if len(bc) else np.zeros(0)
     be = (np.column_stack([bmx - cx[bc], bmy - cy[bc]]) / bdelta[:, None] if len(bc)
           else np.zeros((0, 2)))
-
-    halo_cells = gid[n_own:]
-    halo = Halo(comm, n_own, owner_rank[halo_cells].astype(np.int64),
-                (halo_cells - offsets[owner_rank[halo_cells]]).astype(np.int64))
-    return FVMesh(
-        comm=comm, n_own=n_own, n_ext=n_ext, n_global=n_global, gid=gid,
-        nvert=env.astype(np.int64), cvx=cvx, cvy=cvy, cx=cx, cy=cy, vol=vol,
-        fo=fo, fn=fn, fa=fa, fb=fb, fnx=fnx, fny=fny, flen=flen, fmx=fmx, fmy=fmy,
-        fdelta=fdelta, fw=fw, fe=fe,
-        bc=bc, ba=ba, bb=bb, bnx=bnx, bny=bny, blen=blen, bmx=bmx, bmy=bmy,
-        bdelta=bdelta, be=be, btag=np.array(B["tag"], dtype=np.int64),
-        vptr=vp, vcells=vc,
-        fva=np.array(F["va"], dtype=np.int64), fvb=np.array(F["vb"], dtype=np.int64),
-        cand_ptr=np.array(cand_ptr, dtype=np.int64), cand=np.array(cand, dtype=np.int64),
-        halo=halo, groups={n: int(groups[n]) for n in kinds},
-    )
+    return dict(bc=bc, ba=ba, bb=bb, bnx=bnx, bny=bny, blen=blen, bmx=bmx, bmy=bmy,
+                bdelta=bdelta, be=be)
 
 
 def _centroids(px: np.ndarray, py: np.ndarray, nv: np.ndarray):
