@@ -95,12 +95,236 @@ def _default_comm(comm: Any) -> Any:
     return MPI.COMM_WORLD
 
 
+def step_size(t: float, dt: float, target: float, eps: float) -> float:
+    """``dt`` shortened to land on ``target`` (the next output or series time, or
+    ``t_end``): the rest when the step would reach it (within ``eps``), half the rest
+    when two steps would pass it (no sliver step before the target)."""
+    if t + dt > target - eps:
+        return target - t
+    if t + 2 * dt > target:
+        return 0.5 * (target - t)
+    return dt
+
+
+@dataclass
+class _Loop:
+    """What the time loop carries from step to step (a checkpoint saves it): the
+    series, the next output and series times, the written field index, the initial
+    mass, the extreme steps, the wall time of earlier runs of a resumed run, the
+    checkpoint schedule and the last checkpoint written."""
+
+    series: dict[str, list[float]]
+    next_out: float = math.inf
+    next_ser: float = math.inf
+    field_index: int = 0
+    mass0: Any = None
+    dt_min: float = math.inf
+    dt_max: float = 0.0
+    wall_before: float = 0.0
+    checkpoint_every: int | None = None
+    last_checkpoint: str | None = None
+
+
+class _Driver:
+    """One run of a built solver, phase by phase (see :func:`run`)."""
+
+    def __init__(self, scene: Scene, solver: Any, comm: Any, out: Path | None,
+                 wall0: float) -> None:
+        from hybrid import diagnostics
+
+        self.scene, self.solver, self.comm, self.out, self.wall0 = scene, solver, comm, out, wall0
+        self.rank = 0 if comm is None else comm.rank
+        self.analyses = diagnostics.build(scene, comm)
+        self.rho0 = np.array([f.rho0 for f in scene.fluids])
+        self.fields_on = out is not None and scene.output.fields
+        self.state = _Loop(series={"t": []})
+
+    # ------------------------------------------------------------- recording
+    def record(self) -> None:
+        """Append the time, the health values and the scene's analyses to the series."""
+        series, solver = self.state.series, self.solver
+        series["t"].append(solver.t)
+        for k, v in health(solver.sample(), self.rho0, self.comm).items():
+            series.setdefault(k, []).append(v)
+        for a in self.analyses:
+            for k, v in a.record(solver).items():
+                series.setdefault(k, []).append(float(v))
+
+    def write_fields(self, sub: str | None = None) -> None:
+        """Write the fields under ``out/fields`` (or ``out/fields/sub``), next index."""
+        d = self.out / "fields" / sub if sub else self.out / "fields"  # type: ignore[operator]
+        self.solver.write_fields(d, self.state.field_index)
+        self.state.field_index += 1
+
+    def save_checkpoint(self) -> None:
+        """Write the full state and the loop's to ``out/checkpoint``."""
+        from hybrid.io import checkpoint
+
+        st, solver, comm = self.state, self.solver, self.comm
+        meta = {"scene": self.scene.name, "params": dict(self.scene.params), "t": solver.t,
+                "step": solver.step_index, "series": st.series,
+                "field_index": st.field_index, "next_out": st.next_out,
+                "next_ser": st.next_ser, "mass0": st.mass0,
+                "dt_min": st.dt_min, "dt_max": st.dt_max,
+                "wall_s": st.wall_before + _time.perf_counter() - self.wall0,
+                "code_version": code_version(), "ranks": 1 if comm is None else comm.size,
+                "checkpoint_every": st.checkpoint_every}
+        if hasattr(solver, "on_checkpoint"):  # e.g. the VoF's AMG: set up afresh next
+            solver.on_checkpoint()
+        d = checkpoint.write(self.out, solver, meta, self.rank)  # type: ignore[arg-type]
+        st.last_checkpoint = f"{d} (step {solver.step_index}, t = {solver.t:.6g})"
+
+    # --------------------------------------------------------------- phases
+    def start(self, checkpoint_every: int | None) -> None:
+        """A fresh run: record and write the initial state, first output times."""
+        from hybrid.io import checkpoint
+
+        st, out = self.state, self.out
+        if out is not None and checkpoint_every and self.rank == 0:
+            checkpoint.clear(out)  # a fresh run never resumes an older run's state
+        st.checkpoint_every = checkpoint_every
+        st.mass0 = self.solver.mass()
+        self.record()
+        if self.fields_on:
+            self.write_fields()
+        every, ser_every = self.scene.output.every, self.scene.output.series_every
+        st.next_out = every if every > 0 else math.inf
+        st.next_ser = ser_every if ser_every > 0 else math.inf
+
+    def resume(self, checkpoint_every: int | None) -> None:
+        """Continue from the checkpoint in ``out``: the solver's state and the loop's (a
+        run resumed without a schedule keeps the checkpoint's)."""
+        from hybrid.io import checkpoint
+
+        scene, out, comm, st = self.scene, self.out, self.comm, self.state
+        if out is None:
+            raise ConfigError("--resume needs the results folder of the run")
+        meta, arrays = checkpoint.read(out, self.rank)
+        size = 1 if comm is None else comm.size
+        if meta.get("ranks", 1) != size:
+            raise ConfigError(f"--resume {out}: the checkpoint was written by "
+                              f"{meta.get('ranks', 1)} ranks; resume it on as many, not on "
+                              f"{size}")
+        if meta["scene"] != scene.name or meta["params"] != _jsonable(dict(scene.params)):
+            raise ConfigError(f"--resume {out}: the checkpoint is of scene {meta['scene']!r} "
+                              f"with {meta['params']}, not of {scene.name!r} with "
+                              f"{dict(scene.params)}")
+        for a in self.analyses:  # analyses that keep a reference to t = 0 take it first
+            a.record(self.solver)
+        checkpoint.restore(self.solver, arrays)
+        st.series = {k: list(v) for k, v in meta["series"].items()}
+        st.field_index, st.next_out, st.next_ser = (meta["field_index"], meta["next_out"],
+                                                    meta["next_ser"])
+        st.mass0, st.dt_min, st.dt_max = meta["mass0"], meta["dt_min"], meta["dt_max"]
+        st.wall_before = meta["wall_s"]
+        st.checkpoint_every = (meta.get("checkpoint_every") if checkpoint_every is None
+                               else checkpoint_every)
+
+    def loop(self, quiet: bool, max_steps: int | None) -> str | None:
+        """Advance to ``t_end`` (or ``max_steps``): step size, advance, series and
+        fields at their times, checkpoints on schedule. On a :class:`SolverFailure`
+        the last good state is restored and written; returns the failure's message
+        (naming the last checkpoint), or None."""
+        from hybrid.io.progress import Progress
+
+        scene, solver, st = self.scene, self.solver, self.state
+        t_end = scene.time.t_end
+        every, ser_every = scene.output.every, scene.output.series_every
+        failure: str | None = None
+        progress = Progress(t_end, f"{scene.name} [{scene.mode}]",
+                            enabled=not quiet and self.rank == 0)
+        progress.update(solver.t)
+        eps = 1e-12 * t_end
+        try:
+            while solver.t < t_end - eps:
+                if max_steps is not None and solver.step_index >= max_steps:
+                    break
+                dt = scene.time.dt if scene.time.dt is not None else solver.stable_dt()
+                dt = step_size(solver.t, dt, min(t_end, st.next_out, st.next_ser), eps)
+                st.dt_min, st.dt_max = min(st.dt_min, dt), max(st.dt_max, dt)
+                solver.advance(dt)
+                progress.update(solver.t, dt=dt, step=solver.step_index)
+                if solver.t >= st.next_ser - eps:
+                    self.record()
+                    st.next_ser += ser_every
+                if solver.t >= st.next_out - eps:
+                    if self.fields_on:
+                        self.write_fields()
+                    st.next_out += every
+                if st.checkpoint_every and solver.step_index % st.checkpoint_every == 0:
+                    self.save_checkpoint()
+        except SolverFailure as exc:
+            failure = str(exc)
+            if st.last_checkpoint is not None:
+                failure += f"; last good checkpoint: {st.last_checkpoint}"
+            solver.restore_last_good()
+            if self.out is not None:
+                self.write_fields("last_good")
+        finally:
+            progress.close()
+        if failure is None:  # the final state in the series and, once, in the fields
+            series = st.series
+            if not series["t"] or series["t"][-1] < solver.t - eps:
+                self.record()
+            if self.fields_on and every <= 0:
+                self.write_fields()
+        return failure
+
+    def summary(self, failure: str | None) -> dict[str, Any]:
+        """``summary.json``: the scene, the counts, steps, mass, health, the analyses."""
+        from hybrid.diagnostics.mass import mass_report
+
+        scene, solver, comm, st = self.scene, self.solver, self.comm, self.state
+        series = st.series
+        summary: dict[str, Any] = {
+            "scene": scene.name,
+            "scene_hash": scene.hash(),
+            "code_version": code_version(),
+            "mode": scene.mode,
+            "params": dict(scene.params),
+            **solver.counts(),
+            "ranks": 1 if comm is None else comm.size,
+            "steps": solver.step_index,
+            "t_end": solver.t,
+            "dt_min": st.dt_min if st.dt_min < math.inf else None,
+            "dt_max": st.dt_max if st.dt_max > 0 else None,
+            "wall_s": None,
+            "mass": mass_report(st.mass0, solver.mass(),
+                                solver.net_inflow() if hasattr(solver, "net_inflow") else None),
+            "stable": failure is None,
+            "failure": failure,
+        }
+        summary["mass_drift"] = summary["mass"]["drift"]
+        summary["rho_dev_max"] = max(series["rho_dev"]) if series["rho_dev"] else None
+        summary["alpha_bounds"] = [min(series["alpha_lo"]), max(series["alpha_hi"])]
+        for a in self.analyses:
+            summary.update(a.finish(solver, series))
+        summary["wall_s"] = st.wall_before + _time.perf_counter() - self.wall0
+        return summary
+
+    def write_results(self, summary: dict[str, Any]) -> None:
+        """``summary.json``, ``series.csv`` and the figures (rank 0)."""
+        from hybrid.io.figures import plot_series
+        from hybrid.io.series import write_series
+        from hybrid.io.summary import write_summary
+
+        out, scene = self.out, self.scene
+        write_summary(out, summary)
+        write_series(out / "series.csv", self.state.series)
+        if scene.output.figures:
+            plot_series(out / "figures", self.state.series, f"{scene.name} [{scene.mode}]")
+
+
 def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
         quiet: bool = False, max_steps: int | None = None,
         checkpoint_every: int | None = None, resume: bool = False) -> Result:
     """Validate ``scene``, run it to ``t_end`` and write the results to ``out``.
 
-    The process-wide settings of :func:`hybrid.runtime.configure` are made first.
+    The process-wide settings of :func:`hybrid.runtime.configure` are made first. Then,
+    in order: the solver and the scene's analyses are built; a fresh run records and
+    writes its initial state (:meth:`_Driver.start`), a resumed one takes its state from
+    the checkpoint (:meth:`_Driver.resume`); the time loop runs (:meth:`_Driver.loop`);
+    the summary is made and written with the series (:meth:`_Driver.summary`).
 
     Parameters
     ----------
@@ -117,167 +341,22 @@ def run(scene: Scene, out: Path | str | None = None, comm: Any = None,
     resume : continue from the checkpoint in ``out`` instead of the initial condition.
     """
     configure()
-    from hybrid import diagnostics
-    from hybrid.diagnostics.mass import mass_report
-    from hybrid.io.progress import Progress
-
     scene.validate()
     comm = _default_comm(comm)
-    rank = 0 if comm is None else comm.rank
     out = Path(out) if out is not None else None
     wall0 = _time.perf_counter()
 
     solver = build_solver(scene, comm)
-    analyses = diagnostics.build(scene, comm)
-    series: dict[str, list[float]] = {"t": []}
-
-    rho0 = np.array([f.rho0 for f in scene.fluids])
-
-    def record() -> None:
-        series["t"].append(solver.t)
-        for k, v in health(solver.sample(), rho0, comm).items():
-            series.setdefault(k, []).append(v)
-        for a in analyses:
-            for k, v in a.record(solver).items():
-                series.setdefault(k, []).append(float(v))
-
-    t_end = scene.time.t_end
-    out_every = scene.output.every
-    ser_every = scene.output.series_every
-    fields_on = out is not None and scene.output.fields
-    field_index = 0
-
-    def write_fields(sub: str | None = None) -> None:
-        nonlocal field_index
-        d = out / "fields" / sub if sub else out / "fields"  # type: ignore[operator]
-        solver.write_fields(d, field_index)
-        field_index += 1
-
-    from hybrid.io import checkpoint
-
+    driver = _Driver(scene, solver, comm, out, wall0)
     if checkpoint_every is not None and (out is None or checkpoint_every < 1):
         raise ConfigError(f"--checkpoint-every {checkpoint_every!r}: needs a results folder "
                           "and a positive number of steps")
-    wall_before = 0.0
     if resume:
-        if out is None:
-            raise ConfigError("--resume needs the results folder of the run")
-        meta, arrays = checkpoint.read(out, rank)
-        size = 1 if comm is None else comm.size
-        if meta.get("ranks", 1) != size:
-            raise ConfigError(f"--resume {out}: the checkpoint was written by "
-                              f"{meta.get('ranks', 1)} ranks; resume it on as many, not on "
-                              f"{size}")
-        if meta["scene"] != scene.name or meta["params"] != _jsonable(dict(scene.params)):
-            raise ConfigError(f"--resume {out}: the checkpoint is of scene {meta['scene']!r} "
-                              f"with {meta['params']}, not of {scene.name!r} with "
-                              f"{dict(scene.params)}")
-        for a in analyses:  # analyses that keep a reference to t = 0 take it first
-            a.record(solver)
-        checkpoint.restore(solver, arrays)
-        series = {k: list(v) for k, v in meta["series"].items()}
-        field_index, next_out, next_ser = meta["field_index"], meta["next_out"], meta["next_ser"]
-        mass0, dt_min, dt_max = meta["mass0"], meta["dt_min"], meta["dt_max"]
-        wall_before = meta["wall_s"]
-        if checkpoint_every is None:  # the resumed run keeps the schedule it was run with
-            checkpoint_every = meta.get("checkpoint_every")
+        driver.resume(checkpoint_every)
     else:
-        if out is not None and checkpoint_every and rank == 0:
-            checkpoint.clear(out)  # a fresh run never resumes an older run's state
-        mass0 = solver.mass()
-        record()
-        if fields_on:
-            write_fields()
-        next_out = out_every if out_every > 0 else math.inf
-        next_ser = ser_every if ser_every > 0 else math.inf
-        dt_min, dt_max = math.inf, 0.0
-    last_checkpoint: str | None = None
-
-    def save_checkpoint() -> None:
-        nonlocal last_checkpoint
-        meta = {"scene": scene.name, "params": dict(scene.params), "t": solver.t,
-                "step": solver.step_index, "series": series, "field_index": field_index,
-                "next_out": next_out, "next_ser": next_ser, "mass0": mass0,
-                "dt_min": dt_min, "dt_max": dt_max,
-                "wall_s": wall_before + _time.perf_counter() - wall0,
-                "code_version": code_version(), "ranks": 1 if comm is None else comm.size,
-                "checkpoint_every": checkpoint_every}
-        if hasattr(solver, "on_checkpoint"):  # e.g. the VoF's AMG: set up afresh next
-            solver.on_checkpoint()
-        d = checkpoint.write(out, solver, meta, rank)  # type: ignore[arg-type]
-        last_checkpoint = f"{d} (step {solver.step_index}, t = {solver.t:.6g})"
-
-    failure: str | None = None
-    progress = Progress(t_end, f"{scene.name} [{scene.mode}]", enabled=not quiet and rank == 0)
-    progress.update(solver.t)
-    eps = 1e-12 * t_end
-    try:
-        while solver.t < t_end - eps:
-            if max_steps is not None and solver.step_index >= max_steps:
-                break
-            dt = scene.time.dt if scene.time.dt is not None else solver.stable_dt()
-            target = min(t_end, next_out, next_ser)
-            if solver.t + dt > target - eps:
-                dt = target - solver.t
-            elif solver.t + 2 * dt > target:  # avoid a sliver step before the target
-                dt = 0.5 * (target - solver.t)
-            dt_min, dt_max = min(dt_min, dt), max(dt_max, dt)
-            solver.advance(dt)
-            progress.update(solver.t, dt=dt, step=solver.step_index)
-            if solver.t >= next_ser - eps:
-                record()
-                next_ser += ser_every
-            if solver.t >= next_out - eps:
-                if fields_on:
-                    write_fields()
-                next_out += out_every
-            if checkpoint_every and solver.step_index % checkpoint_every == 0:
-                save_checkpoint()
-    except SolverFailure as exc:
-        failure = str(exc)
-        if last_checkpoint is not None:
-            failure += f"; last good checkpoint: {last_checkpoint}"
-        solver.restore_last_good()
-        if out is not None:
-            write_fields("last_good")
-    finally:
-        progress.close()
-    if failure is None and (not series["t"] or series["t"][-1] < solver.t - eps):
-        record()
-    if failure is None and fields_on and out_every <= 0:
-        write_fields()
-
-    summary: dict[str, Any] = {
-        "scene": scene.name,
-        "scene_hash": scene.hash(),
-        "code_version": code_version(),
-        "mode": scene.mode,
-        "params": dict(scene.params),
-        **solver.counts(),
-        "ranks": 1 if comm is None else comm.size,
-        "steps": solver.step_index,
-        "t_end": solver.t,
-        "dt_min": dt_min if dt_min < math.inf else None,
-        "dt_max": dt_max if dt_max > 0 else None,
-        "wall_s": None,
-        "mass": mass_report(mass0, solver.mass(),
-                            solver.net_inflow() if hasattr(solver, "net_inflow") else None),
-        "stable": failure is None,
-        "failure": failure,
-    }
-    summary["mass_drift"] = summary["mass"]["drift"]
-    summary["rho_dev_max"] = max(series["rho_dev"]) if series["rho_dev"] else None
-    summary["alpha_bounds"] = [min(series["alpha_lo"]), max(series["alpha_hi"])]
-    for a in analyses:
-        summary.update(a.finish(solver, series))
-    summary["wall_s"] = wall_before + _time.perf_counter() - wall0
-    if out is not None and rank == 0:
-        from hybrid.io.figures import plot_series
-        from hybrid.io.series import write_series
-        from hybrid.io.summary import write_summary
-
-        write_summary(out, summary)
-        write_series(out / "series.csv", series)
-        if scene.output.figures:
-            plot_series(out / "figures", series, f"{scene.name} [{scene.mode}]")
-    return Result(summary=summary, series=series, out=out, solver=solver)
+        driver.start(checkpoint_every)
+    failure = driver.loop(quiet, max_steps)
+    summary = driver.summary(failure)
+    if out is not None and driver.rank == 0:
+        driver.write_results(summary)
+    return Result(summary=summary, series=driver.state.series, out=out, solver=solver)
