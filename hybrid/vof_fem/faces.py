@@ -21,6 +21,8 @@ matches vertices by coordinates; periodic facets are paired by translated midpoi
 A periodic facet without a partner, an untagged boundary facet, or a tag the scene
 names that the mesh lacks raise :class:`~hybrid.errors.ConfigError` naming the tag
 and the location.
+
+The design decisions and their measured reasons: ``docs/method/vof.md``.
 """
 
 from __future__ import annotations

@@ -7,6 +7,8 @@ has its NumPy twin in ``tests/vof_fem/test_flow_kernels.py``). The powers stay w
 they were computed before: NumPy's ``**`` and numba's ``pow`` differ in the last bit
 for about one value in five on this machine, so a pass that used NumPy's power is not
 moved here.
+
+The design decisions and their measured reasons: ``docs/method/vof.md``.
 """
 
 from __future__ import annotations

@@ -39,6 +39,8 @@ values), then after the solve :func:`corrected_fluxes` and :func:`corrected_boun
 NumPy expressions did, with the same arithmetic per element in the same order, so the
 results are equal bit for bit (each has its NumPy twin in
 ``tests/vof_fem/test_pressure.py``).
+
+The design decisions and their measured reasons: ``docs/method/vof.md``.
 """
 
 from __future__ import annotations

@@ -1,11 +1,11 @@
-"""Pressure-coupled solver: kernels against references, still layers, acoustic speed,
-Kelvin–Helmholtz, serial = parallel (the pressure matrix: ``test_pressure.py``)."""
+"""Pressure-coupled solver: still layers, acoustic speed, Kelvin–Helmholtz, serial =
+parallel (its kernels: ``test_momentum.py``, ``test_pressure.py``,
+``test_flow_kernels.py``)."""
 
 import numpy as np
 import pytest
 from mpi4py import MPI
 
-from hybrid.vof_fem import momentum as mo
 from hybrid.vof_fem.solver import VoFSolver
 
 COMM = MPI.COMM_WORLD
@@ -23,68 +23,6 @@ def _kh(n, ratio=1.0, comm=COMM, cell="quad"):
     from vof_meshes import kh_solver
 
     return kh_solver(n, ratio, comm, cell)
-
-
-def _random_state(s, seed=1):
-    rng = np.random.default_rng(seed)
-    fv = s.fv
-    u = np.zeros((fv.n_ext, 2))
-    u[: fv.n_own] = rng.normal(size=(fv.n_own, 2))
-    fv.halo.update(u)
-    return u
-
-
-def test_momentum_kernels_match_references():
-    sc, s = _kh(8, 2.0, comm=MPI.COMM_SELF, cell="tri")
-    fv, fl = s.fv, s.flow
-    n = fv.n_own
-    u = _random_state(s)
-    # least-squares gradient
-    grad = np.zeros((fv.n_ext, 2, 2))
-    mo.ls_gradient(u, fv.fo, fv.fn, fv.cx, fv.cy, fl.ls_minv, n, grad)
-    for c in range(0, n, 7):
-        rows, rhs = [], []
-        for f in np.flatnonzero((fv.fo == c) | (fv.fn == c)):
-            o = fv.fn[f] if fv.fo[f] == c else fv.fo[f]
-            rows.append([fv.cx[o] - fv.cx[c], fv.cy[o] - fv.cy[c]])
-            rhs.append(u[o] - u[c])
-        ref = np.linalg.lstsq(np.array(rows), np.array(rhs), rcond=None)[0].T
-        np.testing.assert_allclose(grad[c], ref, rtol=1e-8, atol=1e-10)
-    fv.halo.update(grad)
-    # convection (linear upwind) and viscosity against plain loops
-    phi = np.random.default_rng(2).normal(size=len(fv.fo)) * 0.01
-    out = np.zeros((n, 2))
-    mo.convection(u, grad, phi, fv.fo, fv.fn, fv.fmx, fv.fmy, fv.cx, fv.cy, fv.vol, n,
-                  fv.bc, np.zeros(len(fv.bc)), np.zeros((len(fv.bc), 2)), out)
-    ref = np.zeros((n, 2))
-    mu_f = np.full(len(fv.fo), 0.3)
-    rho = 1.0 + np.arange(fv.n_ext) % 3
-    vis = np.zeros((n, 2))
-    mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n, fv.bc,
-                 np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 2)),
-                 np.zeros(0, dtype=bool), vis)
-    vref = np.zeros((n, 2))
-    for f in range(len(fv.fo)):
-        o, q = fv.fo[f], fv.fn[f]
-        up = o if phi[f] >= 0 else q
-        xf = np.array([fv.fmx[f], fv.fmy[f]])
-        uf = u[up] + grad[up] @ (xf - np.array([fv.cx[up], fv.cy[up]]))
-        d = 0.3 * fv.flen[f] / fv.fdelta[f] * (u[q] - u[o])
-        if o < n:
-            ref[o] -= phi[f] * (uf - u[o]) / fv.vol[o]
-            vref[o] += d / (rho[o] * fv.vol[o])
-        if q < n:
-            ref[q] += phi[f] * (uf - u[q]) / fv.vol[q]
-            vref[q] -= d / (rho[q] * fv.vol[q])
-    np.testing.assert_allclose(out, ref, rtol=1e-12, atol=1e-14)
-    np.testing.assert_allclose(vis, vref, rtol=1e-12, atol=1e-12)
-    # reconstruction is exact for uniform fields (a_f = A . e_f on these triangles)
-    A = np.array([0.7, -1.3])
-    acc_f = fv.fe @ A
-    racc = np.zeros((n, 2))
-    mo.reconstruct(acc_f, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
-                   fv.blen, fv.bnx * A[0] + fv.bny * A[1], fl.r_minv, n, racc)
-    np.testing.assert_allclose(racc, np.broadcast_to(A, racc.shape), atol=1e-13)
 
 
 @pytest.mark.mpi
