@@ -48,7 +48,6 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
 def run_disc(nf: int, steps: int, merge: bool) -> dict[str, np.ndarray | dict]:
     from tqdm import tqdm
 
-    from hybrid.coupling import exchange
     from hybrid.coupling.outer import uniform_outer
     from hybrid.coupling.stepper import min_spacing
     from hybrid.coupling.testbed import disc_segments, field_stepper
@@ -63,26 +62,20 @@ def run_disc(nf: int, steps: int, merge: bool) -> dict[str, np.ndarray | dict]:
                   regions=Regions(sph=Disc(tuple(c), radius)), resolution=Resolution(dx=DX),
                   time=Time(t_end=10.0))
     st = field_stepper(scene, uniform_outer(0.0, (U, 0.0), (1.0,), m0=np.array([1.0])),
-                       r, n_in, t, facet)
-    saved = exchange.merge_close
-    if not merge:
-        exchange.merge_close = lambda *a: 0
+                       r, n_in, t, facet, merge_close_pairs=merge)
     m0 = DX * DX
     rec = {k: np.zeros(steps) for k in ("count", "mass", "spacing", "spacing_full", "heavy")}
     t0 = time.perf_counter()
-    try:
-        for k in tqdm(range(steps), desc=f"{nf}-gon", unit="step", disable=not sys.stderr.isatty()):
-            st.advance(st.stable_dt())
-            P = st.sph.particles
-            fl = P.kind[: P.n] == FLUID
-            x, m = P.x[: P.n][fl], P.m[: P.n][fl]
-            rec["count"][k] = len(x)
-            rec["mass"][k] = m.sum()
-            rec["spacing"][k] = min_spacing(x) / DX
-            rec["spacing_full"][k] = min_spacing(x[m >= 0.5 * m0]) / DX
-            rec["heavy"][k] = np.count_nonzero(m > 1.01 * m0)
-    finally:
-        exchange.merge_close = saved
+    for k in tqdm(range(steps), desc=f"{nf}-gon", unit="step", disable=not sys.stderr.isatty()):
+        st.advance(st.stable_dt())
+        P = st.sph.particles
+        fl = P.kind[: P.n] == FLUID
+        x, m = P.x[: P.n][fl], P.m[: P.n][fl]
+        rec["count"][k] = len(x)
+        rec["mass"][k] = m.sum()
+        rec["spacing"][k] = min_spacing(x) / DX
+        rec["spacing_full"][k] = min_spacing(x[m >= 0.5 * m0]) / DX
+        rec["heavy"][k] = np.count_nonzero(m > 1.01 * m0)
     rec["info"] = {"facets": nf, "radius_dx": radius / DX, "wall_s": time.perf_counter() - t0,
                    "created": st.stats["created"], "removed": st.stats["removed"],
                    "merged_close": st.stats["merged_close"],

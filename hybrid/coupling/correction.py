@@ -72,7 +72,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from hybrid.coupling.spacing import crowded, fill_around, nearest_of_fluid
+from hybrid.coupling.cells import nearest_of_fluid
+from hybrid.coupling.columns import column_fronts, column_order, fill_around
+from hybrid.coupling.particle_count import birth, drain
 
 
 @njit(cache=True)
@@ -124,96 +126,6 @@ def redistribute(imbalance, alpha_s, r_s, t_s, neighbours_radius):
                 moved[s, k] -= imbalance[s, k]
     imbalance[:, :] = moved
     return imbalance
-
-
-@njit(cache=True)
-def columns(xc, r_s, n_s, t_s, area_s, reach, seg_ptr, seg_idx):
-    """Column of each candidate: the segment whose strip ``|xi| <= A_s/2`` along the
-    tangent holds it (nearest midpoint among those), with its depth ``(r_s - x) . n``
-    (``n`` out of the SPH region); -1 when none within ``[-reach, reach]``.
-
-    Candidate ``c`` is tested against ``seg_idx[seg_ptr[c]:seg_ptr[c+1]]`` (ascending; a
-    superset of the segments within ``sqrt(reach^2 + (A_s/2)^2)``)."""
-    C = xc.shape[0]
-    col = np.full(C, -1, dtype=np.int64)
-    depth = np.full(C, np.inf)
-    for c in range(C):
-        best = np.inf
-        for a in range(seg_ptr[c], seg_ptr[c + 1]):
-            s = seg_idx[a]
-            dx_ = xc[c, 0] - r_s[s, 0]
-            dy_ = xc[c, 1] - r_s[s, 1]
-            xi = dx_ * t_s[s, 0] + dy_ * t_s[s, 1]
-            if abs(xi) > 0.5 * area_s[s]:
-                continue
-            dep = -(dx_ * n_s[s, 0] + dy_ * n_s[s, 1])
-            if dep > reach or dep < -reach:
-                continue
-            d2 = dx_ * dx_ + dy_ * dy_
-            if d2 < best:
-                best = d2
-                col[c] = s
-                depth[c] = dep
-    return col, depth
-
-
-@njit(cache=True)
-def column_order(cand, col, depth, fluid, skip, S, F):
-    """The columns as CSR lists over ``(s, k)``: ``order[ptr[s F + k]:ptr[s F + k + 1]]``
-    are the candidates of fluid ``k`` in segment ``s``'s column by depth (ties in
-    candidate order), without those flagged in ``skip``. A candidate is in one column and
-    of one fluid, so draining the front of ``(s, k)`` never changes another pair's column."""
-    C = cand.shape[0]
-    ptr = np.zeros(S * F + 1, dtype=np.int64)
-    for c in range(C):
-        if col[c] >= 0 and not skip[c]:
-            ptr[col[c] * F + fluid[cand[c]] + 1] += 1
-    for g in range(S * F):
-        ptr[g + 1] += ptr[g]
-    order = np.empty(ptr[S * F], dtype=np.int64)
-    fill = ptr[:-1].copy()
-    for c in range(C):
-        if col[c] >= 0 and not skip[c]:
-            g = col[c] * F + fluid[cand[c]]
-            # insertion by depth; equal depths keep candidate order
-            a = fill[g]
-            while a > ptr[g] and depth[order[a - 1]] > depth[c]:
-                order[a] = order[a - 1]
-                a -= 1
-            order[a] = c
-            fill[g] += 1
-    return ptr, order
-
-
-@njit(cache=True)
-def column_fronts(cand, col, depth, skip, S):
-    """Per segment, the shallowest candidate of its column, of any fluid (index into
-    ``cand``, -1 if none; ties: the lower index) and its depth (``inf`` if none),
-    without those flagged in ``skip``."""
-    front = np.full(S, -1, dtype=np.int64)
-    front_d = np.full(S, np.inf)
-    for c in range(cand.shape[0]):
-        s = col[c]
-        if s >= 0 and not skip[c] and depth[c] < front_d[s]:
-            front_d[s] = depth[c]
-            front[s] = c
-    return front, front_d
-
-
-@njit(cache=True)
-def drain(dm, c, cand, m, m_min_k, drained, pending, s, k):
-    """Take ``dm < 0`` from candidate ``c`` (at most its mass); below ``m_min_k`` it is
-    flagged in ``drained`` and its rest waits in ``pending[s, k]``. Returns what is
-    still to take."""
-    i = cand[c]
-    put = max(dm, -m[i])
-    m[i] += put
-    dm -= put
-    if m[i] < m_min_k:
-        drained[c] = True
-        pending[s, k] += m[i]
-        m[i] = 0.0
-    return dm
 
 
 @njit(cache=True)
@@ -309,71 +221,10 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
                              origin, dims, head, nxt)
             if dm <= 0.0:
                 continue
-            born = min(dm, m_max[k])
-            if front_d[s] < clearance:
-                b = front[s]
-            else:
-                b = crowded(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
-                            clearance, gap, h, origin, dims, head, nxt)
-            if b >= 0 and fluid[cand[b]] != k:
-                # crowded by another fluid: the nearest particle of this one takes it
-                b = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, radius, False, m,
-                                     m_max, -1, h, origin, dims, head, nxt)
-                if b < 0:
-                    pending[s, k] += dm
-                    continue
-                m[cand[b]] += dm
-            elif b >= 0:
-                m[cand[b]] += dm
-            elif dm >= m_create[k]:
-                create_seg[n_new] = s
-                create_fluid[n_new] = k
-                create_mass[n_new] = born
-                n_new += 1
-                pending[s, k] += dm - born
-            else:
-                pending[s, k] += dm
+            n_new = birth(s, k, dm, front[s], front_d[s], cand, x, fluid, drained, m, m_max,
+                          m_create, r_s, n_s, dx, clearance, gap, radius, h, origin, dims,
+                          head, nxt, pending, create_seg, create_fluid, create_mass, n_new)
     return n_new
-
-
-@njit(cache=True)
-def split_excess(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s, dx, clearance, gap,
-                 radius, grid, skip, born, excess_seg, excess_fluid, excess_mass):
-    """Rule 5: candidates heavier than ``m_max`` by ``m_min`` or more keep ``m_max`` and
-    hand the excess over.
-
-    The excess fills the particles of their fluid within ``radius`` that are not full,
-    nearest first; the rest (at most ``m_max``; from ``m_min``, the lightest particle
-    kept) is born on their column's segment when the birth crowds nobody (that column's
-    front at least ``clearance`` deep, and :func:`~hybrid.coupling.spacing.crowded`) and
-    nothing was born there this step (``born[s, k]``, updated), and stays on the
-    particle otherwise. Candidates flagged in ``skip`` take no part. Returns the number
-    of births (to ``excess_seg/fluid/mass``).
-    """
-    h, origin, dims, head, nxt = grid
-    front, front_d = column_fronts(cand, col, depth, skip, r_s.shape[0])
-    n = 0
-    for c in range(cand.shape[0]):
-        i = cand[c]
-        k = fluid[i]
-        if skip[c] or m[i] - m_max[k] < m_min[k]:
-            continue
-        excess = fill_around(m[i] - m_max[k], x[i], k, cand, x, fluid, m, m_max, radius,
-                             skip, i, h, origin, dims, head, nxt)
-        m[i] = m_max[k]
-        s = col[c]
-        out = min(excess, m_max[k])
-        if (excess >= m_min[k] and s >= 0 and not born[s, k] and front_d[s] >= clearance
-                and crowded(s, k, out, cand, x, fluid, skip, m, m_max, r_s, n_s, dx,
-                            clearance, gap, h, origin, dims, head, nxt) < 0):
-            excess_seg[n] = s
-            excess_fluid[n] = k
-            excess_mass[n] = out
-            born[s, k] = True
-            n += 1
-            excess -= out
-        m[i] += excess
-    return n
 
 
 def pending_mass(pending: np.ndarray) -> np.ndarray:

@@ -25,11 +25,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from hybrid.coupling.correction import (columns, pending_mass, place_increments, redistribute,
-                                        split_excess)
+from hybrid.coupling.cells import candidate_grid
+from hybrid.coupling.columns import columns
+from hybrid.coupling.correction import pending_mass, place_increments, redistribute
 from hybrid.coupling.mass_flux import boundary_exchange, prescribed_mass
+from hybrid.coupling.particle_count import (merge_close, new_particles, remove_leaving,
+                                            split_excess)
 from hybrid.coupling.proximity import PointGrid, all_lists
-from hybrid.coupling.spacing import candidate_grid, merge_close
 
 
 @dataclass
@@ -38,7 +40,7 @@ class ExchangeResult:
 
     ``m`` is the updated mass of the existing particles, ``remove`` a boolean mask of
     particles to delete, and ``new_*`` the particles to append. ``moved`` are the
-    particles that took in a close neighbour (:func:`~hybrid.coupling.spacing.merge_close`)
+    particles that took in a close neighbour (:func:`~hybrid.coupling.particle_count.merge_close`)
     and ``moved_x``, ``moved_u`` their new positions and velocities.
     """
 
@@ -77,6 +79,15 @@ class InterfaceExchange:
         (fractions of ``dx``; :mod:`hybrid.coupling.spacing`).
     fill_radius_frac : rests fill (and unmet outflow drains) the particles within this
         radius of a segment's midpoint, excess those within it of the heavy particle.
+    merge_close_pairs : merge two candidates of one fluid closer than ``gap``
+        (:func:`~hybrid.coupling.particle_count.merge_close`); off, to see what the
+        other rules give on their own.
+
+    Attributes
+    ----------
+    pending : (S, F) mass waiting on the segments.
+    dm : (S, F) the prescribed ``Delta m`` of the last step (eqs. (5)–(7)).
+    seg_tree : KD-tree of the segment midpoints.
     """
 
     r: np.ndarray
@@ -93,6 +104,7 @@ class InterfaceExchange:
     clearance_frac: float = 0.6
     gap_frac: float = 0.5
     fill_radius_frac: float = 2.0
+    merge_close_pairs: bool = True
     pending: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -102,8 +114,8 @@ class InterfaceExchange:
         self.m_min = self.m_min_frac * self.m0
         self.m_max = self.m_max_frac * self.m0
         self.m_create = self.m_create_frac * self.m0
-        self._tree = cKDTree(self.r)
-        self._dm = np.zeros((S, F))
+        self.seg_tree = cKDTree(self.r)
+        self.dm = np.zeros((S, F))
         #: reach of the first particle row (boundary particles are at most this deep)
         self.reach = 1.5 * self.dx
         self._grid = PointGrid(self.r, self.reach + float(np.max(self.area)))
@@ -146,7 +158,7 @@ class InterfaceExchange:
              rho_s: np.ndarray, u_s: np.ndarray, dt: float,
              alpha_in: np.ndarray | None = None, u: np.ndarray | None = None
              ) -> ExchangeResult:
-        """Exchange mass for one step ``dt`` (see the module docstring for the order).
+        """Exchange mass for one step ``dt``, in the order of the module docstring.
 
         ``alpha_in`` (S, F), if given, is the composition of the mass that *enters* the
         SPH (``u_s . n < 0``): the outer domain's, the donor's, so that the outer domain
@@ -154,20 +166,58 @@ class InterfaceExchange:
         without fluid ``k`` cannot lose any). Outflow keeps the SPH's ``alpha_s``.
         ``u`` are the particle velocities (merges average them; ``ut`` if not given).
         """
-        S, F = self.pending.shape
         m = m.copy()
+        # eqs. (5)-(7): the prescribed mass per segment and fluid
+        imbalance = self._prescribed(alpha_s, alpha_in, rho_s, u_s, dt).copy()
+        prescribed = self.dm.sum(axis=0)
+        # eq. (8): the first row's predicted mass, applied
+        cand = self.candidates(x_old, active)
+        dm_star, share = self._predicted(cand, x_old, ut, rho, m, fluid, dt)
+        m[cand] += dm_star
+        imbalance -= share
+        # removals: shrunk below m_min, or more than dx outside the SPH region
+        remove = np.zeros(len(m), dtype=bool)
+        remove_leaving(cand, x_new, m, fluid, self.inside, self.seg_tree, self.dx, self.m_min,
+                       imbalance, remove)
+        # III.B: increments off segments of the wrong fluid; then delta m** placed
+        if imbalance.shape[1] > 1:
+            redistribute(imbalance, alpha_s, self.r, self.t, 3.0 * self.area.max())
+        cand_k = cand[~remove[cand]]
+        x_k = np.ascontiguousarray(x_new[cand_k])
+        births, drained, layout = self._place(imbalance, cand_k, x_k, x_new, fluid, m)
+        remove[cand_k[drained]] = True
+        # close pairs merged, then the excess of heavy particles handed over
+        merge = self._merge(cand_k, x_k, x_new, ut if u is None else u, fluid, m, drained,
+                            remove)
+        excess = self._split(cand_k, merge, layout, fluid, m, births)
+        new_x, new_u, new_rho, new_m, new_fluid = new_particles(
+            np.concatenate([births[0], excess[0]]), np.concatenate([births[1], excess[1]]),
+            np.concatenate([births[2], excess[2]]), self.r, self.n, self.area, rho_s, u_s)
+        moved, x_s, u_k, took, n_merged = merge[0], merge[1], merge[2], merge[3], merge[4]
+        return ExchangeResult(m=m, remove=remove, new_x=new_x, new_u=new_u, new_rho=new_rho,
+                              new_m=new_m, new_fluid=new_fluid, prescribed=prescribed,
+                              n_removed=int(remove.sum()), n_created=len(new_m),
+                              n_split=len(excess[0]), moved=moved, moved_x=x_s[moved],
+                              moved_u=u_k[took] if n_merged else np.zeros((0, 2)),
+                              n_merged=int(n_merged))
+
+    # ----------------------------------------------------------------- phases
+    def _prescribed(self, alpha_s: np.ndarray, alpha_in: np.ndarray | None,
+                    rho_s: np.ndarray, u_s: np.ndarray, dt: float) -> np.ndarray:
+        """Eqs. (5)-(7) into :attr:`dm`: inflowing segments carry ``alpha_in``."""
         alpha_m = alpha_s
         if alpha_in is not None:
             inflow = np.einsum("sa,sa->s", u_s, self.n) < 0.0
             alpha_m = np.where(inflow[:, None], alpha_in, alpha_s)
-        dm = prescribed_mass(np.ascontiguousarray(alpha_m), rho_s, u_s, self.n, self.area, dt,
-                             self._dm)
-        prescribed = dm.sum(axis=0)
-        imbalance = dm.copy()
-        # candidates: active particles within reach of the interface (first row); the
-        # grid's d2 < bound^2 is the KD-tree query with distance_upper_bound = bound
-        reach = self.reach
-        cand = self.candidates(x_old, active)
+        return prescribed_mass(np.ascontiguousarray(alpha_m), rho_s, u_s, self.n, self.area,
+                               dt, self.dm)
+
+    def _predicted(self, cand: np.ndarray, x_old: np.ndarray, ut: np.ndarray,
+                   rho: np.ndarray, m: np.ndarray, fluid: np.ndarray, dt: float
+                   ) -> tuple[np.ndarray, np.ndarray]:
+        """Eq. (8) for the candidates ``cand``: ``delta m*`` per candidate and its share
+        per segment and fluid."""
+        S, F = self.pending.shape
         vol = m / rho
         dm_star = np.zeros(len(cand))
         share = np.zeros((S, F))
@@ -177,96 +227,85 @@ class InterfaceExchange:
         a_max = self.area[0] * q_min ** ((1.0 - self.d) / self.d)
         seg_ptr, seg_idx = self._segment_lists(x_old[cand], np.full(len(cand), 0.5 * a_max))
         boundary_exchange(cand, x_old, ut, rho, vol, fluid, self.rho0, self.r, self.n,
-                          self.t, self.area, dt, float(self.d), reach, seg_ptr, seg_idx,
+                          self.t, self.area, dt, float(self.d), self.reach, seg_ptr, seg_idx,
                           dm_star, share)
-        m[cand] += dm_star
-        imbalance -= share
-        # removals: shrunk below m_min, or more than dx outside the SPH region
-        remove = np.zeros(len(m), dtype=bool)
-        far_out = ~np.asarray(self.inside(x_new[cand]), dtype=bool)
-        if far_out.any():
-            d_out, _ = self._tree.query(x_new[cand[far_out]], k=1)
-            far_out[far_out] = d_out > self.dx
-        gone = far_out | (m[cand] < self.m_min[fluid[cand]])
-        if gone.any():
-            _, nearest = self._tree.query(x_new[cand[gone]], k=1)
-            for i, s in zip(cand[gone], np.atleast_1d(nearest)):
-                imbalance[s, fluid[i]] += m[i]
-                remove[i] = True
-        # III.B: increments off segments of the wrong fluid; then delta m** on the fronts
-        if F > 1:
-            redistribute(imbalance, alpha_s, self.r, self.t, 3.0 * self.area.max())
-        keep = ~remove[cand]
-        cand_k = cand[keep]
-        x_k = np.ascontiguousarray(x_new[cand_k])
-        seg_ptr, seg_idx = self._segment_lists(x_k, np.zeros(len(cand_k)))
-        col, depth = columns(x_k, self.r, self.n, self.t, self.area, reach, seg_ptr, seg_idx)
+        return dm_star, share
+
+    def _radii(self) -> tuple[float, float, float, float]:
+        """``clearance, gap, radius`` in lengths and the cell size ``h`` of the searches."""
         clearance = self.clearance_frac * self.dx
         gap = self.gap_frac * self.dx
         radius = self.fill_radius_frac * self.dx
-        h = max(radius, clearance, gap)
+        return clearance, gap, radius, max(radius, clearance, gap)
+
+    def _columns(self, x_k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        seg_ptr, seg_idx = self._segment_lists(x_k, np.zeros(len(x_k)))
+        return columns(x_k, self.r, self.n, self.t, self.area, self.reach, seg_ptr, seg_idx)
+
+    def _place(self, imbalance: np.ndarray, cand_k: np.ndarray, x_k: np.ndarray,
+               x_new: np.ndarray, fluid: np.ndarray, m: np.ndarray
+               ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray, tuple]:
+        """``delta m**`` on the kept candidates (:func:`place_increments`): the births
+        ``(segment, fluid, mass)``, the candidates drained away, and the candidates'
+        columns and cell grid ``(col, depth, grid)``."""
+        S, F = self.pending.shape
+        col, depth = self._columns(x_k)
+        clearance, gap, radius, h = self._radii()
         grid = (h, *candidate_grid(cand_k, x_new, h))
-        cap = S * F
-        cs = np.zeros(cap, dtype=np.int64)
-        cf = np.zeros(cap, dtype=np.int64)
-        cm = np.zeros(cap)
+        cs = np.zeros(S * F, dtype=np.int64)
+        cf = np.zeros(S * F, dtype=np.int64)
+        cm = np.zeros(S * F)
         drained = np.zeros(len(cand_k), dtype=np.bool_)
         n_new = place_increments(imbalance, self.pending, cand_k, x_new, col, depth, fluid, m,
                                  self.m_min, self.m_max, self.m_create, self.r, self.n, self.dx,
                                  clearance, gap, radius, grid, cs, cf, cm, drained)
-        # drained particles are removed (their rest already waits on the segment)
-        remove[cand_k[drained]] = True
-        # rule 6: two particles of a fluid closer than the gap become one (on copies of
-        # the candidates' rows; the caller applies the moves)
+        return (cs[:n_new], cf[:n_new], cm[:n_new]), drained, (col, depth, grid)
+
+    def _merge(self, cand_k: np.ndarray, x_k: np.ndarray, x_new: np.ndarray, u: np.ndarray,
+               fluid: np.ndarray, m: np.ndarray, drained: np.ndarray, remove: np.ndarray
+               ) -> tuple:
+        """Close pairs of one fluid merged (:func:`merge_close`, on copies of the kept
+        candidates' rows; the caller applies the moves). Returns ``(moved, x_s, u_k,
+        took, n_merged, gone)``: the particles that took in a neighbour, the positions
+        after the merges, the candidates' velocities, the moved ones among them, the
+        number of merges and the candidates gone (drained or merged away); ``m`` and
+        ``remove`` in place."""
+        _, gap, _, h = self._radii()
         local = np.arange(len(cand_k), dtype=np.int64)
         m_k = m[cand_k]
-        u_k = np.array((ut if u is None else u)[cand_k], dtype=float)
+        u_k = np.array(u[cand_k], dtype=float)
         gone = drained.copy()
-        n_merged = merge_close(local, x_k, u_k, fluid[cand_k], m_k, gap, gone, h)
+        n_merged = (merge_close(local, x_k, u_k, fluid[cand_k], m_k, gap, gone, h)
+                    if self.merge_close_pairs else 0)
         moved = np.zeros(0, dtype=np.int64)
+        took = np.zeros(0, dtype=np.int64)
         x_s = x_new
         if n_merged:
-            merged_away = gone & ~drained
-            remove[cand_k[merged_away]] = True
+            remove[cand_k[gone & ~drained]] = True
             took = np.flatnonzero((m_k != m[cand_k]) & ~gone)
             moved = cand_k[took]
             m[cand_k] = m_k
             x_s = x_new.copy()
             x_s[cand_k] = x_k
-            seg_ptr, seg_idx = self._segment_lists(x_k, np.zeros(len(cand_k)))
-            col, depth = columns(x_k, self.r, self.n, self.t, self.area, reach, seg_ptr,
-                                 seg_idx)
+        return moved, x_s, u_k, took, n_merged, gone
+
+    def _split(self, cand_k: np.ndarray, merge: tuple, layout: tuple, fluid: np.ndarray,
+               m: np.ndarray, births: tuple[np.ndarray, np.ndarray, np.ndarray]
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The excess of heavy candidates handed over (:func:`split_excess`, after the
+        merges, at most one birth per segment and fluid): its births."""
+        S, F = self.pending.shape
+        x_s, n_merged, gone = merge[1], merge[4], merge[5]
+        clearance, gap, radius, h = self._radii()
+        col, depth, grid = layout
+        if n_merged:  # the columns and the grid at the positions after the merges
+            col, depth = self._columns(np.ascontiguousarray(x_s[cand_k]))
             grid = (h, *candidate_grid(cand_k, x_s, h))
-            drained = gone
         born = np.zeros((S, F), dtype=np.bool_)
-        born[cs[:n_new], cf[:n_new]] = True
-        xs = np.zeros(cap, dtype=np.int64)
-        xf = np.zeros(cap, dtype=np.int64)
-        xm = np.zeros(cap)
-        n_split = split_excess(cand_k, x_s, col, depth, fluid, m, self.m_min, self.m_max, self.r,
-                               self.n, self.dx, clearance, gap, radius, grid, drained, born,
-                               xs, xf, xm)
-        # one new particle per segment and fluid
-        new: dict[tuple[int, int], float] = {}
-        for s_i, k, mass in zip(np.concatenate([cs[:n_new], xs[:n_split]]),
-                                np.concatenate([cf[:n_new], xf[:n_split]]),
-                                np.concatenate([cm[:n_new], xm[:n_split]])):
-            key = (int(s_i), int(k))
-            new[key] = new.get(key, 0.0) + float(mass)
-        new_seg = [key[0] for key in new]
-        new_fluid = [key[1] for key in new]
-        new_mass = list(new.values())
-        new_seg_a = np.asarray(new_seg, dtype=np.int64)
-        new_fluid_a = np.asarray(new_fluid, dtype=np.int64)
-        new_mass_a = np.asarray(new_mass, dtype=float)
-        new_rho = rho_s[new_seg_a, new_fluid_a] if len(new_seg_a) else np.zeros(0)
-        # a new particle's cuboid touches the boundary: centre half its height inside
-        height = new_mass_a / (np.maximum(new_rho, 1e-300) * self.area[new_seg_a]) if len(new_seg_a) else np.zeros(0)
-        new_x = self.r[new_seg_a] - self.n[new_seg_a] * (0.5 * height)[:, None]
-        new_u = u_s[new_seg_a]
-        return ExchangeResult(m=m, remove=remove, new_x=new_x, new_u=new_u, new_rho=new_rho,
-                              new_m=new_mass_a, new_fluid=new_fluid_a, prescribed=prescribed,
-                              n_removed=int(remove.sum()), n_created=len(new_mass),
-                              n_split=n_split, moved=moved, moved_x=x_s[moved],
-                              moved_u=u_k[took] if n_merged else np.zeros((0, 2)),
-                              n_merged=int(n_merged))
+        born[births[0], births[1]] = True
+        xs = np.zeros(S * F, dtype=np.int64)
+        xf = np.zeros(S * F, dtype=np.int64)
+        xm = np.zeros(S * F)
+        n = split_excess(cand_k, x_s, col, depth, fluid, m, self.m_min, self.m_max, self.r,
+                         self.n, self.dx, clearance, gap, radius, grid, gone, born, xs, xf, xm)
+        return xs[:n], xf[:n], xm[:n]

@@ -25,9 +25,9 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from hybrid.coupling.decomposition import (WholeLayer, gather_layer, layer_rows,
-                                           merge_light_distributed)
+from hybrid.coupling.decomposition import WholeLayer, gather_layer, layer_rows
 from hybrid.coupling.exchange import InterfaceExchange
+from hybrid.coupling.particle_count import compact, merge_light, merge_light_distributed
 from hybrid.coupling.fused import (facet_data, ghost_fluid_density, refresh_fluid_rows,
                                    segment_densities, set_ghost_rows)
 from hybrid.coupling.proximity import PointGrid, periodic_images
@@ -67,81 +67,6 @@ def transport_velocity_reference(x: np.ndarray, x_old: np.ndarray,
     return disp / dt
 
 
-def compact(P: Any, remove: np.ndarray) -> None:
-    """Delete the live particles flagged in ``remove`` (order of the rest kept)."""
-    n = P.n
-    keep = ~remove[:n]
-    k = int(keep.sum())
-    for name in ("x", "u", "rho", "m", "p", "V", "fluid", "kind", "gid"):
-        a = getattr(P, name)
-        a[:k] = a[:n][keep]
-    P.kind[k:n] = 3  # DEACTIVATED beyond n, as Particles.reserve leaves spare rows
-    P.n = k
-
-
-def _merge(P: Any, i: int, j: int) -> None:
-    """Merge particle ``i`` into ``j``: masses add, position and velocity become
-    mass-weighted means (mass and momentum conserved exactly), density is ``j``'s."""
-    mi, mj = P.m[i], P.m[j]
-    M = mi + mj
-    P.x[j] = (mi * P.x[i] + mj * P.x[j]) / M
-    P.u[j] = (mi * P.u[i] + mj * P.u[j]) / M
-    P.m[j] = M
-
-
-@njit(cache=True)
-def light_rows(kind, fluid, m, n, sel, limit):
-    """Ascending rows ``i < n`` of kind ``sel`` with ``m_i < limit[fluid_i]`` (one pass;
-    the merge of light particles asks for them every step)."""
-    out = np.empty(n, dtype=np.int64)
-    k = 0
-    for i in range(n):
-        if kind[i] == sel and m[i] < limit[fluid[i]]:
-            out[k] = i
-            k += 1
-    return out[:k]
-
-
-def merge_light(P: Any, seg_tree: Any, m0: np.ndarray, reach: float,
-                light: float = 0.5) -> int:
-    """Merge light fluid particles that are no longer at the interface.
-
-    Rule (documented reasoning): particles created at the interface start light and
-    grow while they are the front of their segment's column. An oblique flow can carry
-    one out of the column before it is full; once farther than ``reach`` from every
-    segment, a particle lighter than ``light m0`` merges into its nearest particle of the
-    same fluid, or such particles would accumulate and lower the resolution. Merging
-    conserves mass and momentum exactly (:func:`_merge`). Returns the number of merges.
-    """
-    from scipy.spatial import cKDTree
-
-    n = P.n
-    lt = light_rows(P.kind, P.fluid, P.m, n, FLUID, light * np.asarray(m0, dtype=float))
-    if len(lt) == 0:
-        return 0
-    d_seg, _ = seg_tree.query(P.x[lt], k=1)
-    away = lt[d_seg > reach]
-    if len(away) == 0:
-        return 0
-    rows = np.flatnonzero(P.kind[:n] == FLUID)
-    if len(rows) < 2:
-        return 0
-    remove = np.zeros(n, dtype=bool)
-    tree = cKDTree(P.x[rows])
-    merged = 0
-    for i in away:
-        _, near = tree.query(P.x[i], k=8)
-        for j in rows[np.atleast_1d(near)]:
-            if j != i and not remove[j] and P.fluid[j] == P.fluid[i]:
-                _merge(P, i, j)
-                remove[i] = True
-                merged += 1
-                break
-    if merged:
-        compact(P, remove)
-    return merged
-
-
 class CoupledStepper:
     """SPH region + outer domain, exchanging Dirichlet data and mass every step.
 
@@ -154,6 +79,8 @@ class CoupledStepper:
     ghost_x : (G, 2) ghost positions.
     inside : ``f(x) -> bool`` for the SPH region.
     box, period : the SPH domain box and periods (for Shepard).
+    merge_close_pairs : the merge of close pairs at the interface
+        (:class:`~hybrid.coupling.exchange.InterfaceExchange`); on by default.
     """
 
     mode = "coupled"
@@ -162,7 +89,7 @@ class CoupledStepper:
                  seg_t: np.ndarray, seg_area: np.ndarray, seg_facet: np.ndarray,
                  n_facets: int, ghost_x: np.ndarray, inside: Any, box: tuple,
                  period: tuple[float, float], fluid_names: tuple[str, ...],
-                 comm: Any = None) -> None:
+                 comm: Any = None, merge_close_pairs: bool = True) -> None:
         self.sph = sph
         #: several ranks: the SPH band is decomposed in slabs (``sph.halo``, see
         #: :mod:`hybrid.coupling.decomposition`); the interface work is replicated on a
@@ -179,7 +106,8 @@ class CoupledStepper:
         self.per_facet = np.bincount(self.seg_facet, minlength=self.n_facets).astype(float)
         self.exchange = InterfaceExchange(self.seg_x, -np.asarray(seg_n_in, float),
                                           np.asarray(seg_t, float), np.asarray(seg_area, float),
-                                          sph.rho0_f, sph.dx, inside)
+                                          sph.rho0_f, sph.dx, inside,
+                                          merge_close_pairs=merge_close_pairs)
         self.box = box
         self.period = period
         self._period = np.asarray(period, dtype=float)
@@ -360,7 +288,7 @@ class CoupledStepper:
                      res.new_fluid[own].astype(np.int32), FLUID, gid=gid[own])
             P.next_gid = int(gid[-1]) + 1
         if self.comm is None:
-            merged = merge_light(P, self.exchange._tree, self.exchange.m0, 1.5 * s.dx)
+            merged = merge_light(P, self.exchange.seg_tree, self.exchange.m0, 1.5 * s.dx)
             failure = None
         else:
             merged, failure = self._merge_distributed(dt)
@@ -383,7 +311,7 @@ class CoupledStepper:
         # 5. the outer domain: facet Dirichlet data and the mass it gives up
         nf, F = self.n_facets, self.F
         pf, uf, af, dm = facet_data(self.seg_facet, self.per_facet, p_s, u_s,
-                                    np.ascontiguousarray(a_s), self.exchange._dm,
+                                    np.ascontiguousarray(a_s), self.exchange.dm,
                                     np.empty(nf), np.empty((nf, 2)), np.empty((nf, F)),
                                     np.empty((nf, F)))
         self.outer.set_interface(pf, uf, af, dm)
@@ -407,7 +335,7 @@ class CoupledStepper:
         bad = self._check_outside() or self._check_mass(dt)
         note = None if bad is None else (str(bad), bad.step, bad.t)
         remove, moved, merged, notes = merge_light_distributed(
-            self.comm, P, self.exchange._tree, self.exchange.m0, 1.5 * s.dx, note=note)
+            self.comm, P, self.exchange.seg_tree, self.exchange.m0, 1.5 * s.dx, note=note)
         if not merged:
             first = next((f for f in notes if f is not None), None)
             return 0, None if first is None else SolverFailure(first[0], first[1], first[2])
@@ -453,7 +381,7 @@ class CoupledStepper:
         out = rows[~np.asarray(self.exchange.inside(P.x[rows]), dtype=bool)]
         if len(out) == 0:
             return None
-        d, _ = self.exchange._tree.query(P.x[out], k=1)
+        d, _ = self.exchange.seg_tree.query(P.x[out], k=1)
         far = out[d > self.H]
         if len(far):
             i = int(far[0])

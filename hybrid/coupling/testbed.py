@@ -46,12 +46,14 @@ def disc_segments(nf: int, dx: float, centre: tuple[float, float] = (0.5, 0.5)
 
 
 def field_stepper(scene: Any, outer: Any, r: np.ndarray, n_in: np.ndarray, t: np.ndarray,
-                  facet: np.ndarray | None = None) -> CoupledStepper:
+                  facet: np.ndarray | None = None, merge_close_pairs: bool = True
+                  ) -> CoupledStepper:
     """A coupled stepper of ``scene``'s SPH region (``regions.sph``) against ``outer``.
 
     Segments of area ``dx`` at midpoints ``r`` with normals ``n_in`` into the SPH and
     tangents ``t``; ``facet`` groups them (one facet per segment if not given). Ghosts
-    fill the band of width ``H`` outside the region on the lattice.
+    fill the band of width ``H`` outside the region on the lattice. ``merge_close_pairs``
+    switches the merge of close pairs (:class:`CoupledStepper`).
     """
     from hybrid.sph import build
 
@@ -63,4 +65,5 @@ def field_stepper(scene: Any, outer: Any, r: np.ndarray, n_in: np.ndarray, t: np
     shape = scene.regions.sph
     return CoupledStepper(sph, outer, r, n_in, t, np.full(len(r), res.dx), facet,
                           int(facet.max()) + 1, gx, lambda p: shape.signed_distance(p) <= 0.0,
-                          (d.lo, d.hi), d.size, tuple(f.name for f in scene.fluids))
+                          (d.lo, d.hi), d.size, tuple(f.name for f in scene.fluids),
+                          merge_close_pairs=merge_close_pairs)

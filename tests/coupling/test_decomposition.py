@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from hybrid.coupling.decomposition import coupled_slabs, gather_layer, merge_light_distributed
-from hybrid.coupling.stepper import merge_light
+from hybrid.coupling.decomposition import coupled_slabs, gather_layer
+from hybrid.coupling.particle_count import merge_light, merge_light_distributed
 from hybrid.scenes import make
 from hybrid.sph.particles import FLUID, GHOST, Particles
 
@@ -77,7 +77,7 @@ def test_coupled_kh_slabs_cut_the_band_along_x():
 
 
 def test_light_rows_equal_numpy():
-    from hybrid.coupling.stepper import light_rows
+    from hybrid.coupling.particle_count import light_rows
 
     rng = np.random.default_rng(4)
     n = 500

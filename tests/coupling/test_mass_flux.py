@@ -176,8 +176,8 @@ def test_inflow_takes_the_donor_composition_outflow_the_sphs():
     res = ex.step(x, x + u * dt, u, rho0[fl], m, fl, np.ones(len(x), bool), alpha_s, rho_s,
                   u_s, dt, alpha_in)
     bottom, top = slice(0, nx), slice(nx, 2 * nx)
-    np.testing.assert_allclose(ex._dm[bottom], np.tile(alpha_in[0] * rho0 * dx * U * dt, (nx, 1)),
+    np.testing.assert_allclose(ex.dm[bottom], np.tile(alpha_in[0] * rho0 * dx * U * dt, (nx, 1)),
                                rtol=1e-14)
-    np.testing.assert_allclose(ex._dm[top], np.tile(-alpha_s[0] * rho0 * dx * U * dt, (nx, 1)),
+    np.testing.assert_allclose(ex.dm[top], np.tile(-alpha_s[0] * rho0 * dx * U * dt, (nx, 1)),
                                rtol=1e-14)
-    assert res.prescribed == pytest.approx(ex._dm.sum(axis=0), rel=1e-14)
+    assert res.prescribed == pytest.approx(ex.dm.sum(axis=0), rel=1e-14)

@@ -4,7 +4,8 @@ lists as with every segment, and the one-pass fronts equal a scan per segment.""
 import numpy as np
 import pytest
 
-from hybrid.coupling.correction import columns, place_increments
+from hybrid.coupling.columns import columns
+from hybrid.coupling.correction import place_increments
 from hybrid.coupling.mass_flux import boundary_exchange
 from hybrid.coupling.proximity import PointGrid, all_lists
 
@@ -273,7 +274,7 @@ def random_layer(seed, S=30, F=2, C=90, N=400):
 
 
 def _grid(cand, x, h):
-    from hybrid.coupling.spacing import candidate_grid
+    from hybrid.coupling.cells import candidate_grid
 
     return (h, *candidate_grid(cand, x, h))
 
@@ -300,7 +301,7 @@ def test_place_increments_equal_a_scan_per_segment(seed):
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_split_excess_equals_a_scan(seed):
-    from hybrid.coupling.correction import split_excess
+    from hybrid.coupling.particle_count import split_excess
 
     _, _, cand, x, col, depth, fluid, m, m0, r_s, n_s = random_layer(seed)
     S, F, C = len(r_s), 2, len(cand)

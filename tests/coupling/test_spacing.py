@@ -5,8 +5,10 @@ the crowding test for births."""
 import numpy as np
 import pytest
 
-from hybrid.coupling.spacing import (candidate_grid, crowded, fill_around, merge_close,
-                                     merge_close_reference, nearest_of_fluid)
+from hybrid.coupling.cells import candidate_grid, nearest_of_fluid
+from hybrid.coupling.columns import fill_around
+from hybrid.coupling.particle_count import crowded, merge_close
+from coupling.reference import merge_close_reference
 
 DX = 1.0 / 40
 

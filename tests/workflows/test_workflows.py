@@ -75,11 +75,8 @@ def test_stress_quick(tmp_path):
 
 def test_coupled_disc_smoke(tmp_path):
     """A short run of the disc workflow: its outputs, and the rule switch it offers (the
-    merge of close pairs) really switched off and restored."""
+    merge of close pairs) really switched off."""
     disc = load("coupled_disc")
-    from hybrid.coupling import exchange
-
-    merge = exchange.merge_close
     assert disc.main(["--out", str(tmp_path), "--facets", "16", "--steps", "150"]) == 0
     for f in ("disc.png", "disc.csv", "disc.md"):
         assert (tmp_path / f).stat().st_size > 0
@@ -89,7 +86,6 @@ def test_coupled_disc_smoke(tmp_path):
     assert "| 16 | 7.7 |" in (tmp_path / "disc.md").read_text()
     on, off = disc.run_disc(16, 150, merge=True), disc.run_disc(16, 150, merge=False)
     assert on["info"]["merged_close"] > 0 and off["info"]["merged_close"] == 0
-    assert exchange.merge_close is merge
 
 
 def test_kh_diagnosis_smoke(tmp_path):
