@@ -11,6 +11,11 @@ contains, means the band leaves the VoF domain: a set-up error.
 Every rank holds all ghost positions (they are static and few: one band of width ``H``);
 each ghost belongs to the rank owning its containing cell (the lowest global cell index
 when it lies on a cell boundary), which evaluates its VoF state.
+
+Each step a ghost takes the outer domain's state (seed III.C, step 1): its fluid is the
+one of largest ``alpha``, its density that fluid's EOS of ``p``
+(:func:`ghost_fluid_density`), and its mass ``rho dx^2`` so that its volume stays the
+lattice's ``dx^2`` when its fluid changes (:func:`set_ghost_rows`).
 """
 
 from __future__ import annotations
@@ -21,6 +26,9 @@ from typing import Any
 import numpy as np
 from mpi4py import MPI
 
+from numba import njit
+
+from hybrid.eos import density
 from hybrid.errors import ConfigError
 from hybrid.vof_fem import dolfinx_compat as compat
 from hybrid.vof_fem import mesh as vm
@@ -162,3 +170,37 @@ def ghosts_for_scene(meshdata: vm.MeshData, scene: Any) -> Ghosts:
     """:func:`build_ghosts` with the scene's SPH region, domain and resolution."""
     d, r = scene.domain, scene.resolution
     return build_ghosts(meshdata, scene.regions.sph, d.lo, d.hi, d.periodic, r.dx, r.H)
+
+
+@njit(cache=True)
+def ghost_fluid_density(p, alpha, rho0_f, c_f, gamma_f, p_b, fl_out, rho_out):
+    """Per ghost: its fluid, the first largest ``alpha`` (``np.argmax``; a NaN counts as
+    the largest), and its density ``rho_f(p)`` by that fluid's EOS."""
+    F = alpha.shape[1]
+    for g in range(p.shape[0]):
+        best = 0
+        for k in range(1, F):
+            a = alpha[g, best]
+            if a != a:
+                break
+            b = alpha[g, k]
+            if b > a or b != b:
+                best = k
+        fl_out[g] = best
+        rho_out[g] = density(p[g], rho0_f[best], c_f[best], gamma_f[best], p_b)
+    return fl_out, rho_out
+
+
+@njit(cache=True)
+def set_ghost_rows(rows, gi, u_g, fl_g, rho_g, area, u, fluid, rho, m):
+    """Ghost particle rows ``rows[j]`` take ghost ``gi[j]``'s ``u``, fluid and density,
+    and the mass ``rho area`` (``P.u[rows] = u_g[gi]``, ..., ``P.m[rows] = P.rho[rows]
+    area``)."""
+    for j in range(rows.shape[0]):
+        i = rows[j]
+        g = gi[j]
+        u[i, 0] = u_g[g, 0]
+        u[i, 1] = u_g[g, 1]
+        fluid[i] = fl_g[g]
+        rho[i] = rho_g[g]
+        m[i] = rho[i] * area

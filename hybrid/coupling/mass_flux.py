@@ -36,6 +36,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from hybrid.eos import density
+
 
 @njit(cache=True)
 def prescribed_mass(alpha_s, rho_s, u_s, n_s, area_s, dt, out):
@@ -148,6 +150,17 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
             share[s, k] += part
         dm_star[c] = total
     return dm_star
+
+
+@njit(cache=True)
+def segment_densities(p_s, rho0_f, c_f, gamma_f, p_b, out):
+    """Eq. (7)'s phase densities: ``out[s, k] = rho_k(p_s)`` by each fluid's EOS
+    (:func:`hybrid.eos.density`)."""
+    for s in range(p_s.shape[0]):
+        for k in range(out.shape[1]):
+            out[s, k] = density(p_s[s], rho0_f[k], c_f[k], gamma_f[k], p_b)
+    return out
+
 
 
 def prescribed_mass_reference(alpha_s, rho_s, u_s, n_s, area_s, dt):

@@ -13,13 +13,14 @@ disagree, and asks ``signed_distance`` only for the rest, so the result equals
   with a margin far above round-off; the others go to the exact formula.
 - any other shape: the exact formula for every point.
 
-For a box the returned function also carries ``box = (lo, hi)``, so that a caller
-scanning particle arrays can pick the few rows outside the box in one pass
-(:func:`rows_outside_box`) and ask ``inside`` about those only.
+The test is an :class:`Inside`: a callable with ``box = (lo, hi)`` for a box (None
+otherwise), so that a caller scanning particle arrays can pick the few rows outside the
+box in one pass (:func:`rows_outside_box`) and ask ``inside`` about those only.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
@@ -44,7 +45,24 @@ def rows_outside_box(x, kind, n, sel, lo, hi):
     return out[:k]
 
 
-def inside_test(shape: Any) -> Callable[[np.ndarray], np.ndarray]:
+@dataclass(frozen=True)
+class Inside:
+    """``inside(x) -> bool array`` for the SPH region; ``box = (lo, hi)`` when every
+    point of the closed box is inside (a :class:`~hybrid.scene.Box` region), else None."""
+
+    test: Callable[[np.ndarray], np.ndarray]
+    box: tuple[np.ndarray, np.ndarray] | None = None
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return self.test(x)
+
+
+def as_inside(inside: Callable[[np.ndarray], np.ndarray]) -> Inside:
+    """``inside`` as an :class:`Inside` (a plain callable gets no box)."""
+    return inside if isinstance(inside, Inside) else Inside(inside)
+
+
+def inside_test(shape: Any) -> Inside:
     """``f(x) -> bool array``, equal to ``shape.signed_distance(x) <= 0``."""
     if isinstance(shape, Box):
         lo, hi = np.asarray(shape.lo, float), np.asarray(shape.hi, float)
@@ -60,7 +78,7 @@ def inside_test(shape: Any) -> Callable[[np.ndarray], np.ndarray]:
             d0, d1 = x[:, 0] - c[0], x[:, 1] - c[1]
             return d0 * d0 + d1 * d1 <= r2
     else:
-        return lambda x: np.asarray(shape.signed_distance(x) <= 0.0, dtype=bool)
+        return Inside(lambda x: np.asarray(shape.signed_distance(x) <= 0.0, dtype=bool))
 
     def inside(x: np.ndarray) -> np.ndarray:
         x = np.asarray(x, dtype=float)
@@ -70,7 +88,5 @@ def inside_test(shape: Any) -> Callable[[np.ndarray], np.ndarray]:
             out[rest] = shape.signed_distance(x[rest]) <= 0.0
         return out
 
-    if isinstance(shape, Box):
-        #: the closed box: points in it are inside (see :func:`rows_outside_box`)
-        inside.box = (lo, hi)  # type: ignore[attr-defined]
-    return inside
+    # the closed box: points in it are inside (see rows_outside_box)
+    return Inside(inside, (lo, hi) if isinstance(shape, Box) else None)

@@ -10,7 +10,8 @@ One step ``t_n -> t_n+1`` with one ``dt`` for both domains:
    ``t_n+1`` (fluid particles and ghosts) gives the segment states ``X_s^{n+1}``;
 4. the mass exchange (III.A–B, :class:`~hybrid.coupling.exchange.InterfaceExchange`)
    changes masses, removes and creates boundary particles so that the SPH gains exactly
-   the prescribed ``sum_s Delta m_s``;
+   the prescribed ``sum_s Delta m_s``; light particles away from the interface merge
+   (:mod:`hybrid.coupling.particle_count`);
 5. per facet, the mean of its segments' states is the outer domain's Dirichlet data and
    the sum of their ``Delta m`` the mass it gives up; the outer domain advances.
 """
@@ -26,14 +27,15 @@ import numpy as np
 from numba import njit
 
 from hybrid.coupling.decomposition import WholeLayer, gather_layer, layer_rows
-from hybrid.coupling.exchange import InterfaceExchange
+from hybrid.coupling.exchange import ExchangeResult, InterfaceExchange
+from hybrid.coupling.ghosts import ghost_fluid_density, set_ghost_rows
+from hybrid.coupling.mass_flux import segment_densities
+from hybrid.coupling.outer import Outer, facet_data
 from hybrid.coupling.particle_count import compact, merge_light, merge_light_distributed
-from hybrid.coupling.fused import (facet_data, ghost_fluid_density, refresh_fluid_rows,
-                                   segment_densities, set_ghost_rows)
 from hybrid.coupling.proximity import PointGrid, periodic_images
-from hybrid.coupling.region import rows_outside_box
+from hybrid.coupling.region import as_inside, rows_outside_box
 from hybrid.coupling.shepard import shepard_grid, shepard_particles
-from hybrid.eos import density
+from hybrid.eos import density, pressure
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
 from hybrid.sph.particles import FLUID, GHOST
@@ -56,15 +58,21 @@ def transport_velocity(x, x_old, n, period, dt, out):
     return out
 
 
-def transport_velocity_reference(x: np.ndarray, x_old: np.ndarray,
-                                 period: tuple[float, float], dt: float) -> np.ndarray:
-    """NumPy reference of :func:`transport_velocity` (rows of ``x_old``)."""
-    disp = x[: len(x_old)] - x_old
-    for a in range(2):
-        L = period[a]
-        if L > 0:
-            disp[:, a] -= L * np.round(disp[:, a] / L)
-    return disp / dt
+@njit(cache=True)
+def refresh_fluid_rows(n, first, sel, rho, m, p, V, fluid, kind, rho0_f, c_f, gamma_f, p_b):
+    """After the exchange: ``V_i = m_i / rho_i`` for every particle ``i < n`` of kind
+    ``sel``, and ``p_i = p(rho_i)`` for those at ``i >= first`` only (rows appended by
+    the exchange; below ``first`` no density changed since the SPH's own final EOS
+    pass, so their ``p`` is already that value). ``first = 0`` is the full pass
+    (:func:`hybrid.sph.state.eos_pass_kind`)."""
+    for i in range(n):
+        if kind[i] != sel:
+            continue
+        f = fluid[i]
+        if i >= first:
+            p[i] = pressure(rho[i], rho0_f[f], c_f[f], gamma_f[f], p_b)
+        V[i] = m[i] / rho[i]
+
 
 
 class CoupledStepper:
@@ -85,7 +93,7 @@ class CoupledStepper:
 
     mode = "coupled"
 
-    def __init__(self, sph: Any, outer: Any, seg_x: np.ndarray, seg_n_in: np.ndarray,
+    def __init__(self, sph: Any, outer: Outer, seg_x: np.ndarray, seg_n_in: np.ndarray,
                  seg_t: np.ndarray, seg_area: np.ndarray, seg_facet: np.ndarray,
                  n_facets: int, ghost_x: np.ndarray, inside: Any, box: tuple,
                  period: tuple[float, float], fluid_names: tuple[str, ...],
@@ -106,7 +114,7 @@ class CoupledStepper:
         self.per_facet = np.bincount(self.seg_facet, minlength=self.n_facets).astype(float)
         self.exchange = InterfaceExchange(self.seg_x, -np.asarray(seg_n_in, float),
                                           np.asarray(seg_t, float), np.asarray(seg_area, float),
-                                          sph.rho0_f, sph.dx, inside,
+                                          sph.rho0_f, sph.dx, as_inside(inside),
                                           merge_close_pairs=merge_close_pairs)
         self.box = box
         self.period = period
@@ -230,33 +238,63 @@ class CoupledStepper:
         return min(self.sph.stable_dt(), self.outer.stable_dt())
 
     def advance(self, dt: float) -> None:
+        """One coupled step ``t_n -> t_n + dt`` in the order of the module docstring."""
         s = self.sph
-        P = s.particles
         self._raise_first(self._check_mass(0.0))
         t0 = _time.perf_counter()
-        # 1. ghosts at t_n
-        self._set_ghosts()
-        # 2. SPH step
+        self._set_ghosts()  # 1. ghosts at t_n
         t1 = _time.perf_counter()
-        s.advance(dt)
+        s.advance(dt)  # 2. the SPH step
         t2 = _time.perf_counter()
-        # the boundary layer: the rows the interface kernels read, with their positions
-        # at t_n (the integrator's saved state, which migrates with its particles)
-        n = P.n_own
-        x_old = s.integrator.x0
-        if self.comm is None:  # all particles, in global-id order
-            rows: Any = slice(0, n)
-            L: Any = WholeLayer(P, x_old)
-        else:
-            rows = layer_rows(P, n, x_old, self._shepard_grid, _SHEPARD_KINDS, self.exchange)
-            L = gather_layer(self.comm, P, rows, x_old)
+        rows, L = self._boundary_layer()
         # transport velocity over the step, minimum image across periodic sides
         ut = transport_velocity(L.x, L.x_old, L.n, self._period, dt, np.empty((L.n, 2)))
-        # 3. segment states at t_n+1
-        p_s, u_s, a_s, rho_s = self.segment_states(L)
+        p_s, u_s, a_s, rho_s = self.segment_states(L)  # 3. segment states at t_n+1
         # 4. mass exchange (the same on every rank), applied to this rank's particles
         res = self.exchange.step(L.x_old, L.x, ut, L.rho, L.m, L.fluid.astype(np.int64),
                                  L.kind == FLUID, a_s, rho_s, u_s, dt, self._alpha_in(), L.u)
+        changed, first_new = self._apply_exchange(res, rows, L)
+        merged, failure = self._merge_light(dt)
+        if changed or merged:
+            s.invalidate_neighbours()
+        self._refresh_rows(0 if merged else first_new)
+        self.stats["merged"] += merged + res.n_merged
+        self.stats["merged_close"] += res.n_merged
+        self._end_of_step_checks(dt, merged, failure)
+        self.stats["created"] += len(res.new_m)
+        self.stats["removed"] += res.n_removed
+        self.stats["exchanged"] += res.prescribed
+        self._hand_over(p_s, u_s, a_s)  # 5. the outer domain's data, then its step
+        t3 = _time.perf_counter()
+        self.outer.advance(dt)
+        tm = self.timers
+        tm["sph"] += t2 - t1
+        tm["coupling"] += (t1 - t0) + (t3 - t2)
+        tm["outer"] += _time.perf_counter() - t3
+        self.t += dt
+        self.step_index += 1
+
+    # ------------------------------------------------------------ step phases
+    def _boundary_layer(self) -> tuple[Any, Any]:
+        """The rows the interface kernels read, with their positions at ``t_n`` (the
+        integrator's saved state, which migrates with its particles): serially all
+        particles (in global-id order), on several ranks the gathered layer
+        (:mod:`hybrid.coupling.decomposition`). Returns ``(rows, layer)``."""
+        P = self.sph.particles
+        n = P.n_own
+        x_old = self.sph.integrator.x0
+        if self.comm is None:
+            return slice(0, n), WholeLayer(P, x_old)
+        rows = layer_rows(P, n, x_old, self._shepard_grid, _SHEPARD_KINDS, self.exchange)
+        return rows, gather_layer(self.comm, P, rows, x_old)
+
+    def _apply_exchange(self, res: ExchangeResult, rows: Any, L: Any) -> tuple[bool, int]:
+        """This rank's share of the exchange: masses, the moves of merged pairs, removals
+        and births. Returns whether rows were removed or appended, and the first new
+        row (whose pressure is not yet set)."""
+        s = self.sph
+        P = s.particles
+        n = P.n_own
         P.m[rows] = res.m[L.mine]
         if res.n_merged:
             # particles that took in a close neighbour moved to the pair's centre of mass
@@ -278,7 +316,6 @@ class CoupledStepper:
             remove = np.zeros(n, dtype=bool)
             remove[rows] = res.remove[L.mine]
             compact(P, remove)
-        # rows from here on are new: their pressure is not yet set
         first_new = P.n
         if n_new:
             gid = P.next_gid + np.arange(n_new, dtype=np.int64)
@@ -287,42 +324,46 @@ class CoupledStepper:
             P.append(res.new_x[own], res.new_u[own], res.new_rho[own], res.new_m[own],
                      res.new_fluid[own].astype(np.int32), FLUID, gid=gid[own])
             P.next_gid = int(gid[-1]) + 1
+        return changed, first_new
+
+    def _merge_light(self, dt: float) -> tuple[int, SolverFailure | None]:
+        """The merge of light particles away from the interface
+        (:func:`~hybrid.coupling.particle_count.merge_light`): the number of merges and,
+        on several ranks without merges, the end-of-step failure found on the way
+        (:meth:`_merge_distributed`)."""
         if self.comm is None:
-            merged = merge_light(P, self.exchange.seg_tree, self.exchange.m0, 1.5 * s.dx)
-            failure = None
-        else:
-            merged, failure = self._merge_distributed(dt)
-        if changed or merged:
-            s.invalidate_neighbours()
-        # the exchange changed masses (and merging positions): volumes m / rho of the
-        # fluid particles for the next step's first stage, and pressures of the new ones
-        # (a merge moves rows: then all, as eos_pass_kind)
-        refresh_fluid_rows(P.n, 0 if merged else first_new, FLUID, P.rho, P.m, P.p, P.V,
-                           P.fluid, P.kind, s.rho0_f, s.c_f, s.gamma_f, s.p_b)
-        self.stats["merged"] += merged + res.n_merged
-        self.stats["merged_close"] += res.n_merged
+            s = self.sph
+            return merge_light(s.particles, self.exchange.seg_tree, self.exchange.m0,
+                               1.5 * s.dx), None
+        return self._merge_distributed(dt)
+
+    def _refresh_rows(self, first: int) -> None:
+        """The exchange changed masses (and merging positions): volumes ``m / rho`` of
+        the fluid particles for the next step's first stage, and pressures of the rows
+        from ``first`` (a merge moves rows: then all, as ``eos_pass_kind``)."""
+        s = self.sph
+        P = s.particles
+        refresh_fluid_rows(P.n, first, FLUID, P.rho, P.m, P.p, P.V, P.fluid, P.kind, s.rho0_f,
+                           s.c_f, s.gamma_f, s.p_b)
+
+    def _end_of_step_checks(self, dt: float, merged: int,
+                            failure: SolverFailure | None) -> None:
+        """Negative masses and particles stuck outside stop the run (on several ranks
+        without merges the checks already travelled with the merge's gather)."""
         if self.comm is None or merged:
             self._raise_first(self._check_outside() or self._check_mass(dt))
         elif failure is not None:
             raise failure
-        self.stats["created"] += n_new
-        self.stats["removed"] += res.n_removed
-        self.stats["exchanged"] += res.prescribed
-        # 5. the outer domain: facet Dirichlet data and the mass it gives up
+
+    def _hand_over(self, p_s: np.ndarray, u_s: np.ndarray, a_s: np.ndarray) -> None:
+        """Per facet the mean of its segments' states as the outer domain's Dirichlet
+        data, and the sum of their ``Delta m`` as the mass it gives up."""
         nf, F = self.n_facets, self.F
         pf, uf, af, dm = facet_data(self.seg_facet, self.per_facet, p_s, u_s,
                                     np.ascontiguousarray(a_s), self.exchange.dm,
                                     np.empty(nf), np.empty((nf, 2)), np.empty((nf, F)),
                                     np.empty((nf, F)))
         self.outer.set_interface(pf, uf, af, dm)
-        t3 = _time.perf_counter()
-        self.outer.advance(dt)
-        tm = self.timers
-        tm["sph"] += t2 - t1
-        tm["coupling"] += (t1 - t0) + (t3 - t2)
-        tm["outer"] += _time.perf_counter() - t3
-        self.t += dt
-        self.step_index += 1
 
     def _merge_distributed(self, dt: float) -> tuple[int, SolverFailure | None]:
         """:func:`merge_light` over ranks (:func:`merge_light_distributed`); returns the
@@ -373,7 +414,7 @@ class CoupledStepper:
         to raise, or None."""
         P = self.sph.particles
         n = P.n_own
-        box = getattr(self.exchange.inside, "box", None)
+        box = self.exchange.inside.box
         if box is not None:  # only rows outside the closed box can be outside the region
             rows = rows_outside_box(P.x, P.kind, n, FLUID, box[0], box[1])
         else:
@@ -411,24 +452,21 @@ class CoupledStepper:
 
     def _alpha_in(self) -> np.ndarray | None:
         """Per segment, the outer domain's volume fractions next to its facet (the
-        composition of what flows into the SPH), or None for an analytic outer flow."""
-        if not hasattr(self.outer, "facet_alpha"):
-            return None
-        return self.outer.facet_alpha()[self.seg_facet]
+        composition of what flows into the SPH), or None (the SPH's own)."""
+        a = self.outer.facet_alpha()
+        return None if a is None else a[self.seg_facet]
 
     def net_inflow(self) -> dict[str, float]:
         """Mass per fluid that entered through the outer domain's open boundaries."""
-        m = self.outer.net_inflow() if hasattr(self.outer, "net_inflow") else np.zeros(self.F)
+        m = self.outer.net_inflow()
         return {name: float(m[k]) for k, name in enumerate(self.fluid_names)}
 
     def on_checkpoint(self) -> None:
-        if hasattr(self.outer, "on_checkpoint"):
-            self.outer.on_checkpoint()
+        self.outer.on_checkpoint()
 
     def restore_last_good(self) -> None:
         self.sph.restore_last_good()
-        if hasattr(self.outer, "restore_last_good"):
-            self.outer.restore_last_good()
+        self.outer.restore_last_good()
 
     def sample(self) -> Sample:
         """This rank's share: its particles (on rank 0 only when the SPH is replicated),
@@ -436,22 +474,19 @@ class CoupledStepper:
         parts = [self.sph.sample()]
         if self.rank != 0 and self.comm is None:
             parts = [Sample.concatenate(parts).take(np.zeros(0, dtype=np.int64))]
-        if hasattr(self.outer, "sample"):
-            parts.append(self.outer.sample())
+        parts.append(self.outer.sample())
         return Sample.concatenate(parts)
 
     def counts(self) -> dict[str, int]:
         c = self.sph.counts()
-        if hasattr(self.outer, "counts"):
-            c["n_cells"] = self.outer.counts()["n_cells"]
+        c["n_cells"] = self.outer.counts()["n_cells"]
         return c
 
     def write_fields(self, directory: Path, index: int) -> None:
         # decomposed: gathered to rank 0 (collective); replicated: rank 0 writes its copy
         if self.rank == 0 or self.comm is not None:
             self.sph.write_fields(directory, index)
-        if hasattr(self.outer, "write_fields"):
-            self.outer.write_fields(directory, index)
+        self.outer.write_fields(directory, index)
 
 
 def min_spacing(x: np.ndarray) -> float:

@@ -36,3 +36,15 @@ def merge_close_reference(cand, x, u, fluid, m, gap, skip):
         merged += found
         if found == 0:
             return merged
+
+
+def transport_velocity_reference(x: np.ndarray, x_old: np.ndarray,
+                                 period: tuple[float, float], dt: float) -> np.ndarray:
+    """NumPy reference of :func:`hybrid.coupling.stepper.transport_velocity` (rows of
+    ``x_old``)."""
+    disp = x[: len(x_old)] - x_old
+    for a in range(2):
+        L = period[a]
+        if L > 0:
+            disp[:, a] -= L * np.round(disp[:, a] / L)
+    return disp / dt

@@ -7,9 +7,12 @@ import pytest
 from mpi4py import MPI
 
 from hybrid.coupling.ghosts import band_lattice, build_ghosts
+from hybrid.coupling.ghosts import ghost_fluid_density, set_ghost_rows
+from hybrid.eos import density
 from hybrid.errors import ConfigError
 from hybrid.scene import Box, Disc, MeshSpec
 from hybrid.vof_fem import mesh as vm
+
 from meshes import disc_hole
 
 pytestmark = pytest.mark.mpi
@@ -100,3 +103,50 @@ def test_full_width_band_has_no_side_ghosts():
     idx, _ = band_lattice(BAND, (0.0, -1.0), (1.0, 1.0), (True, True), DX, H)
     y = -1.0 + (idx[:, 1] + 0.5) * DX
     assert not np.any((y > 0.25) & (y < 0.75))
+
+
+# EOS parameters of two fluids for the kernel tests
+RHO0_K = np.array([1.0, 2.0])
+C_K = np.array([10.0, 14.0])
+GAMMA_K = np.array([7.0, 7.15])
+PB_K = 0.3
+
+
+def test_ghost_fluid_density_equals_argmax_and_eos():
+    rng = np.random.default_rng(0)
+    G = 500
+    a0 = rng.uniform(0, 1, G)
+    a0[:4] = [0.5, 0.0, 1.0, np.nan]
+    alpha = np.column_stack([a0, 1.0 - a0])
+    alpha[4, 1] = np.nan
+    p = PB_K + 0.5 * rng.normal(size=G)
+    fl, rho = ghost_fluid_density(p, alpha, RHO0_K, C_K, GAMMA_K, PB_K, np.empty(G, np.int32),
+                                        np.empty(G))
+    fl_ref = np.argmax(alpha, axis=1).astype(np.int32)  # the stepper's _ghost_fluid
+    rho_ref = np.asarray(density(p, RHO0_K[fl_ref], C_K[fl_ref], GAMMA_K[fl_ref], PB_K), float)
+    assert np.array_equal(fl, fl_ref) and fl[0] == 0 and fl[4] == 1
+    assert np.array_equal(rho, rho_ref)
+    # one fluid
+    fl1, rho1 = ghost_fluid_density(p, np.ones((G, 1)), RHO0_K[:1], C_K[:1], GAMMA_K[:1], PB_K,
+                                          np.empty(G, np.int32), np.empty(G))
+    assert not fl1.any() and np.array_equal(rho1, density(p, RHO0_K[0], C_K[0], GAMMA_K[0], PB_K))
+
+
+def test_set_ghost_rows_equals_fancy_assignment():
+    rng = np.random.default_rng(8)
+    N, G = 900, 120
+    u, fluid = rng.normal(size=(N, 2)), rng.integers(0, 2, N).astype(np.int32)
+    rho, m = rng.uniform(1, 2, N), rng.uniform(1, 2, N)
+    rows = np.arange(10, 10 + G // 2)
+    gi = rng.choice(G, len(rows), replace=False)
+    u_g, fl_g = rng.normal(size=(G, 2)), rng.integers(0, 2, G).astype(np.int32)
+    rho_g = rng.uniform(1, 2, G)
+    area = 0.013
+    ref = [a.copy() for a in (u, fluid, rho, m)]
+    ref[0][rows] = u_g[gi]
+    ref[1][rows] = fl_g[gi]
+    ref[2][rows] = rho_g[gi]
+    ref[3][rows] = ref[2][rows] * area
+    set_ghost_rows(rows, gi, u_g, fl_g, rho_g, area, u, fluid, rho, m)
+    for a, b in zip((u, fluid, rho, m), ref):
+        assert np.array_equal(a, b)

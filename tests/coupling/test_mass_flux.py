@@ -9,6 +9,8 @@ from hybrid.coupling.exchange import InterfaceExchange
 from hybrid.coupling.mass_flux import (cuboid, overlap, predicted_mass,
                                        predicted_mass_reference, prescribed_mass,
                                        prescribed_mass_reference)
+from hybrid.coupling.mass_flux import segment_densities
+from hybrid.eos import density
 
 RNG = np.random.default_rng(7)
 
@@ -181,3 +183,26 @@ def test_inflow_takes_the_donor_composition_outflow_the_sphs():
     np.testing.assert_allclose(ex.dm[top], np.tile(-alpha_s[0] * rho0 * dx * U * dt, (nx, 1)),
                                rtol=1e-14)
     assert res.prescribed == pytest.approx(ex.dm.sum(axis=0), rel=1e-14)
+
+
+# EOS parameters of two fluids for the kernel tests
+RHO0_K = np.array([1.0, 2.0])
+C_K = np.array([10.0, 14.0])
+GAMMA_K = np.array([7.0, 7.15])
+PB_K = 0.3
+
+
+def test_segment_densities_equal_column_stack_of_eos():
+    rng = np.random.default_rng(7)
+    S = 300
+    p_s = PB_K + 0.5 * rng.normal(size=S)
+    for F in (1, 2):
+        ref = np.column_stack([density(p_s, RHO0_K[k], C_K[k], GAMMA_K[k], PB_K) for k in range(F)])
+        out = segment_densities(p_s, RHO0_K[:F], C_K[:F], GAMMA_K[:F], PB_K, np.empty((S, F)))
+        assert np.array_equal(out, ref)
+    # a strided column (the stepper's p_s is a column of the Shepard output)
+    cols = rng.normal(size=(S, 5))
+    cols[:, 0] = p_s
+    out = segment_densities(cols[:, 0], RHO0_K, C_K, GAMMA_K, PB_K, np.empty((S, 2)))
+    assert np.array_equal(out, np.column_stack([density(p_s, RHO0_K[k], C_K[k], GAMMA_K[k], PB_K)
+                                                for k in range(2)]))

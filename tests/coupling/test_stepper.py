@@ -9,9 +9,12 @@ import pytest
 
 from hybrid.coupling.outer import FieldOuter, uniform_outer
 from hybrid.coupling.stepper import min_spacing
+from hybrid.coupling.stepper import refresh_fluid_rows
 from hybrid.coupling.testbed import disc_segments, field_stepper
+from hybrid.eos import pressure as eos_pressure
 from hybrid.scene import Box, Disc, Domain, Fluid, Initial, Regions, Resolution, Scene, Time
 from hybrid.sph.particles import FLUID
+from hybrid.sph.state import eos_pass_kind
 
 
 def make_scene(region, dx, fluids, velocity, fluid="water", lo=(0.0, 0.0), hi=(1.0, 1.0)):
@@ -199,7 +202,8 @@ def test_two_fluids_interface_perpendicular_to_the_boundary():
 
 
 def test_transport_velocity_matches_reference_across_periodic_sides():
-    from hybrid.coupling.stepper import transport_velocity, transport_velocity_reference
+    from coupling.reference import transport_velocity_reference
+    from hybrid.coupling.stepper import transport_velocity
 
     rng = np.random.default_rng(3)
     x_old = rng.random((500, 2)) * [1.0, 2.0]
@@ -228,3 +232,27 @@ def test_volumes_follow_the_exchanged_masses():
     fl = P.fluid[f]
     np.testing.assert_allclose(P.p[f], pressure(P.rho[f], s.rho0_f[fl], s.c_f[fl], s.gamma_f[fl],
                                                 s.p_b), rtol=0, atol=1e-12)
+
+
+# EOS parameters of two fluids for the kernel tests
+RHO0_K = np.array([1.0, 2.0])
+C_K = np.array([10.0, 14.0])
+GAMMA_K = np.array([7.0, 7.15])
+PB_K = 0.3
+
+
+def test_refresh_fluid_rows_equals_the_full_eos_pass():
+    rng = np.random.default_rng(1)
+    n, first = 400, 370
+    fluid = rng.integers(0, 2, n).astype(np.int32)
+    kind = rng.integers(0, 3, n).astype(np.int32)
+    rho = RHO0_K[fluid] * (1 + 0.01 * rng.normal(size=n))
+    m = rng.uniform(0.5, 1.5, n)
+    p = eos_pressure(rho, RHO0_K[fluid], C_K[fluid], GAMMA_K[fluid], PB_K)  # the SPH's final EOS
+    p[first:] = np.nan  # appended rows: no pressure yet
+    V = np.full(n, np.nan)
+    p_ref, V_ref = p.copy(), V.copy()
+    eos_pass_kind(n, 0, rho, m, p_ref, V_ref, fluid, kind, RHO0_K, C_K, GAMMA_K, PB_K)
+    refresh_fluid_rows(n, first, 0, rho, m, p, V, fluid, kind, RHO0_K, C_K, GAMMA_K, PB_K)
+    assert np.array_equal(p, p_ref, equal_nan=True) and np.array_equal(V, V_ref, equal_nan=True)
+    assert np.isfinite(p[first:][kind[first:] == 0]).all()
