@@ -1,9 +1,9 @@
 """A stream through an SPH disc: particle count and spacing at a curved coupled interface.
 
 The set-up of ``tests/coupling/test_stepper.py::test_curved_interface_with_a_crossing_flow``
-(a curved interface with a flow crossing it): an SPH disc whose
-boundary is a regular polygon of ``3 dx`` facets, in a uniform stream ``U`` given by an
-analytic outer flow, ``dx = 1/40``. Particles enter through the upstream half and leave
+(a curved interface with a flow crossing it): an SPH disc whose boundary is a regular
+polygon of ``3 dx`` facets, in a uniform stream ``U`` given by an analytic outer flow,
+``dx = 1/40``. Particles enter through the upstream half and leave
 through the downstream one; 2,000 steps are three flow-through times.
 
 Per step it records the fluid particle count, the SPH mass, the smallest distance

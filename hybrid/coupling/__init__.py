@@ -1,9 +1,13 @@
 """Coupling of an SPH region and a VoF mesh through a patched interface (seed III).
 
-``build(scene, comm) -> CoupledStepper``; modules: ``segments`` and ``ghosts``
-(geometry of the interface), ``shepard`` (SPH -> segments), ``mass_flux`` (eqs.
-(5)–(8)), ``correction`` (delta m**, III.B), ``exchange`` (one step of it), ``outer``
-and ``vof_outer`` (the domain outside the SPH region), ``stepper`` (III.C).
+``build(scene, comm) -> CoupledStepper``. The modules, by what they are responsible for
+(``docs/method/coupling.md``): the interface (``segments``, ``region``), the ghosts
+(``ghosts``), interpolation (``shepard``, ``cell_gradient``), the mass flux of eqs.
+(5)–(8) (``mass_flux``), the columns of the segments (``columns``), the corrective
+increments of III.B (``correction``), every birth, removal and merge of particles
+(``particle_count``), one exchange step in order (``exchange``), the coupled step of
+III.C (``stepper``), the domain outside (``outer``, ``vof_outer``), the parallel layout
+(``decomposition``) and the cell grid of all searches (``cells``).
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ def build(scene: Any, comm: Any = None) -> Any:
     group = scene.regions.coupled
     md = load_mesh(scene.regions.mesh, comm)
     # On several ranks the VoF is distributed (dolfinx, PETSc) and the SPH band is cut
-    # into slabs (hybrid/coupling/decomposition.py); segments and ghost positions come
+    # into slabs (hybrid.coupling.decomposition); segments and ghost positions come
     # from the whole mesh (built on each rank) and are the serial ones.
     whole = md if comm.size == 1 else load_mesh(scene.regions.mesh, MPI.COMM_SELF)
     seg = build_segments(whole, scene.resolution.dx, scene.regions.sph, group)

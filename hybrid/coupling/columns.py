@@ -91,14 +91,12 @@ def column_fronts(cand, col, depth, skip, S):
 
 
 @njit(cache=True)
-def fill_around(dm, p, k, cand, x, fluid, m, m_max, radius, skip, exclude, h, origin, dims,
-                head, nxt):
+def fill_around(dm, p, k, cand, x, fluid, m, m_max, radius, skip, exclude, grid):
     """Give ``dm > 0`` to the candidates of fluid ``k`` within ``radius`` of point ``p``
     that are not full, nearest first, each up to ``m_max[k]`` (``m`` in place); return
     what is left."""
     while dm > 0.0:
-        c = nearest_of_fluid(p, k, cand, x, fluid, skip, radius, True, m, m_max, exclude, h,
-                             origin, dims, head, nxt)
+        c = nearest_of_fluid(p, k, cand, x, fluid, skip, radius, True, m, m_max, exclude, grid)
         if c < 0:
             break
         j = cand[c]

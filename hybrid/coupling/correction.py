@@ -9,62 +9,37 @@ of particles that left the SPH region, the imbalance per segment and fluid is
 and it is imposed as ``delta m**`` so that the SPH mass changes by exactly the mass the
 VoF gives up through the same segments.
 
-Rules (documented reasoning):
+The rules (their reasons and measurements: ``docs/method/coupling.md``, "Corrective
+increments"):
 
-1. *Interface handling* (seed III.B): regular particles carry one fluid, segments carry a
-   continuous ``alpha``. An increment of fluid ``chi`` on a segment with
-   ``alpha_chi < 0.5`` would create a particle of ``chi`` on the wrong side of the
-   discrete interface, so it is moved to the closest segment, in the direction of the
-   interface normal pointing into ``chi`` (the direction along the boundary in which
-   ``alpha_chi`` grows), with ``alpha_chi >= 0.5``. Without any such segment it stays.
-2. *Target*: the seed's "nearest eligible particle". The *column* of a segment and fluid
-   ``chi`` is its particles of ``chi`` whose projection on the interface falls on the
-   segment, in order of depth; the *front* is the first. Inflow fills the column's
-   particles up to the nominal mass ``m_max = m_0 = rho_0 dx^d`` in that order (the front
-   first, then a particle behind it that is not yet full); outflow drains the front, and
-   a front drained below ``m_min`` is removed (its rest waits in ``pending``). Keeping
-   every particle at most ``m_0`` keeps the resolution uniform: in a uniform inflow a
-   front grows from nearly nothing to ``m_0`` while it travels about ``dx``, so the
-   created rows are ``dx`` apart, like the lattice. Filling past a full front matters
-   where the flow crosses the boundary obliquely (a curved interface): a front that
-   slides tangentially out of its column before it is full would otherwise carry its
-   deficit into the interior for good, and the particle count then creeps up at a
-   constant mass (measured on the disc of ``tests/coupling/test_stepper.py``: the count
-   of the two halves of the steady run 1.6-3.2 % apart with the front alone, 0.4 % with
-   the column filled; docs/method/coupling.md).
-3. *Around the segment, then creation*: what the columns cannot take (all columns first,
-   then the rests segment by segment, so that at a straight interface no column hands
-   its rest to a neighbour that has not yet filled itself) fills the particles of
-   ``chi`` within ``radius`` (2 dx) of the segment's midpoint that are not full, nearest
-   first; outflow a column cannot give is taken from the nearest particles there. What
-   is still left is *born*: a particle of fluid ``chi`` of at most ``m_0`` on the
-   segment, half its cuboid height inside the SPH region (its cuboid touches the
-   boundary, the state eq. (8) assumes), with the segment's velocity and phase density,
-   when the rest reaches ``m_create`` (0.1 m_0; else it waits in ``pending``) and the
-   birth crowds nobody: the column's front (of either fluid) is at least ``clearance``
-   (0.6 dx) deep, and (:func:`~hybrid.coupling.spacing.crowded`) no particle of either
-   fluid lies within ``clearance`` of the midpoint nor within ``gap`` (0.5 dx) of the
-   new centre. (The depth alone misses particles of neighbouring columns; the distance
-   alone lets a lattice sliding along the interface, its front 0.5 dx deep but 0.35 dx
-   to the side, spawn a row of light particles.) A rest below ``m_min`` skips all this
-   and goes to the column's front (or waits): too little to matter for the spacing, and
-   it keeps a full lattice sliding along the interface as it was. Otherwise the
-   particle it would crowd takes the mass and hands its excess over later (rule 5); if
-   that one is of the other fluid, the nearest particle of ``chi`` within ``radius``
-   does, and without one the mass waits. Pending mass is counted as SPH mass in the
-   bookkeeping (:func:`pending_mass`), so the balance is exact at every step.
-4. *Removal*: an outflowing boundary particle shrinks by what crosses (eq. (8)); it is
-   removed once its mass is below ``m_min`` (its rest enters the imbalance), or when it
-   is more than ``dx`` outside the region (then the next row takes its mass).
-   Negative remainders with nobody to drain wait in ``pending``.
-5. *Excess*: a particle heavier than ``m_0`` by at least ``m_min`` keeps ``m_0``; its
-   excess fills the particles around it that are not full, and the rest is born on its
-   column's segment when that crowds nobody (:func:`split_excess`), else it stays for a
-   later step. A smaller excess stays until it has grown to ``m_min``.
-6. *Close pairs*: two particles of one fluid near the interface closer than ``gap``
-   merge (:func:`~hybrid.coupling.spacing.merge_close`; mass and momentum conserved),
-   so that no two particles come closer than ``dx / 2``, the required spacing
-   requirement. Rules 3, 5 and 6 and the reasons for them: :mod:`hybrid.coupling.spacing`.
+1. *Interface handling* (seed III.B, :func:`redistribute`): regular particles carry one
+   fluid, segments carry a continuous ``alpha``. An increment of fluid ``chi`` on a
+   segment with ``alpha_chi < 0.5`` would create a particle of ``chi`` on the wrong side
+   of the discrete interface, so it is moved to the closest segment, in the direction
+   of the interface normal pointing into ``chi`` (the direction along the boundary in
+   which ``alpha_chi`` grows), with ``alpha_chi >= 0.5``. Without any such segment it
+   stays.
+2. *Target* (:func:`place_increments`): the seed's "nearest eligible particle". Inflow
+   fills the particles of the segment's column (:mod:`hybrid.coupling.columns`) up to
+   the nominal mass ``m_max = m_0 = rho_0 dx^d`` in depth order (the front first, then
+   a particle behind it that is not yet full); outflow drains the front. Keeping every
+   particle at most ``m_0`` keeps the resolution uniform: in a uniform inflow a front
+   grows from nearly nothing to ``m_0`` while it travels about ``dx``, so the created
+   rows are ``dx`` apart, like the lattice; filling past a full front keeps a front
+   that slides tangentially out of its column (an oblique flow) from carrying its
+   deficit into the interior.
+3. *Around the segment*: what the columns cannot take (all columns first, then the
+   rests segment by segment, so that at a straight interface no column hands its rest
+   to a neighbour that has not yet filled itself) fills the particles of ``chi`` within
+   ``radius`` (2 dx) of the segment's midpoint that are not full, nearest first;
+   outflow a column cannot give is taken from the nearest particles there. A rest below
+   ``m_min`` skips this and goes to the column's front (or waits): too little to matter
+   for the spacing, and it keeps a full lattice sliding along the interface as it was.
+   What is still left is born or waits (:func:`~hybrid.coupling.particle_count.birth`).
+
+Pending mass is counted as SPH mass in the bookkeeping (:func:`pending_mass`), so the
+balance is exact at every step. Removals, births, the excess of heavy particles and the
+merges are the particle-count rules of :mod:`hybrid.coupling.particle_count`.
 """
 
 from __future__ import annotations
@@ -129,47 +104,12 @@ def redistribute(imbalance, alpha_s, r_s, t_s, neighbours_radius):
 
 
 @njit(cache=True)
-def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
-                     m_create, r_s, n_s, dx, clearance, gap, radius, grid, create_seg,
-                     create_fluid, create_mass, drained):
-    r"""Rules 2–4 per segment ``s`` and fluid ``k``; return the number of particles to create.
-
-    The column of ``(s, k)`` is its candidates of fluid ``k`` in depth order (ties in
-    candidate order); the *front* is the first. ``dm = imbalance + pending``:
-
-    - ``dm > 0``: the column's particles fill up to ``m_max`` in depth order (the
-      nearest eligible particles: not yet full); a rest below ``m_min`` goes to the
-      column's front (or waits); a larger one fills the particles of fluid ``k``
-      within ``radius`` of the midpoint ``r_s`` that are not full, nearest first
-      (:func:`~hybrid.coupling.spacing.fill_around`). The rest is born on the segment
-      (a new particle of at most ``m_max``; beyond, or below ``m_create``, it waits in
-      ``pending``) unless the birth would crowd a particle (the column's front, of either
-      fluid, less than ``clearance`` deep, or :func:`~hybrid.coupling.spacing.crowded`:
-      a particle of either fluid within ``clearance`` of the midpoint or ``gap`` of the
-      new centre); then the front or the nearest
-      crowded particle takes it and hands its excess over later (:func:`split_excess`),
-      or, if it is of the other fluid, the nearest particle of fluid ``k`` within
-      ``radius`` (without one it waits);
-    - ``dm < 0``: the front is drained, then (what it could not give) the nearest
-      particles of fluid ``k`` within ``radius`` of ``r_s``; a particle drained below
-      ``m_min`` is flagged in ``drained`` (the caller removes it) and its rest waits in
-      ``pending``; with nobody to drain the increment waits.
-
-    The columns are filled (and their fronts drained) for every segment first, and the
-    rests placed after, segment by segment.
-
-    ``grid = (h, origin, dims, head, nxt)`` is the candidates' cell grid
-    (:func:`~hybrid.coupling.spacing.candidate_grid`, ``h >= radius, clearance, gap``).
-    ``m`` is updated in place; creations go to ``create_seg/fluid/mass``.
-    """
+def fill_columns(imbalance, pending, cand, fluid, m, m_min, m_max, ptr, order, drained):
+    """Phase 1 of :func:`place_increments`: ``dm = imbalance + pending`` of each
+    ``(s, k)`` fills its column's particles up to ``m_max`` in depth order, or (``dm <
+    0``) drains its front (:func:`~hybrid.coupling.particle_count.drain`). Returns the
+    rests; ``pending`` is emptied, a drained front's rest waits in it."""
     S, F = imbalance.shape
-    h, origin, dims, head, nxt = grid
-    n_new = 0
-    ptr, order = column_order(cand, col, depth, fluid, drained, S, F)
-    # first every column takes what it can, then the rests are placed: a rest that
-    # fills particles around its segment must not reach a column before that column has
-    # filled itself (at a straight interface every column would then hand its rest to
-    # its neighbour in the order of the segments)
     rest = np.zeros((S, F))
     for s in range(S):
         for k in range(F):
@@ -193,6 +133,20 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
                 if g1 > g0:
                     dm = drain(dm, order[g0], cand, m, m_min[k], drained, pending, s, k)
                 rest[s, k] = dm
+    return rest
+
+
+@njit(cache=True)
+def place_rests(rest, pending, cand, x, col, depth, fluid, m, m_min, m_max, m_create, r_s,
+                n_s, dx, clearance, gap, radius, grid, ptr, order, create_seg, create_fluid,
+                create_mass, drained):
+    """Phase 2 of :func:`place_increments`, segment by segment: outflow left drains the
+    nearest particles around the midpoint; inflow below ``m_min`` goes to the front (or
+    waits), a larger one fills the particles around
+    (:func:`~hybrid.coupling.columns.fill_around`) and what is left is born or waits
+    (:func:`~hybrid.coupling.particle_count.birth`). Returns the number of births."""
+    S, F = rest.shape
+    n_new = 0
     front, front_d = column_fronts(cand, col, depth, drained, S)
     for s in range(S):
         for k in range(F):
@@ -201,7 +155,7 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
                 # outflow the column could not give: the nearest particles around give it
                 while dm < 0.0:
                     c = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, radius, False,
-                                         m, m_max, -1, h, origin, dims, head, nxt)
+                                         m, m_max, -1, grid)
                     if c < 0:
                         break
                     dm = drain(dm, c, cand, m, m_min[k], drained, pending, s, k)
@@ -217,14 +171,61 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
                 else:
                     pending[s, k] += dm
                 continue
-            dm = fill_around(dm, r_s[s], k, cand, x, fluid, m, m_max, radius, drained, -1, h,
-                             origin, dims, head, nxt)
+            dm = fill_around(dm, r_s[s], k, cand, x, fluid, m, m_max, radius, drained, -1, grid)
             if dm <= 0.0:
                 continue
             n_new = birth(s, k, dm, front[s], front_d[s], cand, x, fluid, drained, m, m_max,
-                          m_create, r_s, n_s, dx, clearance, gap, radius, h, origin, dims,
-                          head, nxt, pending, create_seg, create_fluid, create_mass, n_new)
+                          m_create, r_s, n_s, dx, clearance, gap, radius, grid, pending,
+                          create_seg, create_fluid, create_mass, n_new)
     return n_new
+
+
+@njit(cache=True)
+def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
+                     m_create, r_s, n_s, dx, clearance, gap, radius, grid, create_seg,
+                     create_fluid, create_mass, drained):
+    r"""Rules 2 and 3 (module docstring) and the births, per segment ``s`` and fluid ``k``;
+    return the number of births.
+
+    The column of ``(s, k)`` is its candidates of fluid ``k`` in depth order (ties in
+    candidate order); the *front* is the first. ``dm = imbalance + pending``:
+
+    - ``dm > 0``: the column's particles fill up to ``m_max`` in depth order (the
+      nearest eligible particles: not yet full); a rest below ``m_min`` goes to the
+      column's front (or waits); a larger one fills the particles of fluid ``k``
+      within ``radius`` of the midpoint ``r_s`` that are not full, nearest first
+      (:func:`~hybrid.coupling.columns.fill_around`). The rest is born on the segment
+      (a new particle of at most ``m_max``; beyond, or below ``m_create``, it waits in
+      ``pending``) unless the birth would crowd a particle (the column's front, of either
+      fluid, less than ``clearance`` deep, or :func:`~hybrid.coupling.particle_count.crowded`:
+      a particle of either fluid within ``clearance`` of the midpoint or ``gap`` of the
+      new centre); then the front or the nearest
+      crowded particle takes it and hands its excess over later
+      (:func:`~hybrid.coupling.particle_count.split_excess`),
+      or, if it is of the other fluid, the nearest particle of fluid ``k`` within
+      ``radius`` (without one it waits);
+    - ``dm < 0``: the front is drained, then (what it could not give) the nearest
+      particles of fluid ``k`` within ``radius`` of ``r_s``; a particle drained below
+      ``m_min`` is flagged in ``drained`` (the caller removes it) and its rest waits in
+      ``pending``; with nobody to drain the increment waits.
+
+    Two phases: the columns are filled (and their fronts drained) for every segment
+    first (:func:`fill_columns`), and the rests placed after, segment by segment
+    (:func:`place_rests`): a rest that fills particles around its segment must not reach
+    a column before that column has filled itself (at a straight interface every column
+    would then hand its rest to its neighbour in the order of the segments).
+
+    ``grid = (h, origin, dims, order, start)`` is the candidates' cell grid
+    (:func:`~hybrid.coupling.cells.candidate_grid`, ``h >= radius, clearance, gap``).
+    ``m`` is updated in place; creations go to ``create_seg/fluid/mass``.
+    """
+    S, F = imbalance.shape
+    ptr, order = column_order(cand, col, depth, fluid, drained, S, F)
+    rest = fill_columns(imbalance, pending, cand, fluid, m, m_min, m_max, ptr, order,
+                        drained)
+    return place_rests(rest, pending, cand, x, col, depth, fluid, m, m_min, m_max, m_create,
+                       r_s, n_s, dx, clearance, gap, radius, grid, ptr, order, create_seg,
+                       create_fluid, create_mass, drained)
 
 
 def pending_mass(pending: np.ndarray) -> np.ndarray:

@@ -1,4 +1,4 @@
-r"""The SPH band of a coupled run decomposed over MPI ranks.
+r"""The SPH band of a coupled run decomposed over MPI ranks .
 
 The particles are cut into slabs (:class:`~hybrid.sph.decomposition.Slabs`) across the
 SPH region's longer extent, the axis along which a band such as the Kelvin–Helmholtz

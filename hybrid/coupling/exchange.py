@@ -14,8 +14,8 @@ row (8), applied; particles whose new position left the SPH region, or whose mas
 below ``m_min``, removed (their mass enters the imbalance); the imbalance moved off
 segments of the wrong fluid (III.B) and placed as ``delta m**`` (columns, then around
 the segments, then births that crowd nobody); close pairs of one fluid merged; particles
-grown past ``m_max`` handing their excess over (rules 2–6 of
-:mod:`hybrid.coupling.correction`).
+grown past ``m_max`` handing their excess over (:mod:`hybrid.coupling.correction`,
+:mod:`hybrid.coupling.particle_count`; ``docs/method/coupling.md``).
 """
 
 from __future__ import annotations
@@ -25,13 +25,12 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from hybrid.coupling.cells import candidate_grid
+from hybrid.coupling.cells import PointGrid, all_lists, candidate_grid
 from hybrid.coupling.columns import columns
 from hybrid.coupling.correction import pending_mass, place_increments, redistribute
 from hybrid.coupling.mass_flux import boundary_exchange, prescribed_mass
 from hybrid.coupling.particle_count import (merge_close, new_particles, remove_leaving,
                                             split_excess)
-from hybrid.coupling.proximity import PointGrid, all_lists
 
 
 @dataclass
@@ -76,7 +75,7 @@ class InterfaceExchange:
         smallest birth from inflow, as fractions of ``m0``.
     clearance_frac, gap_frac : a birth crowds a particle within ``clearance`` of the
         segment's midpoint or ``gap`` of its centre; pairs closer than ``gap`` merge
-        (fractions of ``dx``; :mod:`hybrid.coupling.spacing`).
+        (fractions of ``dx``; :mod:`hybrid.coupling.particle_count`).
     fill_radius_frac : rests fill (and unmet outflow drains) the particles within this
         radius of a segment's midpoint, excess those within it of the heavy particle.
     merge_close_pairs : merge two candidates of one fluid closer than ``gap``

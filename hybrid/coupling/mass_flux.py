@@ -107,7 +107,7 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
     reach : largest depth of a boundary particle.
     seg_ptr, seg_idx : the segments candidate ``c`` may touch,
         ``seg_idx[seg_ptr[c]:seg_ptr[c+1]]`` in ascending order (a superset of those it
-        overlaps within ``reach``; :func:`hybrid.coupling.proximity.all_lists` for all).
+        overlaps within ``reach``; :func:`hybrid.coupling.cells.all_lists` for all).
     dm_star : (C,) out; share : (S, F) out (accumulated).
     """
     S = r_s.shape[0]
@@ -160,16 +160,3 @@ def segment_densities(p_s, rho0_f, c_f, gamma_f, p_b, out):
         for k in range(out.shape[1]):
             out[s, k] = density(p_s[s], rho0_f[k], c_f[k], gamma_f[k], p_b)
     return out
-
-
-
-def prescribed_mass_reference(alpha_s, rho_s, u_s, n_s, area_s, dt):
-    """NumPy reference of :func:`prescribed_mass`."""
-    un = np.einsum("sd,sd->s", u_s, n_s)
-    return -alpha_s * rho_s * (area_s * un * dt)[:, None]
-
-
-def predicted_mass_reference(x, ut, rho, a, l, r_s, n_s, dt):
-    """NumPy reference of eq. (8) for arrays of particles against one segment."""
-    gap = np.maximum((r_s - x) @ n_s - 0.5 * l, 0.0)
-    return -rho * a * ((ut @ n_s) * dt - gap)

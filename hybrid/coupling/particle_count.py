@@ -76,7 +76,7 @@ def merge_close(cand, x, u, fluid, m, gap, skip, h):
     merged = 0
     g2 = gap * gap
     while True:
-        origin, dims, head, nxt = candidate_grid(cand, x, h)
+        origin, dims, c_order, c_start = candidate_grid(cand, x, h)
         found = 0
         for a in range(cand.shape[0]):
             if skip[a]:
@@ -89,15 +89,15 @@ def merge_close(cand, x, u, fluid, m, gap, skip, h):
             cy = min(int((x[i, 1] - origin[1]) / h), dims[1] - 1)
             for ix in range(max(cx - 1, 0), min(cx + 2, dims[0])):
                 for iy in range(max(cy - 1, 0), min(cy + 2, dims[1])):
-                    b = head[ix * dims[1] + iy]
-                    while b >= 0:
+                    g = ix * dims[1] + iy
+                    for q in range(c_start[g], c_start[g + 1]):
+                        b = c_order[q]
                         j = cand[b]
                         if b != a and not skip[b] and fluid[j] == k:
                             d2 = (x[j, 0] - x[i, 0]) ** 2 + (x[j, 1] - x[i, 1]) ** 2
                             if d2 < best_d or (d2 == best_d and best >= 0 and b < best):
                                 best_d = d2
                                 best = b
-                        b = nxt[b]
             if best < 0:
                 continue
             # the lighter one goes; on equal masses the later candidate
@@ -355,8 +355,7 @@ def compact(P: Any, remove: np.ndarray) -> None:
 
 # ---------------------------------------------------------------------- births
 @njit(cache=True)
-def crowded(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance, gap, h,
-            origin, dims, head, nxt):
+def crowded(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance, gap, grid):
     """The particle that a birth of fluid ``k`` and mass ``born`` on segment ``s`` would
     crowd, as an index into ``cand``; -1 if none.
 
@@ -366,22 +365,20 @@ def crowded(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance,
     height ``born / m_max dx`` inside (``n_s`` points out of the SPH). The nearest
     such. (Any fluid: where the two fluids meet the boundary, a birth next to a
     particle of the other fluid makes close pairs no merge can undo.)"""
-    b = nearest_of_fluid(r_s[s], -1, cand, x, fluid, skip, clearance, False, m, m_max, -1, h,
-                         origin, dims, head, nxt)
+    b = nearest_of_fluid(r_s[s], -1, cand, x, fluid, skip, clearance, False, m, m_max, -1, grid)
     if b >= 0:
         return b
     half = 0.5 * born / m_max[k] * dx
     p = np.empty(2)
     p[0] = r_s[s, 0] - n_s[s, 0] * half
     p[1] = r_s[s, 1] - n_s[s, 1] * half
-    return nearest_of_fluid(p, -1, cand, x, fluid, skip, gap, False, m, m_max, -1, h, origin,
-                            dims, head, nxt)
+    return nearest_of_fluid(p, -1, cand, x, fluid, skip, gap, False, m, m_max, -1, grid)
 
 
 @njit(cache=True)
 def birth(s, k, dm, front, front_d, cand, x, fluid, drained, m, m_max, m_create, r_s, n_s,
-          dx, clearance, gap, radius, h, origin, dims, head, nxt, pending, create_seg,
-          create_fluid, create_mass, n_new):
+          dx, clearance, gap, radius, grid, pending, create_seg, create_fluid, create_mass,
+          n_new):
     """The rest ``dm > 0`` of fluid ``k`` on segment ``s`` that no particle around could
     take: born (``min(dm, m_max)``, from ``m_create``; the rest waits in ``pending``)
     unless the birth would crowd a particle (the column's ``front`` less than
@@ -394,11 +391,11 @@ def birth(s, k, dm, front, front_d, cand, x, fluid, drained, m, m_max, m_create,
         b = front
     else:
         b = crowded(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
-                    clearance, gap, h, origin, dims, head, nxt)
+                    clearance, gap, grid)
     if b >= 0 and fluid[cand[b]] != k:
         # crowded by another fluid: the nearest particle of this one takes it
         b = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, radius, False, m,
-                             m_max, -1, h, origin, dims, head, nxt)
+                             m_max, -1, grid)
         if b < 0:
             pending[s, k] += dm
             return n_new
@@ -425,12 +422,11 @@ def split_excess(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s, dx, clea
     The excess fills the particles of their fluid within ``radius`` that are not full,
     nearest first; the rest (at most ``m_max``; from ``m_min``, the lightest particle
     kept) is born on their column's segment when the birth crowds nobody (that column's
-    front at least ``clearance`` deep, and :func:`~hybrid.coupling.spacing.crowded`) and
+    front at least ``clearance`` deep, and :func:`crowded`) and
     nothing was born there this step (``born[s, k]``, updated), and stays on the
     particle otherwise. Candidates flagged in ``skip`` take no part. Returns the number
     of births (to ``excess_seg/fluid/mass``).
     """
-    h, origin, dims, head, nxt = grid
     front, front_d = column_fronts(cand, col, depth, skip, r_s.shape[0])
     n = 0
     for c in range(cand.shape[0]):
@@ -439,13 +435,13 @@ def split_excess(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s, dx, clea
         if skip[c] or m[i] - m_max[k] < m_min[k]:
             continue
         excess = fill_around(m[i] - m_max[k], x[i], k, cand, x, fluid, m, m_max, radius,
-                             skip, i, h, origin, dims, head, nxt)
+                             skip, i, grid)
         m[i] = m_max[k]
         s = col[c]
         out = min(excess, m_max[k])
         if (excess >= m_min[k] and s >= 0 and not born[s, k] and front_d[s] >= clearance
                 and crowded(s, k, out, cand, x, fluid, skip, m, m_max, r_s, n_s, dx,
-                            clearance, gap, h, origin, dims, head, nxt) < 0):
+                            clearance, gap, grid) < 0):
             excess_seg[n] = s
             excess_fluid[n] = k
             excess_mass[n] = out

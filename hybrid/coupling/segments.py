@@ -1,4 +1,4 @@
-"""Boundary segments of the coupled interface (seed III, docs/method/coupling.md).
+"""Boundary segments of the coupled interface (seed III; ``docs/method/coupling.md``).
 
 Every facet of the mesh's coupled group is split into ``k = |facet| / dx`` equal
 segments of length ``dx``; in 2D a segment's area is ``A_s = dx^(d-1) = dx``. Each

@@ -13,7 +13,7 @@ lattice; along the interface, tangentially only, since particles are on one side
 
 The fast path bins the particles into cells of size ``H`` (periodic directions wrap)
 and visits the 3x3 neighbouring cells of each target in a ``prange`` loop; the NumPy
-:func:`shepard_reference` is the all-pairs formula it is tested against. The
+all-pairs formula in the tests' references is what it is tested against. The
 fast kernel takes the shape function as an argument, so numba compiles it per process
 (about 2 s) instead of caching it.
 """
@@ -25,7 +25,7 @@ from typing import Callable
 import numpy as np
 from numba import njit, prange
 
-from hybrid.eos import pressure
+from hybrid.coupling.cells import bin_points
 
 try:  # the SPH kernels are the single source of truth when present
     from hybrid.sph.kernels import quintic_w
@@ -45,30 +45,6 @@ except ImportError:  # pragma: no cover - only before hybrid.sph.kernels exists
         return w
 
 Shape = Callable[[float], float]
-
-
-@njit(cache=True)
-def _bin_particles(x, lo, ncell, h_cell):
-    """Counting sort of particles into a grid: (order, start) with cell c's particles
-    ``order[start[c]:start[c+1]]``; cell of particle ``(ix, iy) -> ix * ny + iy``."""
-    n = x.shape[0]
-    nx, ny = ncell[0], ncell[1]
-    cell = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        ix = min(max(int((x[i, 0] - lo[0]) / h_cell[0]), 0), nx - 1)
-        iy = min(max(int((x[i, 1] - lo[1]) / h_cell[1]), 0), ny - 1)
-        cell[i] = ix * ny + iy
-    start = np.zeros(nx * ny + 1, dtype=np.int64)
-    for i in range(n):
-        start[cell[i] + 1] += 1
-    for c in range(nx * ny):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    order = np.empty(n, dtype=np.int64)
-    for i in range(n):
-        order[fill[cell[i]]] = i
-        fill[cell[i]] += 1
-    return order, start
 
 
 @njit(parallel=True)  # not cached: numba cannot cache a function taking a kernel
@@ -168,7 +144,7 @@ def shepard(targets: np.ndarray, x: np.ndarray, values: np.ndarray, volumes: np.
         inside = np.all((x >= lo - 1e-12 * size) & (x <= hi + 1e-12 * size))
         if not inside:
             raise ValueError("shepard: particles outside box")
-    order, start = _bin_particles(x, lo, ncell, h_cell)
+    order, start = bin_points(x, np.arange(len(x)), lo, h_cell, ncell)
     out = np.empty((len(targets), vals.shape[1]))
     wsum = np.empty(len(targets))
     _shepard_binned(targets, x, vals, vol, float(H), w, lo, ncell, h_cell, per, order, start,
@@ -176,57 +152,17 @@ def shepard(targets: np.ndarray, x: np.ndarray, values: np.ndarray, volumes: np.
     return (out[:, 0] if scalar else out), wsum
 
 
-def shepard_reference(targets: np.ndarray, x: np.ndarray, values: np.ndarray,
-                      volumes: np.ndarray, H: float, w: Shape = quintic_w,
-                      period: tuple[float, float] = (0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
-    """All-pairs NumPy Shepard interpolation (the slow reference of :func:`shepard`)."""
-    targets = np.asarray(targets, float)
-    x = np.asarray(x, float)
-    vals = np.asarray(values, float)
-    scalar = vals.ndim == 1
-    vals = vals.reshape(len(x), -1)
-    d = targets[:, None, :] - x[None, :, :]
-    for a in range(2):
-        if period[a] > 0:
-            d[..., a] -= period[a] * np.rint(d[..., a] / period[a])
-    q = np.linalg.norm(d, axis=-1) / H
-    wq = np.vectorize(w, otypes=[float])(q) * (q < 1.0)
-    weights = wq * np.asarray(volumes, float)[None, :]
-    s = weights.sum(axis=1)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        out = np.where(s[:, None] > 0, weights @ vals / s[:, None], np.nan)
-    return (out[:, 0] if scalar else out), s
-
-
-
 @njit(cache=True)
-def _bin_rows(x, rows, lo, hi, tol, ncell, h_cell):
-    """:func:`_bin_particles` over the particles ``rows`` (ascending; ``order`` holds
-    particle indices). Also returns how many of them lie outside
-    ``[lo - tol, hi + tol]``."""
-    nx, ny = ncell[0], ncell[1]
-    R = rows.shape[0]
-    cell = np.empty(R, dtype=np.int64)
-    start = np.zeros(nx * ny + 1, dtype=np.int64)
+def _count_outside(x, rows, lo, hi, tol):
+    """How many of the particles ``rows`` lie outside ``[lo - tol, hi + tol]``."""
     outside = 0
-    for a in range(R):
+    for a in range(rows.shape[0]):
         i = rows[a]
         for d in range(2):
             if x[i, d] < lo[d] - tol[d] or x[i, d] > hi[d] + tol[d]:
                 outside += 1
                 break
-        ix = min(max(int((x[i, 0] - lo[0]) / h_cell[0]), 0), nx - 1)
-        iy = min(max(int((x[i, 1] - lo[1]) / h_cell[1]), 0), ny - 1)
-        cell[a] = ix * ny + iy
-        start[cell[a] + 1] += 1
-    for c in range(nx * ny):
-        start[c + 1] += start[c]
-    fill = start[:-1].copy()
-    order = np.empty(R, dtype=np.int64)
-    for a in range(R):
-        order[fill[cell[a]]] = rows[a]
-        fill[cell[a]] += 1
-    return order, start, outside
+    return outside
 
 
 @njit(cache=True)  # serial (little work: see nearest_d2)
@@ -315,10 +251,10 @@ def shepard_particles(targets: np.ndarray, rows: np.ndarray, x: np.ndarray, u: n
     (:func:`shepard` takes any).
 
     The same sums in the same order as :func:`shepard` on those particles' values
-    (:func:`segment_values_reference`), without gathering them first. ``rows`` may
+    (tested against gathering them first), without gathering them. ``rows`` may
     leave out particles farther than ``H`` from every target (minimum image): they
     add nothing to any sum, so the result does not change
-    (:meth:`hybrid.coupling.proximity.PointGrid.rows` finds the others).
+    (:meth:`hybrid.coupling.cells.PointGrid.rows` finds the others).
 
     ``grid``: :func:`shepard_grid` of ``box, H, period``, if already computed.
 
@@ -331,27 +267,13 @@ def shepard_particles(targets: np.ndarray, rows: np.ndarray, x: np.ndarray, u: n
     if grid is None:
         grid = shepard_grid(box, H, period)
     lo, hi, tol, ncell, h_cell, per = grid
-    order, start, outside = _bin_rows(x, np.asarray(rows, dtype=np.int64), lo, hi, tol,
-                                      ncell, h_cell)
-    if outside:
+    rows = np.asarray(rows, dtype=np.int64)
+    if _count_outside(x, rows, lo, hi, tol):
         raise ValueError("shepard: particles outside box")
+    at, start = bin_points(x, rows, lo, h_cell, ncell)
+    order = rows[at]
     out = np.empty((len(targets), 3 + int(n_fluids)))
     wsum = np.empty(len(targets))
     _shepard_states(targets, x, u, p, V, fluid, float(H), lo, ncell, h_cell, per, order,
                     start, out, wsum)
     return out, wsum
-
-
-def segment_values_reference(n, x, u, rho, m, fluid, kind, kinds, rho0_f, c_f, gamma_f, p_b,
-                             F):
-    """The particles of ``kinds`` in ``[0, n)`` as Shepard inputs, by NumPy masks:
-    positions, values ``[p, u_x, u_y, one-hot alpha]`` with ``p`` from the EOS of ``rho``,
-    and volumes ``m / rho`` (the slow reference of :func:`shepard_particles`'s inputs)."""
-    use = np.isin(kind[:n], kinds)
-    fl = fluid[:n][use]
-    onehot = np.zeros((len(fl), F))
-    onehot[np.arange(len(fl)), fl] = 1.0
-    r = rho[:n][use]
-    p = pressure(r, rho0_f[fl], c_f[fl], gamma_f[fl], p_b)
-    vals = np.column_stack([p, u[:n][use], onehot])
-    return x[:n][use], vals, m[:n][use] / r

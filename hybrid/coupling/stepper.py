@@ -26,13 +26,13 @@ from typing import Any
 import numpy as np
 from numba import njit
 
+from hybrid.coupling.cells import PointGrid, periodic_images
 from hybrid.coupling.decomposition import WholeLayer, gather_layer, layer_rows
 from hybrid.coupling.exchange import ExchangeResult, InterfaceExchange
 from hybrid.coupling.ghosts import ghost_fluid_density, set_ghost_rows
 from hybrid.coupling.mass_flux import segment_densities
 from hybrid.coupling.outer import Outer, facet_data
 from hybrid.coupling.particle_count import compact, merge_light, merge_light_distributed
-from hybrid.coupling.proximity import PointGrid, periodic_images
 from hybrid.coupling.region import as_inside, rows_outside_box
 from hybrid.coupling.shepard import shepard_grid, shepard_particles
 from hybrid.eos import density, pressure

@@ -2,7 +2,7 @@
 
 - Ghost states: ``p, u, alpha`` at a ghost from the VoF cell that holds it, with a
   linear reconstruction ``f_c + grad f_c . (x - x_c)`` (least-squares cell gradients of
-  the VoF's own operator), not the bare cell value (docs/method/coupling.md).
+  the VoF's own operator), not the bare cell value (``docs/method/coupling.md``, "Ghosts").
 - Interface data: each coupled facet gets the mean of its segments' Shepard states as
   Dirichlet ``p, u, alpha`` (``VoFSolver.set_dirichlet``).
 

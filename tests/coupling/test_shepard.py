@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from numba import njit
 
-from hybrid.coupling.shepard import quintic_w, shepard, shepard_reference
+from coupling.reference import shepard_reference
+from hybrid.coupling.shepard import quintic_w, shepard
 
 DX = 1.0 / 40
 H = 3 * DX
@@ -123,8 +124,9 @@ def test_periodic_needs_a_box():
 def test_shepard_particles_matches_gathered_values(F, period):
     """Straight from particle arrays (kinds filtered, p and V as stored) equals the
     gather-then-interpolate path bit for bit, and the all-pairs reference to round-off."""
-    from hybrid.coupling.proximity import PointGrid, periodic_images
-    from hybrid.coupling.shepard import segment_values_reference, shepard_particles
+    from hybrid.coupling.cells import PointGrid, periodic_images
+    from coupling.reference import segment_values_reference
+    from hybrid.coupling.shepard import shepard_particles
     from hybrid.eos import pressure
 
     rng = np.random.default_rng(5)

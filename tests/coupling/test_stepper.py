@@ -99,7 +99,7 @@ def test_curved_interface_with_a_crossing_flow(steps):
         spacing = min(spacing, min_spacing(P.x[: P.n][fl]))
     assert st.stats["created"] > 20 and st.stats["removed"] > 20
     # no particle closer than dx/2 to another, at any step: births that would crowd one
-    # are not made and close pairs at the interface merge (spacing.py; without the merge
+    # are not made and close pairs at the interface merge (particle_count.py; without the merge
     # particles of at least m0/2 came within 0.27 dx, docs/method/coupling.md)
     assert spacing >= 0.5 * dx * (1 - 1e-12)
     assert abs(sum(st.mass().values()) - m0) / m0 <= 1e-10

@@ -1,10 +1,13 @@
-"""The segment-proximity grid against all pairs and against the KD-tree it replaces."""
+"""The cell grid: the segment grid against all pairs and the KD-tree, the candidates'
+nearest search against brute force."""
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from hybrid.coupling.proximity import PointGrid, nearest_d2_reference
+from coupling.layouts import interface, near_interface
+from coupling.reference import nearest_d2_reference
+from hybrid.coupling.cells import PointGrid, candidate_grid, nearest_of_fluid
 
 
 def kh_like(dx):
@@ -62,7 +65,7 @@ def test_prefix_and_buffer_reuse():
 
 
 def test_rows_hold_every_particle_within_radius_of_a_periodic_image():
-    from hybrid.coupling.proximity import periodic_images
+    from hybrid.coupling.cells import periodic_images
 
     rng = np.random.default_rng(7)
     r = rng.random((40, 2)) * [1.0, 0.18] + [0.0, 0.8]  # a band at the top side
@@ -82,7 +85,8 @@ def test_rows_hold_every_particle_within_radius_of_a_periodic_image():
 def test_near_lists_one_pass_equals_reference_and_fits_its_buffer():
     """The one-pass lists against the all-pairs reference, on clustered points (the
     buffer bound is the fullest 3x3 block) with some full rows."""
-    from hybrid.coupling.proximity import PointGrid, block_max, near_lists_reference
+    from coupling.reference import near_lists_reference
+    from hybrid.coupling.cells import block_max
 
     rng = np.random.default_rng(7)
     r = np.concatenate([rng.uniform(0, 1, (150, 2)), 0.5 + 0.01 * rng.normal(size=(50, 2))])
@@ -95,3 +99,61 @@ def test_near_lists_one_pass_equals_reference_and_fits_its_buffer():
     counts = np.diff(ptr)[~full]
     assert counts.max() <= g.block_max == block_max(g.start, g.nx, g.ny)
     assert counts.max() >= 40  # the cluster's block is the fullest: the bound is reached
+
+
+DX = 1.0 / 40
+
+
+def scattered(seed, N=600, C=300):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(0, 20 * DX, (N, 2))
+    cand = rng.permutation(N)[:C].astype(np.int64)
+    x[cand[:10]] = x[cand[10:20]]  # equal distances on purpose
+    fluid = rng.integers(0, 2, N).astype(np.int64)
+    m0 = np.array([1.0, 2.0]) * DX * DX
+    m = rng.uniform(0.1, 1.2, N) * m0[fluid]
+    skip = rng.random(C) < 0.1
+    return rng, x, cand, fluid, m0, m, skip
+
+
+def brute_nearest(p, k, cand, x, fluid, skip, radius, not_full, m, m_max, exclude):
+    best = [(float(((x[cand[c]] - p) ** 2).sum()), c) for c in range(len(cand))
+            if cand[c] != exclude and not skip[c] and (k < 0 or fluid[cand[c]] == k)
+            and not (not_full and m[cand[c]] >= m_max[k])]
+    best = [b for b in best if b[0] < radius * radius]
+    return min(best)[1] if best else -1
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_nearest_of_fluid_equals_brute_force(seed):
+    rng, x, cand, fluid, m0, m, skip = scattered(seed)
+    h = 2 * DX
+    grid = candidate_grid(cand, x, h)
+    points = np.vstack([rng.uniform(-3 * DX, 23 * DX, (300, 2)), x[cand[:20]]])
+    hits = 0
+    for p in points:
+        for radius in (0.5 * DX, 0.6 * DX, 2 * DX):
+            for not_full in (False, True):
+                k = int(rng.integers(0 if not_full else -1, 2))  # -1: any fluid
+                ex = int(cand[rng.integers(0, len(cand))])
+                a = nearest_of_fluid(p, k, cand, x, fluid, skip, radius, not_full, m, m0, ex,
+                                     (h, *grid))
+                b = brute_nearest(p, k, cand, x, fluid, skip, radius, not_full, m, m0, ex)
+                assert a == b
+                hits += a >= 0
+    assert hits > 500
+
+
+def test_near_lists_hold_every_point_within_radius_ascending():
+    r, n, t, area = interface(False)
+    rng = np.random.default_rng(0)
+    x = near_interface(rng, r, n, 500)
+    grid = PointGrid(r, 2.5 * DX)
+    full = rng.random(500) < 0.1
+    ptr, idx = grid.lists(x, full)
+    d2 = ((x[:, None, :] - r[None, :, :]) ** 2).sum(axis=-1)
+    for c in range(len(x)):
+        row = idx[ptr[c]:ptr[c + 1]]
+        want = np.arange(len(r)) if full[c] else np.flatnonzero(d2[c] < grid.radius**2)
+        assert np.array_equal(row, want)
+    assert (ptr[1:] - ptr[:-1])[~full].max() < len(r) // 4  # short lists, the point
