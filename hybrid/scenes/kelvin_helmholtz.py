@@ -72,7 +72,7 @@ def kh_velocity_solenoidal(x: np.ndarray) -> np.ndarray:
 
     (``q`` the wavenumber in ``y`` on the period ``2L``; ``h = g_v'/k`` makes
     :math:`\nabla\cdot\vec u = 0`). ``g_v`` and ``h`` come from a 16384-point FFT and
-    are interpolated linearly (error below 1e-8 of ``A``). This is the initial state
+    are interpolated linearly (error below 1e-7 of ``A``). This is the initial state
     of the incompressible reference (``workflows/kh_reference.py``); the seed's field
     differs from it by an irrotational part that a compressible run sheds as sound.
     """
