@@ -185,8 +185,8 @@ class Physics:
     clear failure.
 
     ``shifting_step`` is the ``delta t`` of the shifting velocity (seed eq. (3)):
-    ``"adaptive"`` (default, the seed's reading) the step being taken; ``"acoustic"`` the
-    acoustic step of the fluids at rest, ``cfl dx / max c``, fixed for the run. With
+    ``"acoustic"`` (default) the acoustic step of the fluids at rest, ``cfl dx / max c``,
+    fixed for the run; ``"adaptive"`` (the seed's literal reading) the step being taken. With
     ``"adaptive"`` a large shift shortens the step (its CFL limit contains
     ``|u + du|``), which enlarges the next shift: on the Kelvin–Helmholtz braids at
     t ~ 0.95 this runs away to pressure spikes of ``7 rho U^2``; ``"acoustic"`` has no
@@ -202,7 +202,7 @@ class Physics:
     delta: float = 0.1
     epsilon: float = 0.5
     epsilon_rif: float = 0.01
-    shifting_step: str = "adaptive"
+    shifting_step: str = "acoustic"
     density_band: tuple[float, float] = (0.5, 2.0)
 
 

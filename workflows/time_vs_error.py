@@ -11,8 +11,9 @@ against resolution with the observed orders), ``time_vs_error.csv`` (``method,
 resolution, wall_s, steps, unknowns, error_upper, error_lower, growth_rate``) and
 ``time_vs_error.md`` (the table, the orders, and the answer: the wall time each method
 needs for the target error, by log-log interpolation along its ladder). Runs are
-cached by scene hash and code version; a rerun skips what is there (and says so);
-``--force`` reruns.
+cached by scene hash and the package's source hash; a rerun skips what is there (and says so);
+``--force`` reruns. The full ladder checkpoints every run, so a killed ladder resumes
+its unfinished run where it stopped.
 
 Usage::
 
@@ -50,6 +51,9 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--methods", nargs="+", default=["sph", "vof", "coupled"],
                    choices=["sph", "vof", "coupled"])
     p.add_argument("--target", type=float, default=TARGET, help="error the answer is for")
+    p.add_argument("--checkpoint-every", type=int, default=None, metavar="STEPS",
+                   help="checkpoint each run every STEPS steps; a killed ladder resumes "
+                        "its unfinished run (default: 2000 for the full ladder)")
     return p.parse_args(argv)
 
 
@@ -57,12 +61,13 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
 def ladder(args: argparse.Namespace) -> list[dict]:
     size = "quick" if args.quick else "full"
     cache = Path(args.out) / "runs"
+    every = args.checkpoint_every or (None if args.quick else 2000)
     rows = []
     for method in args.methods:
         for res in LADDERS[size][method]:
             sc = make("kelvin_helmholtz", {"mode": method, "resolution": res,
                                            "t_end": T_END[size], "output_dt": 0.0})
-            s, _, cached = run_cached(sc, cache, args.force)
+            s, _, cached = run_cached(sc, cache, args.force, checkpoint_every=every)
             rows.append({
                 "method": method,
                 "resolution": res // 3 if method == "vof" else res,

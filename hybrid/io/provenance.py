@@ -6,6 +6,7 @@ generated page says on what it was measured.
 
 from __future__ import annotations
 
+import hashlib
 import os
 import platform
 import subprocess
@@ -61,3 +62,21 @@ def machine_line(info: dict[str, object] | None = None) -> str:
     return (f"{m['cpu']}, {m['cores']} logical cores, 1-minute load {m['load_1min']} "
             f"at the start of the run; `NUMBA_NUM_THREADS` {m['NUMBA_NUM_THREADS']}, "
             f"`OMP_NUM_THREADS` {m['OMP_NUM_THREADS']}")
+
+
+def source_hash() -> str:
+    """12 hex digits of SHA-256 over the package's source and data files.
+
+    What a result depends on: the files under ``hybrid/`` (``.py`` and shipped data), by
+    path and content. A commit that touches only docs, tests or workflows keeps it, so
+    cached results of long runs (:mod:`hybrid.io.cache`) survive such commits; an
+    uncommitted edit of the package changes it.
+    """
+    h = hashlib.sha256()
+    pkg = ROOT / "hybrid"
+    for f in sorted(pkg.rglob("*")):
+        if f.is_file() and "__pycache__" not in f.parts and f.suffix in (".py", ".csv", ".json"):
+            h.update(f.relative_to(pkg).as_posix().encode())
+            h.update(b"\0")
+            h.update(f.read_bytes())
+    return h.hexdigest()[:12]

@@ -68,7 +68,7 @@ class SPHSolver:
                  gravity: tuple[float, float], delta: float, epsilon: float,
                  epsilon_rif: float, density_band: tuple[float, float], cfl: float,
                  viscous: float, force: float, has_walls: bool, comm: Any = None,
-                 halo: Halo | None = None, shifting_step: str = "adaptive") -> None:
+                 halo: Halo | None = None, shifting_step: str = "acoustic") -> None:
         self.particles = particles
         self.fluid_names = fluid_names
         self.rho0_f, self.c_f, self.gamma_f, self.mu_f = rho0_f, c_f, gamma_f, mu_f
