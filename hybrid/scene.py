@@ -173,6 +173,9 @@ class Regions:
 BOUNDARY_KINDS = ("periodic", "wall", "slip", "coupled")
 
 
+#: the choices of ``Time.ghost_time``
+GHOST_TIMES = ("extrapolate", "lag")
+
 #: the choices of ``Physics.shifting_step``
 SHIFTING_STEPS = ("acoustic", "adaptive")
 
@@ -235,7 +238,16 @@ class Time:
 
     ``cfl`` the acoustic CFL of SPH, ``viscous`` and ``force`` the SPH viscous and body
     force factors, ``courant`` the convective Courant number of the VoF.
-    ``dt`` fixes the step when set.
+    ``dt`` fixes the step when set (coupled: the VoF's step).
+
+    ``substeps`` (coupled runs): the SPH steps inside one VoF step. ``"auto"`` (default)
+    lets the VoF take its own stable step and the SPH as many steps as its stability
+    needs inside it (:class:`~hybrid.coupling.stepper.CoupledStepper`); a positive
+    integer ``K`` fixes the count (the VoF step is then at most ``K`` SPH steps);
+    ``1`` is the single-rate scheme of the seed, one step for both domains.
+    ``ghost_time``: the multi-rate ghosts take the VoF state extrapolated in time from its
+    last two steps (``"extrapolate"``, default) or hold its state at the step's start
+    (``"lag"``).
     """
 
     t_end: float
@@ -244,6 +256,23 @@ class Time:
     force: float = 0.25
     courant: float = 0.5
     dt: float | None = None
+    substeps: int | str = "auto"
+    ghost_time: str = "extrapolate"
+
+
+def substeps_value(value: Any) -> int | str:
+    """``"auto"`` or a positive integer from a scene parameter (``"4"`` -> 4);
+    anything else is a :class:`~hybrid.errors.ConfigError` naming the value."""
+    if isinstance(value, str):
+        text = value.strip().lower()
+        if text == "auto":
+            return "auto"
+        if text.isdigit() and int(text) > 0:
+            return int(text)
+    elif isinstance(value, (int, np.integer)) and not isinstance(value, bool) and value > 0:
+        return int(value)
+    raise ConfigError(f"substeps = {value!r} is not allowed: 'auto' or a positive integer "
+                      "(SPH steps per VoF step)")
 
 
 @dataclass(frozen=True)
@@ -433,6 +462,12 @@ def _validate(s: Scene, check_mesh: bool) -> None:
         _unit_interval(f"time.{name}", getattr(t, name))
     if t.dt is not None:
         _positive("time.dt", t.dt)
+    if t.substeps != "auto" and (isinstance(t.substeps, bool)
+                                 or not isinstance(t.substeps, (int, np.integer))
+                                 or t.substeps < 1):
+        _fail("time.substeps", t.substeps, "'auto' or a positive integer")
+    if t.ghost_time not in GHOST_TIMES:
+        _fail("time.ghost_time", t.ghost_time, f"one of {GHOST_TIMES}")
     lo, hi = s.physics.density_band
     if not (0 < lo < 1 < hi):
         _fail("physics.density_band", s.physics.density_band, "0 < lo < 1 < hi")

@@ -56,10 +56,30 @@ def build(scene: Any, comm: Any = None) -> Any:
     shape = scene.regions.sph
     d = scene.domain
     period = tuple(d.size[a] if d.periodic[a] else 0.0 for a in range(2))
-    return CoupledStepper(sph, outer, seg.midpoint, seg.normal, seg.tangent, seg.area,
-                          seg_facet, len(facets), ghosts.x,
-                          inside_test(shape), (d.lo, d.hi), period,
-                          tuple(f.name for f in scene.fluids), comm=comm)
+    stepper = CoupledStepper(sph, outer, seg.midpoint, seg.normal, seg.tangent, seg.area,
+                             seg_facet, len(facets), ghosts.x,
+                             inside_test(shape), (d.lo, d.hi), period,
+                             tuple(f.name for f in scene.fluids), comm=comm,
+                             substeps=scene.time.substeps, ghost_time=scene.time.ghost_time)
+    check_substeps(scene, stepper.sph.stable_dt())
+    return stepper
 
 
-__all__ = ["build"]
+def check_substeps(scene: Any, sph_dt: float) -> None:
+    """A fixed step ``time.dt`` split into a fixed ``K = time.substeps`` SPH steps must
+    respect the SPH's stable step ``sph_dt`` at the start: otherwise a
+    :class:`~hybrid.errors.ConfigError` naming both (without a fixed ``dt`` the VoF
+    step is at most ``K`` SPH steps, so no ``K`` can break it)."""
+    from hybrid.errors import ConfigError
+
+    t = scene.time
+    if t.dt is None or t.substeps == "auto":
+        return
+    if t.dt / t.substeps > sph_dt * (1.0 + 1e-12):
+        raise ConfigError(f"time.substeps = {t.substeps}: dt / substeps = "
+                          f"{t.dt / t.substeps:.3g} exceeds the SPH's stable step "
+                          f"{sph_dt:.3g} (time.dt = {t.dt:.3g}); use substeps >= "
+                          f"{int(-(-t.dt // sph_dt))} or 'auto'")
+
+
+__all__ = ["build", "check_substeps"]

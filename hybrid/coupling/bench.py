@@ -6,14 +6,34 @@ import time
 from typing import Any
 
 
-def bench(resolution: int = 120, steps: int = 100, comm: Any = None) -> dict[str, Any]:
-    """Run ``steps`` coupled steps and as many SPH-only steps of the seed's KH case at
-    ``L/dx = resolution``; report the split of a coupled step (SPH, coupling, VoF), the
-    coupling overhead, and the cost per unit simulated time of both runs (the coupled
-    run's ``dt`` is the SPH's, so the ratio of cost per step and of ``dt`` both enter).
+def _timed(solver: Any, sph: Any, sph_steps: int, comm: Any) -> tuple[float, float, int]:
+    """Advance ``solver`` by whole steps until its SPH has taken at least ``sph_steps``
+    steps; ``(wall s, simulated time, SPH steps)`` of that stretch (rank 0's wall time
+    between barriers on several ranks)."""
+    n0, t0_sim = sph.step_index, solver.t
+    if comm is not None:
+        comm.Barrier()
+    t0 = time.perf_counter()
+    while sph.step_index - n0 < sph_steps:
+        solver.advance(solver.stable_dt())
+    if comm is not None:
+        comm.Barrier()
+    return time.perf_counter() - t0, solver.t - t0_sim, sph.step_index - n0
 
-    On a communicator of several ranks both runs are distributed (the coupled SPH band
-    in slabs, :mod:`hybrid.coupling.decomposition`); wall times are rank 0's between
+
+def bench(resolution: int = 120, steps: int = 100, comm: Any = None,
+          schemes: tuple[str, ...] = ("auto", "1")) -> dict[str, Any]:
+    """The seed's KH case at ``L/dx = resolution``: SPH-only and the coupled run with each
+    of ``schemes`` (``Time.substeps``: ``"auto"`` multi-rate, ``"1"`` single-rate), each
+    for at least ``steps`` SPH steps after one warm-up step, in this process.
+
+    Reports per scheme (keys ``coupled_*`` for the first, ``coupled_<scheme>_*`` for the
+    others): wall time, SPH steps, VoF steps, the split of the wall time into SPH,
+    coupling (ghosts, Shepard, exchange, merging, facet data) and VoF, the coupling plus
+    VoF share, and the speed-up in wall time per unit simulated time over SPH-only.
+
+    On a communicator of several ranks every run is distributed (the coupled SPH band in
+    slabs, :mod:`hybrid.coupling.decomposition`); wall times are rank 0's between
     barriers, the split is rank 0's, and ``rank_particles`` lists each rank's fluid
     particles at the end (the load).
     """
@@ -25,50 +45,53 @@ def bench(resolution: int = 120, steps: int = 100, comm: Any = None) -> dict[str
 
     ranks = 1 if comm is None else comm.size
     out: dict[str, Any] = {"resolution": resolution, "steps": steps,
-                           "threads": numba.get_num_threads(), "ranks": ranks}
+                           "threads": numba.get_num_threads(), "ranks": ranks,
+                           "schemes": list(schemes)}
+    runs = [("sph", "sph", None)] + [
+        ("coupled" if k == 0 else f"coupled_{s}", "coupled", s) for k, s in enumerate(schemes)]
     per_time = {}
-    for mode in ("coupled", "sph"):
-        scene = make("kelvin_helmholtz", {"mode": mode, "resolution": resolution})
-        solver = build_solver(scene, comm)
+    for key, mode, sub in runs:
+        params: dict[str, Any] = {"mode": mode, "resolution": resolution}
+        if sub is not None:
+            params["substeps"] = sub
+        solver = build_solver(make("kelvin_helmholtz", params), comm)
         solver.advance(solver.stable_dt())  # compile and warm up
-        if mode == "coupled":
+        coupled = mode == "coupled"
+        sph = solver.sph if coupled else solver
+        if coupled:
             for k in solver.timers:
                 solver.timers[k] = 0.0
-        sph = solver.sph if mode == "coupled" else solver
         builds0 = sph.nl.builds
-        t_sim0 = solver.t
-        if comm is not None:
-            comm.Barrier()
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            solver.advance(solver.stable_dt())
-        if comm is not None:
-            comm.Barrier()
-        wall = time.perf_counter() - t0
-        per_time[mode] = wall / (solver.t - t_sim0)
-        out[f"{mode}_wall_s"] = wall
-        out[f"{mode}_s_per_step"] = wall / steps
-        out[f"{mode}_n_particles"] = solver.counts()["n_particles"]
+        outer0 = solver.step_index
+        wall, sim, n_sph = _timed(solver, sph, steps, comm)
+        per_time[key] = wall / sim
+        out[f"{key}_wall_s"] = wall
+        out[f"{key}_sph_steps"] = n_sph
+        out[f"{key}_s_per_sph_step"] = wall / n_sph
+        out[f"{key}_n_particles"] = solver.counts()["n_particles"]
         # every particle the SPH sums run over (fluid and, coupled, the ghosts)
         P = sph.particles
         rows = int(P.n_own)
         own = int((P.kind[: P.n_own] == FLUID).sum())
         if comm is not None:
             rows = comm.allreduce(rows)
-            out[f"{mode}_rank_particles"] = comm.allgather(own)
-        out[f"{mode}_n_sph_rows"] = rows
-        out[f"{mode}_neighbour_builds"] = int(sph.nl.builds - builds0)
-        if mode == "coupled":
+            out[f"{key}_rank_particles"] = comm.allgather(own)
+        out[f"{key}_n_sph_rows"] = rows
+        out[f"{key}_neighbour_builds"] = int(sph.nl.builds - builds0)
+        if coupled:
             tm = dict(solver.timers)
             total = sum(tm.values())
-            out["coupled_split_s"] = tm
-            out["coupling_overhead"] = tm["coupling"] / total
+            out[f"{key}_vof_steps"] = solver.step_index - outer0
+            out[f"{key}_split_s"] = tm
+            out[f"{key}_coupling_overhead"] = tm["coupling"] / total
+            out[f"{key}_coupling_and_vof_share"] = (tm["coupling"] + tm["outer"]) / wall
             # the rest of the wall time: the step-size reductions of both solvers
-            out["coupled_other_s"] = wall - total
-            out["created"] = int(solver.stats["created"])
-            out["removed"] = int(solver.stats["removed"])
+            out[f"{key}_other_s"] = wall - total
+            out[f"{key}_created"] = int(solver.stats["created"])
+            out[f"{key}_removed"] = int(solver.stats["removed"])
             out["n_cells"] = solver.counts()["n_cells"]
-    out["coupled_wall_per_sim_time"] = per_time["coupled"]
-    out["sph_wall_per_sim_time"] = per_time["sph"]
-    out["speedup_coupled_over_sph"] = per_time["sph"] / per_time["coupled"]
+    for key in per_time:
+        out[f"{key}_wall_per_sim_time"] = per_time[key]
+        if key != "sph":
+            out[f"speedup_{key}_over_sph"] = per_time["sph"] / per_time[key]
     return out

@@ -14,6 +14,26 @@ One step ``t_n -> t_n+1`` with one ``dt`` for both domains:
    (:mod:`hybrid.coupling.particle_count`);
 5. per facet, the mean of its segments' states is the outer domain's Dirichlet data and
    the sum of their ``Delta m`` the mass it gives up; the outer domain advances.
+
+Multi-rate (``Time.substeps`` other than 1): one outer step ``Dt`` holds ``K`` SPH steps
+``t_n + tau_k -> t_n + tau_k+1`` (steps 1–4 each), and step 5 once:
+
+- the ghosts of sub-step ``k`` take the outer state linearly extrapolated in time from
+  the last two outer states, ``q(t_n + tau) = q_n + tau (q_n - q_n-1) / Dt_n-1``
+  (``q_n`` alone in the first outer step); the outer state at ``t_n+1`` is not known
+  while the SPH runs ahead of it;
+- the Dirichlet data are the time average of the sub-steps' segment states,
+  ``sum_k (dt_k / Dt) X_s^k``, and each facet gives up the sum of its segments' sub-step
+  ``Delta m``, so the mass per fluid is conserved exactly as in the single-rate step;
+- the outer step is at most the outer domain's stable step and an acoustic Courant
+  number ``c Dt / Dx_f = COUPLED_ACOUSTIC_COURANT`` on the shortest coupled facet
+  ``Dx_f`` at the fluids' largest speed of sound ``c``: the exchange is explicit, and a
+  longer step lets a wave cross a facet's cell unseen by the other side (measured on
+  the Kelvin–Helmholtz case: stable at 1.0, unstable at 1.5 with either ghost choice);
+- ``"auto"``: ``Dt`` is that step, and each sub-step is the rest of the interval split
+  evenly into as many SPH steps as the SPH's stable step needs
+  (``rest / ceil(rest / dt_sph)``); a fixed ``K``: ``Dt = min(that step, K dt_sph)``
+  and ``K`` equal sub-steps.
 """
 
 from __future__ import annotations
@@ -21,7 +41,7 @@ from __future__ import annotations
 import math
 import time as _time
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 from numba import njit
@@ -37,8 +57,14 @@ from hybrid.coupling.region import as_inside, rows_outside_box
 from hybrid.coupling.shepard import shepard_grid, shepard_particles
 from hybrid.eos import density, pressure
 from hybrid.errors import SolverFailure
+from hybrid.scene import GHOST_TIMES
 from hybrid.solver import Sample
 from hybrid.sph.particles import FLUID, GHOST
+
+#: the acoustic Courant number ``c Dt / Dx_facet`` the outer step of the multi-rate
+#: scheme may not exceed (measured stability limit, docs/method/coupling.md)
+COUPLED_ACOUSTIC_COURANT = 0.8
+
 
 #: the particles the segment states are interpolated from
 _SHEPARD_KINDS = np.array([FLUID, GHOST], dtype=np.int32)
@@ -89,6 +115,10 @@ class CoupledStepper:
     box, period : the SPH domain box and periods (for Shepard).
     merge_close_pairs : the merge of close pairs at the interface
         (:class:`~hybrid.coupling.exchange.InterfaceExchange`); on by default.
+    substeps : SPH steps per outer step, ``"auto"`` or a positive integer (module
+        docstring); 1 is the single-rate step.
+    ghost_time : multi-rate ghosts from the outer state extrapolated in time
+        (``"extrapolate"``, default) or held at ``t_n`` (``"lag"``).
     """
 
     mode = "coupled"
@@ -97,8 +127,17 @@ class CoupledStepper:
                  seg_t: np.ndarray, seg_area: np.ndarray, seg_facet: np.ndarray,
                  n_facets: int, ghost_x: np.ndarray, inside: Any, box: tuple,
                  period: tuple[float, float], fluid_names: tuple[str, ...],
-                 comm: Any = None, merge_close_pairs: bool = True) -> None:
+                 comm: Any = None, merge_close_pairs: bool = True,
+                 substeps: int | str = 1, ghost_time: str = "extrapolate") -> None:
         self.sph = sph
+        if ghost_time not in GHOST_TIMES:
+            raise ValueError(f"ghost_time = {ghost_time!r}: one of {GHOST_TIMES}")
+        self.ghost_time = ghost_time
+        if substeps != "auto" and not (isinstance(substeps, (int, np.integer))
+                                       and not isinstance(substeps, bool) and substeps >= 1):
+            raise ValueError(f"substeps = {substeps!r}: 'auto' or a positive integer")
+        #: SPH steps per outer step: "auto" or K (1: single-rate)
+        self.substeps = substeps if substeps == "auto" else int(substeps)
         #: several ranks: the SPH band is decomposed in slabs (``sph.halo``, see
         #: :mod:`hybrid.coupling.decomposition`); the interface work is replicated on a
         #: gathered boundary layer. ``comm`` is the outer domain's communicator.
@@ -112,6 +151,13 @@ class CoupledStepper:
         self.seg_facet = np.asarray(seg_facet, np.int64)
         self.n_facets = int(n_facets)
         self.per_facet = np.bincount(self.seg_facet, minlength=self.n_facets).astype(float)
+        #: the longest outer step of the multi-rate scheme: an acoustic Courant number
+        #: of COUPLED_ACOUSTIC_COURANT on the shortest coupled facet at the fluids'
+        #: fastest speed of sound (module docstring)
+        facet_len = np.bincount(self.seg_facet, weights=np.asarray(seg_area, float),
+                                minlength=self.n_facets)
+        self.acoustic_dt = (COUPLED_ACOUSTIC_COURANT * float(facet_len.min())
+                            / float(np.max(sph.c_f)))
         self.exchange = InterfaceExchange(self.seg_x, -np.asarray(seg_n_in, float),
                                           np.asarray(seg_t, float), np.asarray(seg_area, float),
                                           sph.rho0_f, sph.dx, as_inside(inside),
@@ -157,6 +203,14 @@ class CoupledStepper:
         self.step_index = 0
         self.stats = {"created": 0, "removed": 0, "merged": 0, "merged_close": 0,
                       "exchanged": np.zeros(self.F)}
+        #: SPH steps taken (one per outer step when single-rate)
+        self.sph_steps = 0
+        #: the outer state at the ghosts at the previous outer step and that step's
+        #: length (0: none yet), for the multi-rate ghosts' extrapolation in time
+        self.ghost_prev_p = np.zeros(G)
+        self.ghost_prev_u = np.zeros((G, 2))
+        self.ghost_prev_alpha = np.zeros((G, self.F))
+        self.ghost_prev_dt = 0.0
         #: wall seconds per part of a step: the SPH, the coupling (ghosts, Shepard,
         #: exchange, merging, facet data) and the outer domain
         self.timers = {"sph": 0.0, "coupling": 0.0, "outer": 0.0}
@@ -193,13 +247,13 @@ class CoupledStepper:
                                   np.empty((len(p_s), self.F)))
         return p_s, u_s, a_s, rho_s
 
-    def _set_ghosts(self) -> None:
+    def _set_ghosts(self, p_g: np.ndarray, u_g: np.ndarray, a_g: np.ndarray) -> None:
         """Ghost ``u, fluid, rho`` (and mass ``rho dx^2``: the volume stays ``dx^2``
-        when the fluid changes) from the outer domain at ``t_n`` (all ghosts on every
-        rank; this rank's ghosts and, on several ranks, its halo copies of others')."""
+        when the fluid changes) from the outer state ``p_g, u_g, a_g`` at the ghosts (all
+        ghosts on every rank; this rank's ghosts and, on several ranks, its halo copies
+        of others')."""
         P = self.sph.particles
         s = self.sph
-        p_g, u_g, a_g = self.outer.ghost_states(self.ghost_x)
         G = len(p_g)
         fl_g, rho_g = ghost_fluid_density(p_g, a_g, s.rho0_f, s.c_f, s.gamma_f, s.p_b,
                                           np.empty(G, np.int32), np.empty(G))
@@ -235,21 +289,52 @@ class CoupledStepper:
 
     # --------------------------------------------------------------- stepping
     def stable_dt(self) -> float:
-        return min(self.sph.stable_dt(), self.outer.stable_dt())
+        """The step of :meth:`advance`: single-rate the smaller of both domains' stable
+        steps; ``"auto"`` the outer domain's; a fixed ``K`` at most ``K`` SPH steps."""
+        if self.substeps == 1:
+            return min(self.sph.stable_dt(), self.outer.stable_dt())
+        dt = min(self.outer.stable_dt(), self.acoustic_dt)
+        if self.substeps == "auto":
+            return dt
+        return min(self.substeps * self.sph.stable_dt(), dt)
 
     def advance(self, dt: float) -> None:
-        """One coupled step ``t_n -> t_n + dt`` in the order of the module docstring."""
-        s = self.sph
+        """One coupled step ``t_n -> t_n + dt`` in the order of the module docstring
+        (single-rate, or ``dt`` the outer step of the multi-rate scheme)."""
         self._raise_first(self._check_mass(0.0))
         t0 = _time.perf_counter()
-        self._set_ghosts()  # 1. ghosts at t_n
+        ghosts = self.outer.ghost_states(self.ghost_x)  # 1. the outer state at t_n
+        self.timers["coupling"] += _time.perf_counter() - t0
+        if self.substeps == 1:
+            p_s, u_s, a_s = self._sph_step(dt, ghosts)  # 1.-4.
+            dm = self.exchange.dm
+        else:
+            p_s, u_s, a_s, dm = self._sph_substeps(dt, ghosts)
+        t3 = _time.perf_counter()
+        self._hand_over(p_s, u_s, a_s, dm)  # 5. the outer domain's data, then its step
+        t4 = _time.perf_counter()
+        self.outer.advance(dt)
+        self.timers["coupling"] += t4 - t3
+        self.timers["outer"] += _time.perf_counter() - t4
+        self.t += dt
+        self.step_index += 1
+
+    def _sph_step(self, dt: float, ghosts: tuple[np.ndarray, np.ndarray, np.ndarray]
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Steps 1–4 for one SPH step ``dt``: the ghosts from the outer state ``ghosts``,
+        the SPH step, the segment states after it and the mass exchange. Returns the
+        segment states ``p_s, u_s, alpha_s``; the exchange's ``Delta m`` per segment is
+        ``self.exchange.dm``."""
+        s = self.sph
+        t0 = _time.perf_counter()
+        self._set_ghosts(*ghosts)  # 1. ghosts
         t1 = _time.perf_counter()
         s.advance(dt)  # 2. the SPH step
         t2 = _time.perf_counter()
         rows, L = self._boundary_layer()
         # transport velocity over the step, minimum image across periodic sides
         ut = transport_velocity(L.x, L.x_old, L.n, self._period, dt, np.empty((L.n, 2)))
-        p_s, u_s, a_s, rho_s = self.segment_states(L)  # 3. segment states at t_n+1
+        p_s, u_s, a_s, rho_s = self.segment_states(L)  # 3. segment states after the step
         # 4. mass exchange (the same on every rank), applied to this rank's particles
         res = self.exchange.step(L.x_old, L.x, ut, L.rho, L.m, L.fluid.astype(np.int64),
                                  L.kind == FLUID, a_s, rho_s, u_s, dt, self._alpha_in(), L.u)
@@ -264,15 +349,67 @@ class CoupledStepper:
         self.stats["created"] += len(res.new_m)
         self.stats["removed"] += res.n_removed
         self.stats["exchanged"] += res.prescribed
-        self._hand_over(p_s, u_s, a_s)  # 5. the outer domain's data, then its step
-        t3 = _time.perf_counter()
-        self.outer.advance(dt)
+        self.sph_steps += 1
         tm = self.timers
         tm["sph"] += t2 - t1
-        tm["coupling"] += (t1 - t0) + (t3 - t2)
-        tm["outer"] += _time.perf_counter() - t3
-        self.t += dt
-        self.step_index += 1
+        tm["coupling"] += (t1 - t0) + (_time.perf_counter() - t2)
+        return p_s, u_s, a_s
+
+    def _substep_sizes(self, dt: float) -> Iterator[float]:
+        """The SPH steps filling the outer step ``dt``: a fixed ``K`` gives ``K`` steps of
+        ``dt / K``; ``"auto"`` each time the rest split evenly into as many SPH steps as
+        the SPH's current stable step needs."""
+        if self.substeps != "auto":
+            h = dt / self.substeps
+            for _ in range(self.substeps):
+                yield h
+            return
+        tau = 0.0
+        while dt - tau > 1e-12 * dt:
+            rest = dt - tau
+            h = rest / math.ceil(rest / self.sph.stable_dt() * (1.0 - 1e-12))
+            yield h
+            tau += h
+
+    def _sph_substeps(self, dt: float, ghosts: tuple[np.ndarray, np.ndarray, np.ndarray]
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The SPH steps of one outer step ``dt`` (module docstring): ghosts extrapolated
+        in time from the last two outer states, the segment states averaged in time and
+        the exchanged ``Delta m`` summed. Returns ``p_s, u_s, alpha_s, Delta m``."""
+        p_n, u_n, a_n = ghosts
+        S, F = len(self.seg_x), self.F
+        p_sum, u_sum, a_sum = np.zeros(S), np.zeros((S, 2)), np.zeros((S, F))
+        dm_sum = np.zeros((S, F))
+        rate = self._ghost_rates(p_n, u_n, a_n)
+        tau = 0.0
+        for h in self._substep_sizes(dt):
+            if rate is None or tau == 0.0:
+                g = ghosts
+            else:
+                t0 = _time.perf_counter()
+                g = (p_n + tau * rate[0], u_n + tau * rate[1],
+                     np.clip(a_n + tau * rate[2], 0.0, 1.0))
+                self.timers["coupling"] += _time.perf_counter() - t0
+            p_s, u_s, a_s = self._sph_step(h, g)
+            w = h / dt
+            p_sum += w * p_s
+            u_sum += w * u_s
+            a_sum += w * a_s
+            dm_sum += self.exchange.dm
+            tau += h
+        self.ghost_prev_p[:], self.ghost_prev_u[:], self.ghost_prev_alpha[:] = p_n, u_n, a_n
+        self.ghost_prev_dt = float(dt)
+        return p_sum, u_sum, a_sum, dm_sum
+
+    def _ghost_rates(self, p_n: np.ndarray, u_n: np.ndarray, a_n: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """``(q_n - q_n-1) / Dt_n-1`` of the outer state at the ghosts, or None before
+        the second outer step."""
+        if self.ghost_prev_dt <= 0.0 or self.ghost_time == "lag":
+            return None
+        d = self.ghost_prev_dt
+        return ((p_n - self.ghost_prev_p) / d, (u_n - self.ghost_prev_u) / d,
+                (a_n - self.ghost_prev_alpha) / d)
 
     # ------------------------------------------------------------ step phases
     def _boundary_layer(self) -> tuple[Any, Any]:
@@ -355,12 +492,14 @@ class CoupledStepper:
         elif failure is not None:
             raise failure
 
-    def _hand_over(self, p_s: np.ndarray, u_s: np.ndarray, a_s: np.ndarray) -> None:
+    def _hand_over(self, p_s: np.ndarray, u_s: np.ndarray, a_s: np.ndarray,
+                   dm_s: np.ndarray) -> None:
         """Per facet the mean of its segments' states as the outer domain's Dirichlet
-        data, and the sum of their ``Delta m`` as the mass it gives up."""
+        data, and the sum of their ``Delta m`` (``dm_s``, per segment and fluid) as the
+        mass it gives up."""
         nf, F = self.n_facets, self.F
         pf, uf, af, dm = facet_data(self.seg_facet, self.per_facet, p_s, u_s,
-                                    np.ascontiguousarray(a_s), self.exchange.dm,
+                                    np.ascontiguousarray(a_s), dm_s,
                                     np.empty(nf), np.empty((nf, 2)), np.empty((nf, F)),
                                     np.empty((nf, F)))
         self.outer.set_interface(pf, uf, af, dm)
@@ -478,8 +617,10 @@ class CoupledStepper:
         return Sample.concatenate(parts)
 
     def counts(self) -> dict[str, int]:
+        """The SPH's counts, the outer domain's cells and the SPH steps taken."""
         c = self.sph.counts()
         c["n_cells"] = self.outer.counts()["n_cells"]
+        c["sph_steps"] = int(self.sph_steps)
         return c
 
     def write_fields(self, directory: Path, index: int) -> None:

@@ -46,14 +46,17 @@ def disc_segments(nf: int, dx: float, centre: tuple[float, float] = (0.5, 0.5)
 
 
 def field_stepper(scene: Any, outer: Any, r: np.ndarray, n_in: np.ndarray, t: np.ndarray,
-                  facet: np.ndarray | None = None, merge_close_pairs: bool = True
+                  facet: np.ndarray | None = None, merge_close_pairs: bool = True,
+                  substeps: int | str = 1, ghost_time: str = "extrapolate"
                   ) -> CoupledStepper:
     """A coupled stepper of ``scene``'s SPH region (``regions.sph``) against ``outer``.
 
     Segments of area ``dx`` at midpoints ``r`` with normals ``n_in`` into the SPH and
     tangents ``t``; ``facet`` groups them (one facet per segment if not given). Ghosts
     fill the band of width ``H`` outside the region on the lattice. ``merge_close_pairs``
-    switches the merge of close pairs (:class:`CoupledStepper`).
+    switches the merge of close pairs; ``substeps`` is the SPH steps per outer step and
+    ``ghost_time`` the multi-rate ghosts' choice (:class:`CoupledStepper`; single-rate
+    by default).
     """
     from hybrid.sph import build
 
@@ -66,4 +69,5 @@ def field_stepper(scene: Any, outer: Any, r: np.ndarray, n_in: np.ndarray, t: np
     return CoupledStepper(sph, outer, r, n_in, t, np.full(len(r), res.dx), facet,
                           int(facet.max()) + 1, gx, lambda p: shape.signed_distance(p) <= 0.0,
                           (d.lo, d.hi), d.size, tuple(f.name for f in scene.fluids),
-                          merge_close_pairs=merge_close_pairs)
+                          merge_close_pairs=merge_close_pairs, substeps=substeps,
+                          ghost_time=ghost_time)

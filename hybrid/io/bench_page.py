@@ -37,7 +37,9 @@ RUNS: dict[str, list[tuple[str, list[str]]]] = {
             ("single vortex, prescribed velocity (advection only)",
              ["-m", "hybrid.vof_fem.bench", "--case", "vortex"])],
     "coupled": [("Kelvin–Helmholtz, coupled against SPH-only, L/dx = 120",
-                 ["bench", "coupled", "-n", "120", "--steps", "100", "--json"])],
+                 ["bench", "coupled", "-n", "120", "--steps", "400", "--json"]),
+                ("Kelvin–Helmholtz, coupled against SPH-only, L/dx = 240",
+                 ["bench", "coupled", "-n", "240", "--steps", "200", "--json"])],
 }
 TITLES = {"sph": "SPH", "vof": "VoF", "coupled": "Coupled"}
 
@@ -89,16 +91,25 @@ def vof_row(label: str, r: dict[str, Any]) -> dict[str, str]:
 
 
 def coupled_row(label: str, r: dict[str, Any]) -> dict[str, str]:
-    sp = r["coupled_split_s"]
-    split = " / ".join(_f(1e3 * v / r["steps"], ".2f") for v in sp.values())
+    """Multi-rate (the first scheme) and single-rate side by side, per SPH step."""
+    keys = ["coupled"] + [f"coupled_{s}" for s in r["schemes"][1:]]
+    names = " / ".join(r["schemes"])
+    first = keys[0]
+    sp = r[f"{first}_split_s"]
+    n = r[f"{first}_sph_steps"]
+    split = " / ".join(_f(1e3 * v / n, ".2f") for v in sp.values())
     return {"case": label, "SPH rows (coupled / SPH-only)":
             f"{r['coupled_n_sph_rows']:,} / {r['sph_n_sph_rows']:,}",
-            "VoF cells": _f(r["n_cells"], ",d"), "steps": str(r["steps"]),
-            "coupled ms/step": _f(1e3 * r["coupled_s_per_step"], ".2f"),
-            "SPH-only ms/step": _f(1e3 * r["sph_s_per_step"], ".2f"),
-            f"split {' / '.join(sp)} (ms)": split,
-            "coupling overhead": _f(r["coupling_overhead"], ".1%"),
-            "speed-up per simulated time": _f(r["speedup_coupled_over_sph"], ".2f") + "x",
+            "VoF cells": _f(r["n_cells"], ",d"),
+            "SPH steps per VoF step": _f(n / max(r[f"{first}_vof_steps"], 1), ".1f"),
+            f"coupled ms per SPH step ({names})":
+                " / ".join(_f(1e3 * r[f"{k}_s_per_sph_step"], ".2f") for k in keys),
+            "SPH-only ms/step": _f(1e3 * r["sph_s_per_sph_step"], ".2f"),
+            f"split {' / '.join(sp)} per SPH step, {r['schemes'][0]} (ms)": split,
+            f"coupling + VoF share ({names})":
+                " / ".join(_f(r[f"{k}_coupling_and_vof_share"], ".1%") for k in keys),
+            f"speed-up per simulated time ({names})":
+                " / ".join(_f(r[f"speedup_{k}_over_sph"], ".2f") + "x" for k in keys),
             "threads": str(r.get("threads"))}
 
 
@@ -111,10 +122,12 @@ WHAT = {
             "search, updates, walls)."),
     "vof": ("20 timed steps after two warm-up steps (`hybrid.vof_fem.bench.bench`), one "
             "rank; the split is the share of the wall time per part."),
-    "coupled": ("100 coupled steps and 100 SPH-only steps of the same case at the same `dx` "
-                "(`hybrid.coupling.bench.bench`): the split of a coupled step, the coupling "
-                "overhead (coupling / (SPH + coupling + VoF)) and the speed-up in wall time "
-                "per unit simulated time of the coupled run over the SPH-only one."),
+    "coupled": ("SPH-only, the multi-rate coupled run (`substeps=auto`) and the single-rate "
+                "one (`substeps=1`) of the same case at the same `dx`, in one process, each "
+                "for at least the given number of SPH steps after a warm-up step "
+                "(`hybrid.coupling.bench.bench`): the split of the wall time per SPH step, "
+                "the share of the coupling and the VoF in it, and the speed-up in wall time "
+                "per unit simulated time of each coupled run over the SPH-only one."),
 }
 
 

@@ -19,7 +19,7 @@ from functools import lru_cache
 import numpy as np
 
 from hybrid.scene import (Box, Domain, Fluid, Initial, MeshSpec, Output, Physics, Regions,
-                          Resolution, Scene, Time)
+                          Resolution, Scene, Time, substeps_value)
 from hybrid.scenes.registry import scene
 
 L = 1.0
@@ -104,9 +104,12 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
                      t_end: float = 4.0, re: float = 1e4, ma: float = 0.1,
                      gamma: float = 7.0, kernel: str = "quintic", cfl: float = 0.25,
                      courant: float = 0.5, disorder: float = 0.0, series_dt: float = 0.05,
-                     output_dt: float = 1.0, initial: str = "seed") -> Scene:
+                     output_dt: float = 1.0, initial: str = "seed",
+                     substeps: str = "auto", ghost_time: str = "extrapolate") -> Scene:
     """Seed's Kelvin–Helmholtz benchmark (Re=1e4, Ma=0.1), mode coupled|sph|vof;
-    initial seed|solenoidal (the seed's field or its divergence-free projection)."""
+    initial seed|solenoidal (the seed's field or its divergence-free projection);
+    substeps auto|K (coupled: SPH steps per VoF step, ``Time.substeps``); ghost_time
+    extrapolate|lag (``Time.ghost_time``)."""
     from hybrid.errors import ConfigError
 
     if mode not in MODES:
@@ -148,7 +151,8 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
         initial=Initial(fluid=kh_fluid, velocity=INITIAL[initial]),
         regions=regions,
         resolution=Resolution(dx=dx, kernel=kernel, disorder=disorder),
-        time=Time(t_end=t_end, cfl=cfl, courant=courant),
+        time=Time(t_end=t_end, cfl=cfl, courant=courant, substeps=substeps_value(substeps),
+                  ghost_time=ghost_time),
         physics=Physics(),
         output=Output(every=output_dt, series_every=series_dt),
         analysis=("kh_mode",),

@@ -40,7 +40,7 @@ def test_coupled_kh_mass_drift_at_round_off(short_run):
     assert set(s["mass_drift"]) == {"outer", "inner"}
     for drift in s["mass_drift"].values():
         assert abs(drift) < 1e-13
-    assert result.summary["steps"] > 50
+    assert result.summary["sph_steps"] > 50
 
 
 @pytest.mark.slow
@@ -125,7 +125,7 @@ def test_a_lattice_sliding_along_the_interface_creates_nothing():
     from hybrid.coupling import build
 
     st = build(make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 4.0}))
-    for _ in range(300):
+    while st.sph_steps < 300:
         st.advance(st.stable_dt())
     assert st.stats["created"] == 0 and st.stats["removed"] == 0
     assert st.stats["merged"] == 0

@@ -46,7 +46,7 @@ def test_coupled_kh_decomposed_equals_serial():
     with the serial run. Not bitwise: the VoF's pressure solve on 2 ranks differs in the
     last bits (its Krylov reductions), which the ghost states pass on; measured 1.3e-13
     after 40 steps."""
-    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36})
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "substeps": "1"})
     par = build(scene, COMM)
     ser = build(scene, MPI.COMM_SELF)
     assert (par.sph.halo is not None) == (COMM.size > 1) and ser.sph.halo is None
@@ -76,6 +76,36 @@ def test_coupled_kh_decomposed_equals_serial():
     assert par.counts() == ser.counts()
     if COMM.rank == 0:
         print(f"max particle difference {worst:.3e}, VoF {np.abs(v_par - v_ser).max():.3e}")
+
+
+@pytest.mark.mpi
+def test_multirate_kh_decomposed_equals_serial():
+    """30 VoF steps of the multi-rate scheme (``substeps=auto``; VoF Courant 0.1, so
+    about 8 SPH steps each): particles, VoF fields and masses agree with the serial
+    run to 1e-10, and the SPH steps are the same."""
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "courant": 0.1})
+    assert scene.time.substeps == "auto"
+    par = build(scene, COMM)
+    ser = build(scene, MPI.COMM_SELF)
+    worst = 0.0
+    for _ in range(30):
+        dt = ser.stable_dt()
+        assert par.stable_dt() == pytest.approx(dt, rel=1e-12)
+        par.advance(dt)
+        ser.advance(dt)
+        a, b = _particles(par), _particles(ser)
+        assert np.array_equal(a[:, :3], b[:, :3])
+        worst = max(worst, float(np.abs(a - b).max()))
+    assert par.sph_steps == ser.sph_steps >= 5 * 30
+    assert worst <= 1e-10
+    v_par, v_ser = _vof_fields(par, COMM), _vof_fields(ser, MPI.COMM_SELF)
+    np.testing.assert_allclose(v_par, v_ser, rtol=0, atol=1e-10)
+    m_par, m_ser = par.mass(), ser.mass()
+    for k in m_ser:
+        assert m_par[k] == pytest.approx(m_ser[k], rel=1e-13)
+    if COMM.rank == 0:
+        print(f"multi-rate: max particle difference {worst:.3e}, VoF "
+              f"{np.abs(v_par - v_ser).max():.3e}")
 
 
 def _channel(comm, nx, U):
@@ -138,7 +168,8 @@ def test_coupled_resume_on_the_same_ranks_is_bitwise(tmp_path):
     from hybrid.run import run
 
     d = Path(COMM.bcast(str(tmp_path), root=0))
-    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.012})
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.012,
+                                      "substeps": "1"})
     whole = run(scene, out=d / "whole", quiet=True, checkpoint_every=6)
     stopped = d / "stopped"
     run(scene, out=stopped, quiet=True, checkpoint_every=6, max_steps=9)

@@ -68,7 +68,9 @@ def test_pressure_coupled_vof_resume_is_bitwise(tmp_path):
 
 
 def test_coupled_resume_is_bitwise(tmp_path):
-    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.02})
+    # single-rate (a step per SPH step; the multi-rate resume: tests/coupling/test_multirate.py)
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.02,
+                                      "substeps": "1"})
     whole = run(scene, out=tmp_path / "whole", quiet=True, checkpoint_every=8)
     stopped = tmp_path / "stopped"
     run(scene, out=stopped, quiet=True, checkpoint_every=8, max_steps=13)

@@ -5,6 +5,7 @@ import importlib.util
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -96,3 +97,26 @@ def test_kh_diagnosis_smoke(tmp_path):
     assert [r["variant"] for r in rows] == ["default", "shifting step adaptive, epsilon 0.1"]
     assert all(0 < float(r["error_upper"]) < 1 for r in rows)
     assert (tmp_path / "kh_diagnosis.png").stat().st_size > 0
+
+
+def test_multirate_rms_difference():
+    mr = load("multirate")
+    t = np.linspace(0.0, 2.0, 201)
+    m0 = 1.0 + t
+    # a constant offset of 3 % of the largest baseline value after t = 0.5
+    assert mr.rms_difference(t, m0 + 0.09, t, m0) == pytest.approx(0.03)
+    assert mr.rms_difference(t, m0, t, m0) == 0.0
+    assert np.isnan(mr.rms_difference(t[:10], m0[:10], t[:10], m0[:10]))
+
+
+@pytest.mark.slow
+def test_multirate_quick(tmp_path):
+    mr = load("multirate")
+    assert mr.main(["--quick", "--out", str(tmp_path)]) == 0
+    rows = list(csv.DictReader(open(tmp_path / "multirate.csv")))
+    assert [r["scheme"] for r in rows] == [s for s, _ in mr.SCHEMES]
+    assert float(rows[0]["diff_upper"]) == 0.0
+    # multi-rate takes several SPH steps per VoF step and conserves mass
+    assert int(rows[1]["sph_steps"]) >= 5 * int(rows[1]["vof_steps"])
+    assert all(float(r["drift"]) < 1e-12 for r in rows)
+    assert (tmp_path / "multirate.png").stat().st_size > 0
