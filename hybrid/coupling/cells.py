@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 
 @njit(cache=True)
@@ -144,7 +144,7 @@ def _near_cell(x0, x1, lo, h, nx, ny, near):
     return cx, cy, ok
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def nearest_d2(x, n, rs, lo, h, nx, ny, start, near, r2max, out):
     """``out[i] = min_s |x_i - r_s|^2`` if below ``r2max``, else ``inf`` (``i < n``).
 
@@ -155,12 +155,12 @@ def nearest_d2(x, n, rs, lo, h, nx, ny, start, near, r2max, out):
     ``rs`` (about half the distance tests of a 3x3 block of radius-wide cells, and no
     index indirection; the minimum does not depend on the order). ``near``
     (:func:`_near_map`, ``pad = 2``) rejects a point whose 5x5 cells are empty with one look-up.
-    Serial on purpose: a few tens of microseconds of work, where waking worker threads
-    costs more than it saves on a shared machine.
+    Parallel over the points (each ``out[i]`` on its own, so the result does not depend
+    on the threads): it runs over every particle each step (milliseconds at L/240).
     """
     lo0, lo1 = lo[0], lo[1]
     h0, h1 = h[0], h[1]
-    for i in range(n):
+    for i in prange(n):
         best = np.inf
         x0 = x[i, 0]
         x1 = x[i, 1]
@@ -238,22 +238,26 @@ def near_lists(xc, r, lo, h, nx, ny, order, start, r2max, full, cap):
     return ptr, idx[:k]
 
 
-@njit(cache=True)
-def near_rows(x, n, kind, kinds, lo, h, nx, ny, near):
-    """Ascending indices ``i < n`` of kind in ``kinds`` whose 3x3 cells hold a binned
-    point: a superset of those within the grid's radius of one."""
-    out = np.empty(n, dtype=np.int64)
-    k = 0
-    for i in range(n):
+@njit(cache=True, parallel=True)
+def _mark_near(x, n, kind, kinds, lo, h, nx, ny, near, mark):
+    """``mark[i]``: row ``i < n`` is of a kind in ``kinds`` and its 3x3 cells hold a
+    binned point (parallel over the rows, each on its own)."""
+    for i in prange(n):
         use = False
         for q in range(kinds.shape[0]):
             if kind[i] == kinds[q]:
                 use = True
                 break
-        if use and _near_cell(x[i, 0], x[i, 1], lo, h, nx, ny, near)[2]:
-            out[k] = i
-            k += 1
-    return out[:k]
+        mark[i] = use and _near_cell(x[i, 0], x[i, 1], lo, h, nx, ny, near)[2]
+    return mark
+
+
+def near_rows(x, n, kind, kinds, lo, h, nx, ny, near):
+    """Ascending indices ``i < n`` of kind in ``kinds`` whose 3x3 cells hold a binned
+    point: a superset of those within the grid's radius of one (the rows marked in
+    parallel by :func:`_mark_near`, then listed in order)."""
+    mark = _mark_near(x, n, kind, kinds, lo, h, nx, ny, near, np.empty(n, dtype=np.bool_))
+    return np.flatnonzero(mark).astype(np.int64)
 
 
 def periodic_images(r: np.ndarray, period: tuple[float, float]) -> np.ndarray:

@@ -165,13 +165,14 @@ def _count_outside(x, rows, lo, hi, tol):
     return outside
 
 
-@njit(cache=True)  # serial (little work: see nearest_d2)
+@njit(cache=True, parallel=True)
 def _shepard_states(targets, x, u, p, V, fluid, H, lo, ncell, h_cell, period, order, start,
                     out, wsum):
     """:func:`_shepard_binned` with the quintic shape and the values
     ``[p, u_x, u_y, one-hot fluid]`` read from the particle arrays (same sums, in the
     same order). The shape is bound at compile time, not passed: the kernel is cached,
-    and no dispatcher argument is typed at every call (about 25 us each)."""
+    and no dispatcher argument is typed at every call (about 25 us each). Parallel over
+    the targets: each target's sums run in the same order on one thread."""
     w = quintic_w
     nx, ny = ncell[0], ncell[1]
     nc = out.shape[1]
@@ -179,7 +180,7 @@ def _shepard_states(targets, x, u, p, V, fluid, H, lo, ncell, h_cell, period, or
     # q > 1 surely, so the pairs kept and their q are those of _shepard_binned
     skip2 = H * H * (1.0 + 1e-12)
     hx, hy = 0.5 * period[0], 0.5 * period[1]
-    for t in range(targets.shape[0]):
+    for t in prange(targets.shape[0]):
         tx, ty = targets[t, 0], targets[t, 1]
         cx = int(np.floor((tx - lo[0]) / h_cell[0]))
         cy = int(np.floor((ty - lo[1]) / h_cell[1]))
