@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 import numpy as np
+from numba import parallel_chunksize
 
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
@@ -40,6 +41,12 @@ from hybrid.sph.state import check, eos_pass, eos_pass_kind, max_speed_terms
 from hybrid.sph.walls import wall_states
 
 _QUANTITY = {1: "position", 2: "velocity", 3: "density", 4: "density ratio rho/rho0"}
+
+#: rows per chunk of the threads' dynamic schedule of the rate loop: rows that are not
+#: fluid (the coupled run's ghosts, the first rows) cost nothing, so equal static halves
+#: leave one thread idle part of the loop; the loop writes only its own row, so the
+#: result does not depend on the schedule
+RATES_CHUNK = 256
 
 
 class SPHSolver:
@@ -192,10 +199,11 @@ class SPHSolver:
                         self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
                         self.p_b, self.dx**2)
         t2 = _time.perf_counter()
-        self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.end,
-                   nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale, self.mu_f, self.diff_f,
-                   self.shift_coef(dt), self.eps_rif,
-                   SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
+        with parallel_chunksize(RATES_CHUNK):
+            self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
+                       nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale,
+                       self.mu_f, self.diff_f, self.shift_coef(dt), self.eps_rif,
+                       SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
         t3 = _time.perf_counter()
         tm = self.timers
         tm["neighbours"] += t1 - t0
@@ -343,10 +351,11 @@ class SPHSolver:
             self._halo_update()
         self._walls_distributed()
         t0 = _time.perf_counter()
-        self.rates(P.n_own, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
-                   nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale,
-                   self.mu_f, self.diff_f, self.shift_coef(dt),
-                   self.eps_rif, SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
+        with parallel_chunksize(RATES_CHUNK):
+            self.rates(P.n_own, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
+                       nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale,
+                       self.mu_f, self.diff_f, self.shift_coef(dt),
+                       self.eps_rif, SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
         self.timers["rates"] += _time.perf_counter() - t0
 
     # --------------------------------------------------------------- protocol
