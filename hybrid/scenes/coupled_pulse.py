@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from hybrid.scene import (Box, Domain, Fluid, Initial, MeshSpec, Output, Physics, Regions,
-                          Resolution, Scene, Time)
+                          Resolution, Scene, Time, substeps_value)
 from hybrid.scenes.registry import scene
 
 RHO0 = 1.0
@@ -21,11 +21,12 @@ C = 10.0
 @scene("coupled_pulse")
 def coupled_pulse(resolution: int = 120, amplitude: float = 0.5, width: float = 0.08,
                   y0: float = -0.2, t_end: float = 0.08, mode: str = "coupled",
-                  dt: float = 0.0) -> Scene:
+                  dt: float = 0.0, substeps: str = "auto") -> Scene:
     """Acoustic pulse crossing the coupled interface VoF -> SPH -> VoF (reflection).
 
     ``mode = "vof"`` runs the same pulse on the VoF mesh alone (the reference whose
-    difference from the coupled run is the reflection); ``dt > 0`` fixes the step.
+    difference from the coupled run is the reflection); ``dt > 0`` fixes the step;
+    ``substeps`` auto|K the SPH steps per VoF step of the coupled run (``Time.substeps``).
     """
     dx = 1.0 / resolution
 
@@ -57,7 +58,7 @@ def coupled_pulse(resolution: int = 120, amplitude: float = 0.5, width: float = 
         initial=Initial(fluid="water", velocity=velocity, pressure=pressure),
         regions=regions,
         resolution=Resolution(dx=dx),
-        time=Time(t_end=t_end, dt=dt if dt > 0 else None),
+        time=Time(t_end=t_end, dt=dt if dt > 0 else None, substeps=substeps_value(substeps)),
         physics=Physics(),
         output=Output(every=0.0, series_every=0.005),
         analysis=("pressure_profile",),

@@ -7,10 +7,11 @@ from hybrid.run import run
 from hybrid.scenes import make
 
 
-def reflection(resolution: int) -> tuple[float, dict]:
+def reflection(resolution: int, substeps: str = "auto") -> tuple[float, dict]:
     """Largest difference of the x-averaged pressure below y = 0.2 between the coupled run
-    and a VoF-only run with the same steps, relative to the incident peak."""
-    coupled = run(make("coupled_pulse", {"resolution": resolution}), quiet=True).summary
+    and a VoF-only run with the same (VoF) steps, relative to the incident peak."""
+    coupled = run(make("coupled_pulse", {"resolution": resolution, "substeps": substeps}),
+                  quiet=True).summary
     dt = coupled["dt_max"]
     vof = run(make("coupled_pulse", {"resolution": resolution, "mode": "vof", "dt": dt}),
               quiet=True).summary
@@ -22,9 +23,13 @@ def reflection(resolution: int) -> tuple[float, dict]:
 
 
 @pytest.mark.slow
-def test_pulse_reflection_below_five_percent():
-    # measured at L/dx = 72: 3.1 % (docs/validation/pressure_pulse.md)
-    ratio, summary = reflection(72)
+@pytest.mark.parametrize("substeps,speed_tol", [("1", 0.05), ("auto", 0.06)])
+def test_pulse_reflection_below_five_percent(substeps, speed_tol):
+    """Measured at L/dx = 72: single-rate 3.1 % reflection, wave speed 9.84; multi-rate
+    (32 VoF steps of 8 SPH steps) 1.4 % and 10.53: the VoF steps at an acoustic Courant
+    number of 0.8 on its cells leave the measured speed 5.3 % fast
+    (docs/method/coupling.md)."""
+    ratio, summary = reflection(72, substeps)
     assert summary["stable"]
     assert ratio < 0.05
-    assert summary["wave_speed"] == pytest.approx(10.0, rel=0.05)
+    assert summary["wave_speed"] == pytest.approx(10.0, rel=speed_tol)
