@@ -104,12 +104,17 @@ def redistribute(imbalance, alpha_s, r_s, t_s, neighbours_radius):
 
 
 @njit(cache=True)
-def fill_columns(imbalance, pending, cand, fluid, m, m_min, m_max, ptr, order, drained):
+def fill_columns(imbalance, pending, C, R, ptr, order):
     """Phase 1 of :func:`place_increments`: ``dm = imbalance + pending`` of each
     ``(s, k)`` fills its column's particles up to ``m_max`` in depth order, or (``dm <
     0``) drains its front (:func:`~hybrid.coupling.particle_count.drain`). Returns the
-    rests; ``pending`` is emptied, a drained front's rest waits in it."""
+    rests; ``pending`` is emptied, a drained front's rest waits in it.
+
+    ``C`` the :class:`~hybrid.coupling.candidates.Candidates`, ``R`` the
+    :class:`~hybrid.coupling.candidates.Rules`; ``order[ptr[s F + k]:ptr[s F + k + 1]]``
+    the column of ``(s, k)`` (:func:`~hybrid.coupling.columns.column_order`)."""
     S, F = imbalance.shape
+    cand, m = C.cand, C.m
     rest = np.zeros((S, F))
     for s in range(S):
         for k in range(F):
@@ -122,7 +127,7 @@ def fill_columns(imbalance, pending, cand, fluid, m, m_min, m_max, ptr, order, d
             if dm > 0.0:
                 for a in range(g0, g1):
                     i = cand[order[a]]
-                    put = min(dm, max(m_max[k] - m[i], 0.0))
+                    put = min(dm, max(R.m_max[k] - m[i], 0.0))
                     m[i] += put
                     dm -= put
                     if dm <= 0.0:
@@ -131,39 +136,39 @@ def fill_columns(imbalance, pending, cand, fluid, m, m_min, m_max, ptr, order, d
                     rest[s, k] = dm
             else:
                 if g1 > g0:
-                    dm = drain(dm, order[g0], cand, m, m_min[k], drained, pending, s, k)
+                    dm = drain(dm, order[g0], C, R.m_min[k], pending, s, k)
                 rest[s, k] = dm
     return rest
 
 
 @njit(cache=True)
-def place_rests(rest, pending, cand, x, col, depth, fluid, m, m_min, m_max, m_create, r_s,
-                n_s, dx, clearance, gap, radius, grid, ptr, order, create_seg, create_fluid,
-                create_mass, drained):
+def place_rests(rest, pending, C, r_s, n_s, R, ptr, order, out):
     """Phase 2 of :func:`place_increments`, segment by segment: outflow left drains the
     nearest particles around the midpoint; inflow below ``m_min`` goes to the front (or
     waits), a larger one fills the particles around
     (:func:`~hybrid.coupling.columns.fill_around`) and what is left is born or waits
-    (:func:`~hybrid.coupling.particle_count.birth`). Returns the number of births."""
+    (:func:`~hybrid.coupling.particle_count.birth`, to the
+    :class:`~hybrid.coupling.candidates.Births` ``out``). Returns the number of births."""
     S, F = rest.shape
+    cand, x, fluid, m, drained = C.cand, C.x, C.fluid, C.m, C.skip
     n_new = 0
-    front, front_d = column_fronts(cand, col, depth, drained, S)
+    front, front_d = column_fronts(cand, C.col, C.depth, drained, S)
     for s in range(S):
         for k in range(F):
             dm = rest[s, k]
             if dm < 0.0:
                 # outflow the column could not give: the nearest particles around give it
                 while dm < 0.0:
-                    c = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, radius, False,
-                                         m, m_max, -1, grid)
+                    c = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, R.radius, False,
+                                         m, R.m_max, -1, C.grid)
                     if c < 0:
                         break
-                    dm = drain(dm, c, cand, m, m_min[k], drained, pending, s, k)
+                    dm = drain(dm, c, C, R.m_min[k], pending, s, k)
                 pending[s, k] += dm
                 continue
             if dm == 0.0:
                 continue
-            if dm < m_min[k]:
+            if dm < R.m_min[k]:
                 # too little to matter for the spacing: the front takes it (or it waits)
                 g0 = ptr[s * F + k]
                 if g0 < ptr[s * F + k + 1] and not drained[order[g0]]:
@@ -171,19 +176,16 @@ def place_rests(rest, pending, cand, x, col, depth, fluid, m, m_min, m_max, m_cr
                 else:
                     pending[s, k] += dm
                 continue
-            dm = fill_around(dm, r_s[s], k, cand, x, fluid, m, m_max, radius, drained, -1, grid)
+            dm = fill_around(dm, r_s[s], k, cand, x, fluid, m, R.m_max, R.radius, drained, -1,
+                             C.grid)
             if dm <= 0.0:
                 continue
-            n_new = birth(s, k, dm, front[s], front_d[s], cand, x, fluid, drained, m, m_max,
-                          m_create, r_s, n_s, dx, clearance, gap, radius, grid, pending,
-                          create_seg, create_fluid, create_mass, n_new)
+            n_new = birth(s, k, dm, front[s], front_d[s], C, r_s, n_s, R, pending, out, n_new)
     return n_new
 
 
 @njit(cache=True)
-def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m_max,
-                     m_create, r_s, n_s, dx, clearance, gap, radius, grid, create_seg,
-                     create_fluid, create_mass, drained):
+def place_increments(imbalance, pending, C, r_s, n_s, R, out):
     r"""Rules 2 and 3 (module docstring) and the births, per segment ``s`` and fluid ``k``;
     return the number of births.
 
@@ -206,7 +208,7 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
       ``radius`` (without one it waits);
     - ``dm < 0``: the front is drained, then (what it could not give) the nearest
       particles of fluid ``k`` within ``radius`` of ``r_s``; a particle drained below
-      ``m_min`` is flagged in ``drained`` (the caller removes it) and its rest waits in
+      ``m_min`` is flagged in ``C.skip`` (the caller removes it) and its rest waits in
       ``pending``; with nobody to drain the increment waits.
 
     Two phases: the columns are filled (and their fronts drained) for every segment
@@ -215,17 +217,24 @@ def place_increments(imbalance, pending, cand, x, col, depth, fluid, m, m_min, m
     a column before that column has filled itself (at a straight interface every column
     would then hand its rest to its neighbour in the order of the segments).
 
-    ``grid = (h, origin, dims, order, start)`` is the candidates' cell grid
-    (:func:`~hybrid.coupling.cells.candidate_grid`, ``h >= radius, clearance, gap``).
-    ``m`` is updated in place; creations go to ``create_seg/fluid/mass``.
+    Parameters
+    ----------
+    imbalance, pending : (S, F)
+        The increments per segment and fluid, and the mass waiting there (in place).
+    C : :class:`~hybrid.coupling.candidates.Candidates`
+        The kept candidates (``C.m`` and ``C.skip`` in place; the grid's cells at least
+        ``radius``, ``clearance`` and ``gap``).
+    r_s, n_s : (S, 2)
+        Segment midpoints and normals (out of the SPH).
+    R : :class:`~hybrid.coupling.candidates.Rules`
+        Mass limits and lengths.
+    out : :class:`~hybrid.coupling.candidates.Births`
+        Buffers (``S F`` long) the births are written to.
     """
     S, F = imbalance.shape
-    ptr, order = column_order(cand, col, depth, fluid, drained, S, F)
-    rest = fill_columns(imbalance, pending, cand, fluid, m, m_min, m_max, ptr, order,
-                        drained)
-    return place_rests(rest, pending, cand, x, col, depth, fluid, m, m_min, m_max, m_create,
-                       r_s, n_s, dx, clearance, gap, radius, grid, ptr, order, create_seg,
-                       create_fluid, create_mass, drained)
+    ptr, order = column_order(C.cand, C.col, C.depth, C.fluid, C.skip, S, F)
+    rest = fill_columns(imbalance, pending, C, R, ptr, order)
+    return place_rests(rest, pending, C, r_s, n_s, R, ptr, order, out)
 
 
 def pending_mass(pending: np.ndarray) -> np.ndarray:

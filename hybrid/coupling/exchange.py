@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
+from hybrid.coupling.candidates import Candidates, Rules, births_buffer
 from hybrid.coupling.cells import PointGrid, all_lists, candidate_grid
 from hybrid.coupling.columns import columns
 from hybrid.coupling.correction import pending_mass, place_increments, redistribute
@@ -241,6 +242,11 @@ class InterfaceExchange:
         seg_ptr, seg_idx = self._segment_lists(x_k, np.zeros(len(x_k)))
         return columns(x_k, self.r, self.n, self.t, self.area, self.reach, seg_ptr, seg_idx)
 
+    def _rules(self) -> Rules:
+        """The mass limits and lengths of the placement rules."""
+        clearance, gap, radius, _ = self._radii()
+        return Rules(self.m_min, self.m_max, self.m_create, self.dx, clearance, gap, radius)
+
     def _place(self, imbalance: np.ndarray, cand_k: np.ndarray, x_k: np.ndarray,
                x_new: np.ndarray, fluid: np.ndarray, m: np.ndarray
                ) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], np.ndarray, tuple]:
@@ -249,16 +255,13 @@ class InterfaceExchange:
         columns and cell grid ``(col, depth, grid)``."""
         S, F = self.pending.shape
         col, depth = self._columns(x_k)
-        clearance, gap, radius, h = self._radii()
+        h = self._radii()[3]
         grid = (h, *candidate_grid(cand_k, x_new, h))
-        cs = np.zeros(S * F, dtype=np.int64)
-        cf = np.zeros(S * F, dtype=np.int64)
-        cm = np.zeros(S * F)
         drained = np.zeros(len(cand_k), dtype=np.bool_)
-        n_new = place_increments(imbalance, self.pending, cand_k, x_new, col, depth, fluid, m,
-                                 self.m_min, self.m_max, self.m_create, self.r, self.n, self.dx,
-                                 clearance, gap, radius, grid, cs, cf, cm, drained)
-        return (cs[:n_new], cf[:n_new], cm[:n_new]), drained, (col, depth, grid)
+        C = Candidates(cand_k, x_new, fluid, m, col, depth, drained, grid)
+        out = births_buffer(S * F)
+        n_new = place_increments(imbalance, self.pending, C, self.r, self.n, self._rules(), out)
+        return (out.seg[:n_new], out.fluid[:n_new], out.mass[:n_new]), drained, (col, depth, grid)
 
     def _merge(self, cand_k: np.ndarray, x_k: np.ndarray, x_new: np.ndarray, u: np.ndarray,
                fluid: np.ndarray, m: np.ndarray, drained: np.ndarray, remove: np.ndarray
@@ -295,16 +298,14 @@ class InterfaceExchange:
         merges, at most one birth per segment and fluid): its births."""
         S, F = self.pending.shape
         x_s, n_merged, gone = merge[1], merge[4], merge[5]
-        clearance, gap, radius, h = self._radii()
+        h = self._radii()[3]
         col, depth, grid = layout
         if n_merged:  # the columns and the grid at the positions after the merges
             col, depth = self._columns(np.ascontiguousarray(x_s[cand_k]))
             grid = (h, *candidate_grid(cand_k, x_s, h))
         born = np.zeros((S, F), dtype=np.bool_)
         born[births[0], births[1]] = True
-        xs = np.zeros(S * F, dtype=np.int64)
-        xf = np.zeros(S * F, dtype=np.int64)
-        xm = np.zeros(S * F)
-        n = split_excess(cand_k, x_s, col, depth, fluid, m, self.m_min, self.m_max, self.r,
-                         self.n, self.dx, clearance, gap, radius, grid, gone, born, xs, xf, xm)
-        return xs[:n], xf[:n], xm[:n]
+        out = births_buffer(S * F)
+        C = Candidates(cand_k, x_s, fluid, m, col, depth, gone, grid)
+        n = split_excess(C, self.r, self.n, self._rules(), born, out)
+        return out.seg[:n], out.fluid[:n], out.mass[:n]

@@ -326,16 +326,18 @@ def remove_leaving(cand: np.ndarray, x_new: np.ndarray, m: np.ndarray, fluid: np
 
 
 @njit(cache=True)
-def drain(dm, c, cand, m, m_min_k, drained, pending, s, k):
-    """Take ``dm < 0`` from candidate ``c`` (at most its mass); below ``m_min_k`` it is
-    flagged in ``drained`` (removed by the caller) and its rest waits in
+def drain(dm, c, C, m_min_k, pending, s, k):
+    """Take ``dm < 0`` from candidate ``c`` of the
+    :class:`~hybrid.coupling.candidates.Candidates` ``C`` (at most its mass); below
+    ``m_min_k`` it is flagged in ``C.skip`` (removed by the caller) and its rest waits in
     ``pending[s, k]``. Returns what is still to take."""
-    i = cand[c]
+    m = C.m
+    i = C.cand[c]
     put = max(dm, -m[i])
     m[i] += put
     dm -= put
     if m[i] < m_min_k:
-        drained[c] = True
+        C.skip[c] = True
         pending[s, k] += m[i]
         m[i] = 0.0
     return dm
@@ -355,57 +357,61 @@ def compact(P: Any, remove: np.ndarray) -> None:
 
 # ---------------------------------------------------------------------- births
 @njit(cache=True)
-def crowded(s, k, born, cand, x, fluid, skip, m, m_max, r_s, n_s, dx, clearance, gap, grid):
+def crowded(s, k, born, C, r_s, n_s, R):
     """The particle that a birth of fluid ``k`` and mass ``born`` on segment ``s`` would
-    crowd, as an index into ``cand``; -1 if none.
+    crowd, as an index into ``C.cand``; -1 if none.
 
     Crowded: a particle of any fluid within ``clearance`` of the segment's midpoint (at
     a straight interface this is the column rule "the front is at least ``clearance``
     deep"), or within ``gap`` of the new particle's centre, which sits half its cuboid
     height ``born / m_max dx`` inside (``n_s`` points out of the SPH). The nearest
     such. (Any fluid: where the two fluids meet the boundary, a birth next to a
-    particle of the other fluid makes close pairs no merge can undo.)"""
-    b = nearest_of_fluid(r_s[s], -1, cand, x, fluid, skip, clearance, False, m, m_max, -1, grid)
+    particle of the other fluid makes close pairs no merge can undo.) Candidates
+    flagged in ``C.skip`` do not crowd; ``C``, ``R``: the
+    :class:`~hybrid.coupling.candidates.Candidates` and
+    :class:`~hybrid.coupling.candidates.Rules`."""
+    b = nearest_of_fluid(r_s[s], -1, C.cand, C.x, C.fluid, C.skip, R.clearance, False, C.m,
+                         R.m_max, -1, C.grid)
     if b >= 0:
         return b
-    half = 0.5 * born / m_max[k] * dx
+    half = 0.5 * born / R.m_max[k] * R.dx
     p = np.empty(2)
     p[0] = r_s[s, 0] - n_s[s, 0] * half
     p[1] = r_s[s, 1] - n_s[s, 1] * half
-    return nearest_of_fluid(p, -1, cand, x, fluid, skip, gap, False, m, m_max, -1, grid)
+    return nearest_of_fluid(p, -1, C.cand, C.x, C.fluid, C.skip, R.gap, False, C.m, R.m_max,
+                            -1, C.grid)
 
 
 @njit(cache=True)
-def birth(s, k, dm, front, front_d, cand, x, fluid, drained, m, m_max, m_create, r_s, n_s,
-          dx, clearance, gap, radius, grid, pending, create_seg, create_fluid, create_mass,
-          n_new):
+def birth(s, k, dm, front, front_d, C, r_s, n_s, R, pending, out, n_new):
     """The rest ``dm > 0`` of fluid ``k`` on segment ``s`` that no particle around could
     take: born (``min(dm, m_max)``, from ``m_create``; the rest waits in ``pending``)
-    unless the birth would crowd a particle (the column's ``front`` less than
-    ``clearance`` deep, or :func:`crowded`); then the crowded particle takes it, or, if
-    it is of the other fluid, the nearest particle of fluid ``k`` within ``radius``
-    (without one it waits). Returns the new number of births (to
-    ``create_seg/fluid/mass``)."""
-    born = min(dm, m_max[k])
-    if front_d < clearance:
+    unless the birth would crowd a particle (the column's ``front``, an index into
+    ``C.cand``, less than ``clearance`` deep at ``front_d``, or :func:`crowded`); then the
+    crowded particle takes it, or, if it is of the other fluid, the nearest particle of
+    fluid ``k`` within ``radius`` (without one it waits). Births go to entry ``n_new``
+    of the :class:`~hybrid.coupling.candidates.Births` ``out``; returns the new number
+    of births."""
+    cand, fluid, m = C.cand, C.fluid, C.m
+    born = min(dm, R.m_max[k])
+    if front_d < R.clearance:
         b = front
     else:
-        b = crowded(s, k, born, cand, x, fluid, drained, m, m_max, r_s, n_s, dx,
-                    clearance, gap, grid)
+        b = crowded(s, k, born, C, r_s, n_s, R)
     if b >= 0 and fluid[cand[b]] != k:
         # crowded by another fluid: the nearest particle of this one takes it
-        b = nearest_of_fluid(r_s[s], k, cand, x, fluid, drained, radius, False, m,
-                             m_max, -1, grid)
+        b = nearest_of_fluid(r_s[s], k, cand, C.x, fluid, C.skip, R.radius, False, m,
+                             R.m_max, -1, C.grid)
         if b < 0:
             pending[s, k] += dm
             return n_new
         m[cand[b]] += dm
     elif b >= 0:
         m[cand[b]] += dm
-    elif dm >= m_create[k]:
-        create_seg[n_new] = s
-        create_fluid[n_new] = k
-        create_mass[n_new] = born
+    elif dm >= R.m_create[k]:
+        out.seg[n_new] = s
+        out.fluid[n_new] = k
+        out.mass[n_new] = born
         n_new += 1
         pending[s, k] += dm - born
     else:
@@ -414,8 +420,7 @@ def birth(s, k, dm, front, front_d, cand, x, fluid, drained, m, m_max, m_create,
 
 
 @njit(cache=True)
-def split_excess(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s, dx, clearance, gap,
-                 radius, grid, skip, born, excess_seg, excess_fluid, excess_mass):
+def split_excess(C, r_s, n_s, R, born, out):
     """Candidates heavier than ``m_max`` by ``m_min`` or more keep ``m_max`` and
     hand the excess over.
 
@@ -424,30 +429,31 @@ def split_excess(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s, dx, clea
     kept) is born on their column's segment when the birth crowds nobody (that column's
     front at least ``clearance`` deep, and :func:`crowded`) and
     nothing was born there this step (``born[s, k]``, updated), and stays on the
-    particle otherwise. Candidates flagged in ``skip`` take no part. Returns the number
-    of births (to ``excess_seg/fluid/mass``).
+    particle otherwise. Candidates flagged in ``C.skip`` take no part. Returns the
+    number of births (to the :class:`~hybrid.coupling.candidates.Births` ``out``).
     """
-    front, front_d = column_fronts(cand, col, depth, skip, r_s.shape[0])
+    cand, x, fluid, m, skip = C.cand, C.x, C.fluid, C.m, C.skip
+    m_min, m_max = R.m_min, R.m_max
+    front, front_d = column_fronts(cand, C.col, C.depth, skip, r_s.shape[0])
     n = 0
     for c in range(cand.shape[0]):
         i = cand[c]
         k = fluid[i]
         if skip[c] or m[i] - m_max[k] < m_min[k]:
             continue
-        excess = fill_around(m[i] - m_max[k], x[i], k, cand, x, fluid, m, m_max, radius,
-                             skip, i, grid)
+        excess = fill_around(m[i] - m_max[k], x[i], k, cand, x, fluid, m, m_max, R.radius,
+                             skip, i, C.grid)
         m[i] = m_max[k]
-        s = col[c]
-        out = min(excess, m_max[k])
-        if (excess >= m_min[k] and s >= 0 and not born[s, k] and front_d[s] >= clearance
-                and crowded(s, k, out, cand, x, fluid, skip, m, m_max, r_s, n_s, dx,
-                            clearance, gap, grid) < 0):
-            excess_seg[n] = s
-            excess_fluid[n] = k
-            excess_mass[n] = out
+        s = C.col[c]
+        put = min(excess, m_max[k])
+        if (excess >= m_min[k] and s >= 0 and not born[s, k] and front_d[s] >= R.clearance
+                and crowded(s, k, put, C, r_s, n_s, R) < 0):
+            out.seg[n] = s
+            out.fluid[n] = k
+            out.mass[n] = put
             born[s, k] = True
             n += 1
-            excess -= out
+            excess -= put
         m[i] += excess
     return n
 

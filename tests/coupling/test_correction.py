@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from coupling.layouts import DX, random_layer
+from hybrid.coupling.candidates import Candidates, Rules, births_buffer
 from hybrid.coupling.cells import candidate_grid
 from hybrid.coupling.correction import place_increments, redistribute
 
@@ -20,12 +21,12 @@ def place(imbalance, pending, cand, x, col, depth, fluid, m, m0, r_s, n_s):
     """``place_increments`` with the exchange's fractions; returns the births
     ``(segment, fluid, mass)`` and the drained flags (``pending``, ``m`` in place)."""
     S, F = imbalance.shape
-    buf = (np.zeros(S * F, np.int64), np.zeros(S * F, np.int64), np.zeros(S * F))
+    out = births_buffer(S * F)
     drained = np.zeros(len(cand), dtype=np.bool_)
-    k = place_increments(imbalance, pending, cand, x, col, depth, fluid, m, 0.01 * m0, m0,
-                         0.1 * m0, r_s, n_s, DX, CLEARANCE, GAP, RADIUS,
-                         grid(cand, x), *buf, drained)
-    return (buf[0][:k], buf[1][:k], buf[2][:k]), drained
+    C = Candidates(cand, x, fluid, m, col, depth, drained, grid(cand, x))
+    R = Rules(0.01 * m0, m0, 0.1 * m0, DX, CLEARANCE, GAP, RADIUS)
+    k = place_increments(imbalance, pending, C, r_s, n_s, R, out)
+    return (out.seg[:k], out.fluid[:k], out.mass[:k]), drained
 
 
 def isolated_segments(seed, S=12, per=6):
@@ -119,17 +120,18 @@ def test_inflow_fills_the_nearest_particle_that_is_not_full():
     depth = np.array([0.7, 1.2]) * DX
     fluid = np.zeros(2, dtype=np.int64)
     r_s, n_s = np.array([[0.5 * DX, 0.0]]), np.array([[0.0, -1.0]])
-    args = (np.array([0.01 * m0]), np.array([m0]), np.array([0.1 * m0]), r_s, n_s, DX,
-            0.6 * DX, 0.5 * DX, 2.0 * DX)
+    R = Rules(np.array([0.01 * m0]), np.array([m0]), np.array([0.1 * m0]), DX, 0.6 * DX,
+              0.5 * DX, 2.0 * DX)
     for inflow, m_back, created in ((0.3, 0.8, 0), (0.7, 1.0, 1)):
         m = np.array([1.0, 0.5]) * m0
-        buf = (np.zeros(1, np.int64), np.zeros(1, np.int64), np.zeros(1))
-        k = place_increments(np.array([[inflow * m0]]), np.zeros((1, 1)), cand, x, col, depth,
-                             fluid, m, *args, grid(cand, x), *buf, np.zeros(2, dtype=np.bool_))
+        out = births_buffer(1)
+        C = Candidates(cand, x, fluid, m, col, depth, np.zeros(2, dtype=np.bool_),
+                       grid(cand, x))
+        k = place_increments(np.array([[inflow * m0]]), np.zeros((1, 1)), C, r_s, n_s, R, out)
         assert k == created
         np.testing.assert_allclose(m / m0, [1.0, m_back], rtol=1e-14)
         if created:
-            np.testing.assert_allclose(buf[2][0] / m0, 0.2, rtol=1e-12)
+            np.testing.assert_allclose(out.mass[0] / m0, 0.2, rtol=1e-12)
 
 
 def test_redistribute_moves_increment_to_the_fluid_side():

@@ -8,6 +8,7 @@ from scipy.spatial import cKDTree
 
 from coupling.layouts import DX, random_layer
 from coupling.reference import merge_close_reference, split_excess_reference
+from hybrid.coupling.candidates import Candidates, Rules, births_buffer
 from hybrid.coupling.cells import candidate_grid
 from hybrid.coupling.particle_count import (crowded, light_rows, merge_close, merge_light,
                                             merge_light_distributed, merge_pair,
@@ -26,12 +27,16 @@ def test_a_birth_is_crowded_by_a_shallow_particle_or_one_near_its_centre():
                                      (1.05, False, False)):
         x = np.array([[0.0, y * DX]])
         cand = np.zeros(1, dtype=np.int64)
-        grid = candidate_grid(cand, x, 2 * DX)
+        grid = (2 * DX, *candidate_grid(cand, x, 2 * DX))
+        R = Rules(0.01 * np.array([m0[0], m0[0]]), np.array([m0[0], m0[0]]),
+                  0.1 * np.array([m0[0], m0[0]]), DX, 0.6 * DX, 0.5 * DX, 2 * DX)
         for other in (0, 1):  # the particle's fluid: the birth's (0) or the other one
-            args = (cand, x, np.full(1, other, np.int64), np.zeros(1, np.bool_), m0.copy(),
-                    np.array([m0[0], m0[0]]), r_s, n_s, DX, 0.6 * DX, 0.5 * DX, (2 * DX, *grid))
-            assert (crowded(0, 0, m0[0], *args) == 0) == want_full
-            assert (crowded(0, 0, 0.2 * m0[0], *args) == 0) == want_light
+            C = Candidates(cand, x, np.full(1, other, np.int64), m0.copy(), np.zeros(1, np.int64),
+                           np.zeros(1), np.zeros(1, np.bool_), grid)
+            assert (crowded(0, 0, m0[0], C, r_s, n_s, R) == 0) == want_full
+            assert (crowded(0, 0, 0.2 * m0[0], C, r_s, n_s, R) == 0) == want_light
+            skipped = C._replace(skip=np.ones(1, np.bool_))  # a flagged particle crowds nobody
+            assert crowded(0, 0, m0[0], skipped, r_s, n_s, R) == -1
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -46,15 +51,20 @@ def test_split_excess_equals_its_reference(seed):
     depth[heavy] = 0.8 * DX
     # a short fill radius leaves excess to be born (the grid's cells stay 2 dx)
     args = (m0 * 0.01, m0, r_s, n_s, DX, 0.6 * DX, 0.5 * DX, 0.7 * DX)
+    R = Rules(m0 * 0.01, m0, m0 * 0.1, DX, 0.6 * DX, 0.5 * DX, 0.7 * DX)
+    grid = (2.0 * DX, *candidate_grid(cand, x, 2.0 * DX))
     res = []
-    for fn in (split_excess, split_excess_reference):
+    for fast in (True, False):
         born = np.zeros((S, F), dtype=np.bool_)
         born[::7, 0] = True
-        buf = (np.zeros(C, np.int64), np.zeros(C, np.int64), np.zeros(C))
+        out = births_buffer(C)
         mm = m.copy()
-        grid = ((2.0 * DX, *candidate_grid(cand, x, 2.0 * DX)),) if fn is split_excess else ()
-        k = fn(cand, x, col, depth, fluid, mm, *args, *grid, skip, born, *buf)
-        res.append((k, mm, born, buf[0][:k], buf[1][:k], buf[2][:k]))
+        if fast:
+            k = split_excess(Candidates(cand, x, fluid, mm, col, depth, skip, grid), r_s, n_s,
+                             R, born, out)
+        else:
+            k = split_excess_reference(cand, x, col, depth, fluid, mm, *args, skip, born, *out)
+        res.append((k, mm, born, out.seg[:k], out.fluid[:k], out.mass[:k]))
     for a, b in zip(*res):
         assert np.array_equal(a, b)
     heavy = m[cand] > m0[fluid[cand]]
