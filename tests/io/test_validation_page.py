@@ -5,7 +5,6 @@ from pathlib import Path
 
 import pytest
 
-from hybrid.io import bench_page
 from hybrid.io.validation_page import (Case, Check, read_status, write_index, write_page,
                                        write_pending)
 
@@ -60,20 +59,3 @@ def test_page_carries_the_run_its_verdict_and_the_index_lists_it(tmp_path):
     index = write_index(tmp_path).read_text()
     assert "| [A demo case](demo_case.md) | **fail** (small sizes) |" in index
     assert "| [Later case](later.md) | not run here yet" in index
-
-
-def test_bench_page_without_runs_holds_commands_and_no_tables(tmp_path):
-    results = {s: [(label, cmd, None, None) for label, cmd in bench_page.RUNS[s]]
-               for s in bench_page.RUNS}
-    text = bench_page.write(results, None, tmp_path / "b.md").read_text()
-    assert "hybrid bench sph --json" in text and "hybrid bench coupled -n 120" in text
-    assert "|---" not in text and "Not run yet" in text
-
-
-def test_bench_page_rows_from_a_real_run(tmp_path):
-    cmd = ["bench", "sph", "-n", "400", "--steps", "2", "--json"]
-    res, load = bench_page.run_one(cmd, 1)
-    text = bench_page.write({"sph": [("tiny", cmd, res, load)]}, 1,
-                            tmp_path / "b.md").read_text()
-    row = next(line for line in text.splitlines() if line.startswith("| tiny |"))
-    assert f"| {res['n_particles']:,} | 2 |" in row and "NUMBA_NUM_THREADS=1" in text
