@@ -129,3 +129,23 @@ def rates_reference(x, u, rho, p, V, m, fluid, kind, box, kernel, H, h_sigma, mu
         du[i] = a
         ds[i] = s
     return drho, du, ds
+
+
+def slab_distance_reference(c: float, slabs: Slabs, r: int) -> float:
+    """Distance from coordinate ``c`` to slab ``r``: the smallest ``|c' - s|`` over the
+    slab's points ``s`` and the periodic images ``c'`` of ``c``, sampled densely."""
+    a, b = slabs.cut(r), slabs.cut(r + 1)
+    if not slabs.periodic:
+        if r == 0:
+            a = -np.inf
+        if r == slabs.size - 1:
+            b = np.inf
+        if a <= c < b:
+            return 0.0
+        return min(abs(c - a), abs(c - b))
+    best = np.inf
+    for image in (c - slabs.length, c, c + slabs.length):
+        if a <= image < b:
+            return 0.0
+        best = min(best, abs(image - a), abs(image - b))
+    return best
