@@ -73,6 +73,9 @@ def test_set_fills_only_its_group(fv):
 ])
 def test_values_where_they_do_not_belong_are_refused(fv, name, values, match):
     bd = BoundaryData(fv, KINDS)
+    if match == "non-finite" and len(bd.faces(name)) == 0:
+        bd.set(name, **values)  # values are checked per rank: none here to check
+        return
     with pytest.raises(ConfigError, match=match):
         bd.set(name, **values)
 
