@@ -290,7 +290,8 @@ class CoupledStepper:
     # --------------------------------------------------------------- stepping
     def stable_dt(self) -> float:
         """The step of :meth:`advance`: single-rate the smaller of both domains' stable
-        steps; ``"auto"`` the outer domain's; a fixed ``K`` at most ``K`` SPH steps."""
+        steps; multi-rate the outer domain's, at most :attr:`acoustic_dt`, and with a
+        fixed ``K`` at most ``K`` SPH steps."""
         if self.substeps == 1:
             return min(self.sph.stable_dt(), self.outer.stable_dt())
         dt = min(self.outer.stable_dt(), self.acoustic_dt)
