@@ -19,6 +19,7 @@ Usage::
 
     python workflows/time_vs_error.py --out results/time_vs_error    # full ladder, hours
     python workflows/time_vs_error.py --quick                        # small ladder (a test)
+    python workflows/time_vs_error.py --ma 0.05   # where the discretisation error shows
 """
 
 from __future__ import annotations
@@ -51,6 +52,10 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--methods", nargs="+", default=["sph", "vof", "coupled"],
                    choices=["sph", "vof", "coupled"])
     p.add_argument("--target", type=float, default=TARGET, help="error the answer is for")
+    p.add_argument("--ma", type=float, default=0.1,
+                   help="Mach number of every run (the seed's 0.1; the weakly compressible "
+                        "methods lag the incompressible reference by about 2.7 %% in the "
+                        "linear phase at 0.1 and 0.8 %% at 0.05, docs/method/sph.md)")
     p.add_argument("--checkpoint-every", type=int, default=None, metavar="STEPS",
                    help="checkpoint each run every STEPS steps; a killed ladder resumes "
                         "its unfinished run (default: 2000 for the full ladder)")
@@ -65,7 +70,7 @@ def ladder(args: argparse.Namespace) -> list[dict]:
     rows = []
     for method in args.methods:
         for res in LADDERS[size][method]:
-            sc = make("kelvin_helmholtz", {"mode": method, "resolution": res,
+            sc = make("kelvin_helmholtz", {"mode": method, "resolution": res, "ma": args.ma,
                                            "t_end": T_END[size], "output_dt": 0.0})
             s, _, cached = run_cached(sc, cache, args.force, checkpoint_every=every)
             rows.append({
