@@ -39,6 +39,33 @@ def _particles(st):
     return rows[np.argsort(rows[:, 0], kind="stable")]
 
 
+def _step_both(par, ser, steps):
+    """``steps`` steps of the decomposed and the serial stepper with the serial ``dt``:
+    the same step sizes, particles, kinds and fluids at every step; returns the largest
+    difference of the particles' values."""
+    worst = 0.0
+    for _ in range(steps):
+        dt = ser.stable_dt()
+        assert par.stable_dt() == pytest.approx(dt, rel=1e-12)
+        par.advance(dt)
+        ser.advance(dt)
+        a, b = _particles(par), _particles(ser)
+        assert np.array_equal(a[:, :3], b[:, :3])  # the same particles, kinds, fluids
+        worst = max(worst, float(np.abs(a - b).max()))
+    return worst
+
+
+def _same_vof_and_masses(par, ser):
+    """The VoF fields (by centroid) to 1e-10 and the masses to 1e-13 of the serial run;
+    returns both VoF field arrays."""
+    v_par, v_ser = _vof_fields(par, COMM), _vof_fields(ser, MPI.COMM_SELF)
+    np.testing.assert_allclose(v_par, v_ser, rtol=0, atol=1e-10)
+    m_par, m_ser = par.mass(), ser.mass()
+    for k in m_ser:
+        assert m_par[k] == pytest.approx(m_ser[k], rel=1e-13)
+    return v_par, v_ser
+
+
 @pytest.mark.mpi
 def test_coupled_kh_decomposed_equals_serial():
     """30 steps at L/36 with the same dt: each rank steps about half of the particles,
@@ -54,23 +81,11 @@ def test_coupled_kh_decomposed_equals_serial():
     own = COMM.allgather(par.sph.particles.n_own)
     assert sum(own) == total
     assert max(abs(k - total / COMM.size) for k in own) <= 0.05 * total
-    worst = 0.0
-    for _ in range(30):
-        dt = ser.stable_dt()
-        assert par.stable_dt() == pytest.approx(dt, rel=1e-12)
-        par.advance(dt)
-        ser.advance(dt)
-        a, b = _particles(par), _particles(ser)
-        assert np.array_equal(a[:, :3], b[:, :3])  # the same particles, kinds, fluids
-        worst = max(worst, float(np.abs(a - b).max()))
+    worst = _step_both(par, ser, 30)
     assert worst <= 1e-10
     # the halo is a strip along the cuts, not the band
     assert par.sph.particles.n_halo < 0.5 * par.sph.particles.n_own or COMM.size == 1
-    v_par, v_ser = _vof_fields(par, COMM), _vof_fields(ser, MPI.COMM_SELF)
-    np.testing.assert_allclose(v_par, v_ser, rtol=0, atol=1e-10)
-    m_par, m_ser = par.mass(), ser.mass()
-    for k in m_ser:
-        assert m_par[k] == pytest.approx(m_ser[k], rel=1e-13)
+    v_par, v_ser = _same_vof_and_masses(par, ser)
     # each particle reported once (by its owner), each cell by its owner
     assert COMM.allreduce(len(par.sample().x)) == len(ser.sample().x)
     assert par.counts() == ser.counts()
@@ -87,22 +102,10 @@ def test_multirate_kh_decomposed_equals_serial():
     assert scene.time.substeps == "auto"
     par = build(scene, COMM)
     ser = build(scene, MPI.COMM_SELF)
-    worst = 0.0
-    for _ in range(30):
-        dt = ser.stable_dt()
-        assert par.stable_dt() == pytest.approx(dt, rel=1e-12)
-        par.advance(dt)
-        ser.advance(dt)
-        a, b = _particles(par), _particles(ser)
-        assert np.array_equal(a[:, :3], b[:, :3])
-        worst = max(worst, float(np.abs(a - b).max()))
+    worst = _step_both(par, ser, 30)
     assert par.sph_steps == ser.sph_steps >= 5 * 30
     assert worst <= 1e-10
-    v_par, v_ser = _vof_fields(par, COMM), _vof_fields(ser, MPI.COMM_SELF)
-    np.testing.assert_allclose(v_par, v_ser, rtol=0, atol=1e-10)
-    m_par, m_ser = par.mass(), ser.mass()
-    for k in m_ser:
-        assert m_par[k] == pytest.approx(m_ser[k], rel=1e-13)
+    v_par, v_ser = _same_vof_and_masses(par, ser)
     if COMM.rank == 0:
         print(f"multi-rate: max particle difference {worst:.3e}, VoF "
               f"{np.abs(v_par - v_ser).max():.3e}")
