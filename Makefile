@@ -37,7 +37,7 @@ $(VENV)/.installed: pyproject.toml | $(PY)
 venv: deps $(VENV)/.installed
 
 demo: venv
-	$(PY) workflows/kelvin_helmholtz.py --out results/demo
+	$(PY) workflows/kelvin_helmholtz.py --out results/demo --resolution 48 --cell-over-dx 1
 
 test: venv
 	$(PY) -m pytest -q -m "not slow" tests
@@ -49,7 +49,8 @@ test: venv
 # target after all have run
 validate: venv
 	$(PY) workflows/validate.py; rc=$$?; \
-	$(PY) workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz --resolution 120 --page || rc=1; \
+	$(PY) workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz --resolution 120 \
+	    --initial solenoidal --page || rc=1; \
 	$(PY) -m pytest -q -m slow tests || rc=1; exit $$rc
 
 # hybrid bench sph|vof|coupled in fresh processes, written to docs/benchmarks.md

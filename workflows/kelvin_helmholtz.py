@@ -41,6 +41,10 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--modes", nargs="+", default=list(ALL_MODES), choices=ALL_MODES)
     p.add_argument("--resolution", type=int, default=36,
                    help="L/dx (multiple of 12 for the coupled run; paper: 600)")
+    p.add_argument("--cell-over-dx", type=int, default=3,
+                   help="VoF cell size in units of dx, VoF-only and coupled (seed: 3)")
+    p.add_argument("--initial", default="seed", choices=("seed", "solenoidal"),
+                   help="the seed's initial field or its divergence-free projection")
     p.add_argument("--density-ratio", type=float, default=1.0)
     p.add_argument("--t-end", type=float, default=4.0)
     p.add_argument("--quiet", action="store_true")
@@ -56,8 +60,10 @@ def run_modes(args: argparse.Namespace) -> dict[str, object]:
     for mode in args.modes:
         scene = make("kelvin_helmholtz", {"mode": mode, "resolution": args.resolution,
                                           "density_ratio": args.density_ratio,
-                                          "t_end": args.t_end})
-        print(f"[kh] {mode}: dx = L/{args.resolution}, t_end = {args.t_end}", flush=True)
+                                          "t_end": args.t_end, "initial": args.initial,
+                                          "cell_over_dx": args.cell_over_dx})
+        print(f"[kh] {mode}: dx = L/{args.resolution}, t_end = {args.t_end}, "
+              f"initial {args.initial}, VoF cells {args.cell_over_dx} dx", flush=True)
         results[mode] = run(scene, out=out / mode, quiet=args.quiet)
         s = results[mode].summary
         print(f"[kh] {mode}: {s['steps']} steps, {s['wall_s']:.1f} s, stable={s['stable']}",
@@ -200,10 +206,15 @@ def write_validation_page(args: argparse.Namespace, results: dict) -> None:
         setup=("The seed's Kelvin–Helmholtz case: periodic `x in [0, L]`, `y in [-L, L]`, "
                "two shear layers at `y = ±L/2`, Re = 1e4, Ma = 0.1, the seeded mode "
                f"`k = 2π/L`, density ratio {args.density_ratio:g}; VoF only (cells of "
-               "`3 dx`), SPH only, and coupled (SPH band `y in [L/4, 3L/4]`, VoF cells of "
-               f"`3 dx` elsewhere), `dx = L/{args.resolution}`, to `t = {args.t_end:g}`."),
+               f"`{args.cell_over_dx} dx`), SPH only, and coupled (SPH band "
+               f"`y in [L/4, 3L/4]`, VoF cells of `{args.cell_over_dx} dx` elsewhere), "
+               f"`dx = L/{args.resolution}`, to `t = {args.t_end:g}`, from the "
+               + ("seed's initial field." if args.initial == "seed" else
+                  "seed's initial field projected onto divergence-free fields (the "
+                  "reference's initial state).")),
         command=("python workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz "
-                 f"--resolution {args.resolution} --page"),
+                 f"--resolution {args.resolution} --cell-over-dx {args.cell_over_dx} "
+                 f"--initial {args.initial} --page"),
         reference=(f"The same initial-value problem in the incompressible limit, solved by "
                    f"{meta['solver']} at {meta['resolution']} (largest relative difference "
                    f"in `M(t)` from the coarser resolution: {diffs}); growth fit on "

@@ -31,13 +31,13 @@ from pathlib import Path
 
 import numpy as np
 
-from hybrid.io.cache import run_cached
+from hybrid.io.cache import cache_folder, run_cached
 from hybrid.scenes import make
 
-#: L/dx of the particles (SPH, coupled) or 3 L/Δx of the cells (VoF: Δx = 3 dx)
+#: L/dx of the particles (SPH, coupled) or L/Δx of the cells (VoF)
 LADDERS = {
-    "full": {"sph": [60, 120, 240], "vof": [96, 192, 384, 768], "coupled": [60, 120, 240]},
-    "quick": {"sph": [24, 36], "vof": [48, 96], "coupled": [24, 36]},
+    "full": {"sph": [60, 120, 240], "vof": [32, 64, 128, 256], "coupled": [60, 120, 240]},
+    "quick": {"sph": [24, 36], "vof": [16, 32], "coupled": [24, 36]},
 }
 T_END = {"full": 4.0, "quick": 0.7}
 TARGET = 0.02
@@ -56,6 +56,15 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
                    help="Mach number of every run (the seed's 0.1; the weakly compressible "
                         "methods lag the incompressible reference by about 2.7 %% in the "
                         "linear phase at 0.1 and 0.8 %% at 0.05, docs/method/sph.md)")
+    p.add_argument("--initial", default="solenoidal", choices=("seed", "solenoidal"),
+                   help="initial field: the reference's (the seed's field projected onto "
+                        "divergence-free fields, default) or the seed's own")
+    p.add_argument("--cell-over-dx", type=int, default=3,
+                   help="coupled runs: VoF cells of this many dx (default: the seed's 3; "
+                        "1 puts both interfaces at the same spacing)")
+    p.add_argument("--cached-only", action="store_true",
+                   help="report the runs of the ladder already in the cache, run nothing "
+                        "(the figure of a ladder cut short)")
     p.add_argument("--checkpoint-every", type=int, default=None, metavar="STEPS",
                    help="checkpoint each run every STEPS steps; a killed ladder resumes "
                         "its unfinished run (default: 2000 for the full ladder)")
@@ -68,14 +77,21 @@ def ladder(args: argparse.Namespace) -> list[dict]:
     cache = Path(args.out) / "runs"
     every = args.checkpoint_every or (None if args.quick else 2000)
     rows = []
-    for method in args.methods:
-        for res in LADDERS[size][method]:
+    # the cheap rung of every method first, so a ladder cut short still compares them
+    rungs = sorted(((i, method, res) for method in args.methods
+                    for i, res in enumerate(LADDERS[size][method])), key=lambda r: r[0])
+    for _, method, res in rungs:
+            k = args.cell_over_dx if method == "coupled" else 1
             sc = make("kelvin_helmholtz", {"mode": method, "resolution": res, "ma": args.ma,
-                                           "t_end": T_END[size], "output_dt": 0.0})
+                                           "t_end": T_END[size], "output_dt": 0.0,
+                                           "initial": args.initial, "cell_over_dx": k})
+            if args.cached_only and not (cache_folder(sc, cache) / "summary.json").exists():
+                print(f"[time_vs_error] {method} L/{res}: not in the cache, left out")
+                continue
             s, _, cached = run_cached(sc, cache, args.force, checkpoint_every=every)
             rows.append({
                 "method": method,
-                "resolution": res // 3 if method == "vof" else res,
+                "resolution": res,
                 "wall_s": s["wall_s"], "steps": s["steps"],
                 "unknowns": s["n_particles"] + s["n_cells"],
                 "error_upper": s.get("M_error_upper", float("nan")),
@@ -199,6 +215,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
     Path(args.out).mkdir(parents=True, exist_ok=True)
     rows = ladder(args)
+    if not rows:
+        print("[time_vs_error] no run of the ladder is in the cache: nothing to report")
+        return 1
     write_outputs(args, rows)
     return 0
 

@@ -9,7 +9,8 @@ Periodic box ``x in [0, L]``, ``y in [-L, L]``; fluid ``inner`` in ``|y| < L/2``
 with ``a = 0.05 L``, ``A = 0.01 U``, ``s = 0.2 L``, ``Re = rho 2U L / mu = 1e4`` and
 ``Ma = U / c = 0.1`` (Lecoanet et al. 2016 as adapted by the seed). The coupled case puts
 the SPH band at ``y in [L/4, 3L/4]`` (the upper interface) and VoF cells of
-``Δx = H = 3 dx`` everywhere else.
+``Δx = cell_over_dx dx`` everywhere else (the seed: ``Δx = H = 3 dx``); the VoF-only case
+uses the same cells.
 """
 
 from __future__ import annotations
@@ -105,26 +106,31 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
                      gamma: float = 7.0, kernel: str = "quintic", cfl: float = 0.25,
                      courant: float = 0.5, disorder: float = 0.0, series_dt: float = 0.05,
                      output_dt: float = 1.0, initial: str = "seed",
-                     substeps: str = "auto", ghost_time: str = "extrapolate") -> Scene:
+                     substeps: str = "auto", ghost_time: str = "extrapolate",
+                     cell_over_dx: int = 3) -> Scene:
     """Seed's Kelvin–Helmholtz benchmark (Re=1e4, Ma=0.1), mode coupled|sph|vof;
     initial seed|solenoidal (the seed's field or its divergence-free projection);
     substeps auto|K (coupled: SPH steps per VoF step, ``Time.substeps``); ghost_time
-    extrapolate|lag (``Time.ghost_time``)."""
+    extrapolate|lag (``Time.ghost_time``); cell_over_dx: VoF cell Δx / dx (seed 3)."""
     from hybrid.errors import ConfigError
 
     if mode not in MODES:
         raise ConfigError(f"mode = {mode!r} is not allowed: one of {MODES}")
     if initial not in INITIAL:
         raise ConfigError(f"initial = {initial!r} is not allowed: one of {tuple(INITIAL)}")
-    if resolution <= 0 or resolution % 3:
+    if not isinstance(cell_over_dx, (int, np.integer)) or cell_over_dx <= 0:
+        raise ConfigError(f"cell_over_dx = {cell_over_dx!r} is not allowed: a positive "
+                          f"integer (VoF cells are cell_over_dx * dx; the seed's 3)")
+    k = int(cell_over_dx)
+    if resolution <= 0 or resolution % k:
         raise ConfigError(
             f"resolution = {resolution!r} is not allowed: L/dx must be a positive multiple "
-            f"of 3 (VoF cells are H = 3 dx)")
-    if mode == "coupled" and resolution % 12:
+            f"of cell_over_dx = {k} (VoF cells are {k} dx)")
+    if mode == "coupled" and resolution % (4 * k):
         raise ConfigError(
             f"resolution = {resolution!r} is not allowed in mode 'coupled': L/dx must be a "
-            f"multiple of 12, so that the VoF cells (3 dx) tile the bands between the "
-            f"coupled boundaries at y = L/4, 3L/4 and y = -L")
+            f"multiple of {4 * k}, so that the VoF cells ({k} dx) tile the bands between "
+            f"the coupled boundaries at y = L/4, 3L/4 and y = -L")
     dx = L / resolution
     c = U / ma
     nu = 2.0 * U * L / re
@@ -132,7 +138,10 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
               Fluid("inner", density_ratio, c, gamma, density_ratio * nu))
     domain = Domain((0.0, -L), (L, L), (True, True))
     periodic = {"left": "periodic", "right": "periodic", "bottom": "periodic", "top": "periodic"}
-    cells = resolution // 3
+    cells = resolution // k
+    h_over_dx = Resolution.h_over_dx
+    # the VoF cell Δx = cell_over_h H = k dx (default k = 3: cell_over_h = 1, the seed's)
+    cell_over_h = 1.0 if (mode == "sph" or k == h_over_dx) else k / h_over_dx
     if mode == "sph":
         regions = Regions(sph=Box((0.0, -L), (L, L)))
     elif mode == "vof":
@@ -142,7 +151,7 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
     else:
         regions = Regions(sph=Box((0.0, 0.25 * L), (L, 0.75 * L)),
                           mesh=MeshSpec("kh_coupled_strip", {"L": L, "dx": dx,
-                                                             "cell_over_dx": 3, "cell": "quad"}),
+                                                             "cell_over_dx": k, "cell": "quad"}),
                           coupled="coupled", boundaries={**periodic, "coupled": "coupled"})
     return Scene(
         name="kelvin_helmholtz",
@@ -150,7 +159,7 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
         fluids=fluids,
         initial=Initial(fluid=kh_fluid, velocity=INITIAL[initial]),
         regions=regions,
-        resolution=Resolution(dx=dx, kernel=kernel, disorder=disorder),
+        resolution=Resolution(dx=dx, kernel=kernel, disorder=disorder, cell_over_h=cell_over_h),
         time=Time(t_end=t_end, cfl=cfl, courant=courant, substeps=substeps_value(substeps),
                   ghost_time=ghost_time),
         physics=Physics(),

@@ -35,3 +35,27 @@ def test_initial_field_is_a_scene_key():
     assert seed.hash() != sol.hash()
     with pytest.raises(ConfigError, match="initial"):
         make("kelvin_helmholtz", {"initial": "potential"})
+
+
+@pytest.mark.parametrize("mode", ["vof", "coupled"])
+def test_vof_cells_are_cell_over_dx_particle_spacings(mode):
+    """The VoF cell is ``cell_over_dx dx`` in the mesh and in ``Resolution.cell``."""
+    for k in (1, 2, 3):
+        sc = make("kelvin_helmholtz", {"mode": mode, "resolution": 48, "cell_over_dx": k})
+        assert sc.resolution.cell == pytest.approx(k * sc.resolution.dx, rel=1e-15)
+        p = sc.regions.mesh.params
+        if mode == "vof":
+            assert (p["nx"], p["ny"]) == (48 // k, 96 // k)
+        else:
+            assert p["cell_over_dx"] == k
+    # the seed's cell (3 dx) is the default, with the seed's Resolution
+    seed = make("kelvin_helmholtz", {"mode": mode, "resolution": 48})
+    assert seed.resolution.cell_over_h == 1.0 and seed.params["cell_over_dx"] == 3
+
+
+@pytest.mark.parametrize("over", [{"cell_over_dx": 0}, {"cell_over_dx": 2.5},
+                                  {"mode": "vof", "resolution": 40, "cell_over_dx": 3},
+                                  {"mode": "coupled", "resolution": 36, "cell_over_dx": 2}])
+def test_vof_cells_that_do_not_tile_the_box_are_refused(over):
+    with pytest.raises(ConfigError, match="cell_over_dx|multiple"):
+        make("kelvin_helmholtz", {"resolution": 48, **over})

@@ -50,6 +50,14 @@ def test_time_vs_error_quick_and_cache(tmp_path, capsys):
     assert all(r["cached"] == "True" for r in csv.DictReader(open(tmp_path / "time_vs_error.csv")))
 
 
+def test_time_vs_error_cached_only_runs_nothing(tmp_path, capsys):
+    tve = load("time_vs_error")
+    assert tve.main(["--out", str(tmp_path), "--quick", "--cached-only"]) == 1
+    out = capsys.readouterr().out
+    assert "sph L/24: not in the cache" in out and "nothing to report" in out
+    assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())
+
+
 def test_time_vs_error_answer_interpolates_along_the_ladder():
     tve = load("time_vs_error")
     rows = [{"method": "a", "resolution": n, "wall_s": w, "error_upper": e, "error_lower": e}
