@@ -42,7 +42,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 def cmd_run(args: argparse.Namespace) -> int:
     from hybrid.run import run
-    from hybrid.scenes import make
+    from hybrid.scenes import load_file, make, resolve
 
     if args.resume:
         from hybrid.io.checkpoint import read_meta
@@ -51,14 +51,18 @@ def cmd_run(args: argparse.Namespace) -> int:
             raise ConfigError("--resume DIR takes the scene and its parameters from the "
                               "checkpoint: give no SCENE or --set")
         meta = read_meta(Path(args.resume))
+        if meta.get("scene_file"):
+            load_file(meta["scene_file"])
         scene = make(meta["scene"], meta["params"])
         out = Path(args.resume)
     else:
         if not args.scene:
-            raise ConfigError("run: name a scene (hybrid list shows them) or --resume DIR")
-        overrides = _parse_sets(args.scene, args.set or [])
-        scene = make(args.scene, overrides)
-        out = Path(args.out) if args.out else Path("results") / f"{args.scene}-{scene.hash()}"
+            raise ConfigError("run: name a scene (hybrid list shows them), a scene file "
+                              "case.py, or --resume DIR")
+        name = resolve(args.scene)
+        overrides = _parse_sets(name, args.set or [])
+        scene = make(name, overrides)
+        out = Path(args.out) if args.out else Path("results") / f"{name}-{scene.hash()}"
     result = run(scene, out=out, quiet=args.quiet, checkpoint_every=args.checkpoint_every,
                  resume=bool(args.resume))
     s = result.summary
@@ -116,8 +120,10 @@ def parser() -> argparse.ArgumentParser:
     q = sub.add_parser("list", help="named scenes")
     q.add_argument("-v", "--verbose", action="store_true", help="show --set keys")
     q.set_defaults(func=cmd_list)
-    q = sub.add_parser("run", help="run a named scene")
-    q.add_argument("scene", nargs="?")
+    q = sub.add_parser("run", help="run a named scene or a scene file")
+    q.add_argument("scene", nargs="?",
+                   help="a name of `hybrid list`, or a Python file with an @scene function "
+                        "(case.py, or case.py:name when it has several)")
     q.add_argument("--set", action="append", metavar="KEY=VALUE", help="scene parameter")
     q.add_argument("--checkpoint-every", type=int, default=None, metavar="N",
                    help="write the full state every N steps (DIR/checkpoint)")

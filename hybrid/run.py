@@ -23,6 +23,7 @@ from hybrid import __version__
 from hybrid.errors import ConfigError, SolverFailure
 from hybrid.runtime import configure
 from hybrid.scene import Scene
+from hybrid.scenes.registry import SCENE_FILES
 
 
 @dataclass
@@ -161,7 +162,8 @@ class _Driver:
         from hybrid.io import checkpoint
 
         st, solver, comm = self.state, self.solver, self.comm
-        meta = {"scene": self.scene.name, "params": dict(self.scene.params), "t": solver.t,
+        meta = {"scene": self.scene.name, "scene_file": SCENE_FILES.get(self.scene.name),
+                "params": dict(self.scene.params), "t": solver.t,
                 "step": solver.step_index, "series": st.series,
                 "field_index": st.field_index, "next_out": st.next_out,
                 "next_ser": st.next_ser, "mass0": st.mass0,

@@ -16,6 +16,7 @@ import hashlib
 import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable, Mapping
 
 import numpy as np
@@ -142,6 +143,15 @@ class MeshSpec:
 
     builder: str
     params: Mapping[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def file(cls, path: str | Path) -> "MeshSpec":
+        """A user's gmsh ``.geo`` or ``.msh`` file (builder ``file``, :mod:`meshes.from_file`),
+        with its content's SHA-256 so that the scene's hash follows the file."""
+        from meshes.from_file import digest, mesh_file
+
+        path = mesh_file({"path": str(path)})
+        return cls("file", {"path": str(path), "sha256": digest(path)})
 
 
 @dataclass(frozen=True)

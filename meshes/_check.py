@@ -67,8 +67,10 @@ def check_mesh_spec(scene: Any) -> None:
             )
         if reg.sph is None:
             return
-        model.mesh.generate(1)
         _, coords = model.mesh.getNodesForPhysicalGroup(1, groups[reg.coupled][1])
+        if len(coords) == 0:  # not meshed yet (a builder or a .geo file): its curves only
+            model.mesh.generate(1)
+            _, coords = model.mesh.getNodesForPhysicalGroup(1, groups[reg.coupled][1])
     x = np.asarray(coords, dtype=float).reshape(-1, 3)[:, :2]
     dist = np.abs(np.asarray(reg.sph.signed_distance(x), dtype=float))
     tol = ON_BOUNDARY_RTOL * max(scene.domain.size)

@@ -37,6 +37,11 @@ class Outer(Protocol):
         """Dirichlet data per interface facet and the mass per facet and fluid that the
         outer domain gives up to the SPH over the coming step."""
 
+    def facet_width(self) -> np.ndarray | None:
+        """(facets,) the width of the outer cell across each coupled facet, twice its
+        centroid's distance from the facet (a rectangle's: the facet length); None when
+        the outer domain has no cells (the facet lengths bound the step)."""
+
     def stable_dt(self) -> float: ...
 
     def advance(self, dt: float) -> None: ...
@@ -94,6 +99,9 @@ class FieldOuter:
                       mass_out: np.ndarray) -> None:
         self.interface = {"p": p.copy(), "u": u.copy(), "alpha": alpha.copy()}
         self._pending = mass_out.sum(axis=0)
+
+    def facet_width(self) -> None:
+        return None
 
     def stable_dt(self) -> float:
         return np.inf

@@ -26,10 +26,12 @@ Multi-rate (``Time.substeps`` other than 1): one outer step ``Dt`` holds ``K`` S
   ``sum_k (dt_k / Dt) X_s^k``, and each facet gives up the sum of its segments' sub-step
   ``Delta m``, so the mass per fluid is conserved exactly as in the single-rate step;
 - the outer step is at most the outer domain's stable step and an acoustic Courant
-  number ``c Dt / Dx_f = COUPLED_ACOUSTIC_COURANT`` on the shortest coupled facet
+  number ``c Dt / Dx_f = COUPLED_ACOUSTIC_COURANT`` on the narrowest coupled facet
   ``Dx_f`` at the fluids' largest speed of sound ``c``: the exchange is explicit, and a
   longer step lets a wave cross a facet's cell unseen by the other side (measured on
-  the Kelvin–Helmholtz case: stable at 1.0, unstable at 1.5 with either ghost choice);
+  the Kelvin–Helmholtz case: stable at 1.0, unstable at 1.5 with either ghost choice).
+  ``Dx_f`` is the facet's length or, if smaller, the width of its cell across it
+  (:func:`coupled_width`), two thirds of the height of a triangle;
 - ``"auto"``: ``Dt`` is that step, and each sub-step is the rest of the interval split
   evenly into as many SPH steps as the SPH's stable step needs
   (``rest / ceil(rest / dt_sph)``); a fixed ``K``: ``Dt = min(that step, K dt_sph)``
@@ -64,6 +66,18 @@ from hybrid.sph.particles import FLUID, GHOST
 #: the acoustic Courant number ``c Dt / Dx_facet`` the outer step of the multi-rate
 #: scheme may not exceed (measured stability limit, docs/method/coupling.md)
 COUPLED_ACOUSTIC_COURANT = 0.8
+
+
+def coupled_width(facet_len: np.ndarray, cell_width: np.ndarray | None) -> float:
+    """The length the acoustic limit of the outer step is measured on: the smallest over
+    the coupled facets of the facet length and the width of the outer cell across it
+    (``Outer.facet_width``). A width within 1e-9 of its facet's length (a rectangle) is
+    the length itself, so a Cartesian mesh's limit is its facet length, bit for bit."""
+    if cell_width is None or len(facet_len) == 0:
+        return float(facet_len.min())
+    w = np.asarray(cell_width, float)
+    narrower = w < (1.0 - 1e-9) * facet_len
+    return float(np.where(narrower, w, facet_len).min())
 
 
 #: the particles the segment states are interpolated from
@@ -152,12 +166,12 @@ class CoupledStepper:
         self.n_facets = int(n_facets)
         self.per_facet = np.bincount(self.seg_facet, minlength=self.n_facets).astype(float)
         #: the longest outer step of the multi-rate scheme: an acoustic Courant number
-        #: of COUPLED_ACOUSTIC_COURANT on the shortest coupled facet at the fluids'
+        #: of COUPLED_ACOUSTIC_COURANT on the narrowest coupled facet at the fluids'
         #: fastest speed of sound (module docstring)
-        facet_len = np.bincount(self.seg_facet, weights=np.asarray(seg_area, float),
-                                minlength=self.n_facets)
-        self.acoustic_dt = (COUPLED_ACOUSTIC_COURANT * float(facet_len.min())
-                            / float(np.max(sph.c_f)))
+        self.acoustic_dt = (COUPLED_ACOUSTIC_COURANT * coupled_width(
+            np.bincount(self.seg_facet, weights=np.asarray(seg_area, float),
+                        minlength=self.n_facets), outer.facet_width())
+            / float(np.max(sph.c_f)))
         self.exchange = InterfaceExchange(self.seg_x, -np.asarray(seg_n_in, float),
                                           np.asarray(seg_t, float), np.asarray(seg_area, float),
                                           sph.rho0_f, sph.dx, as_inside(inside),

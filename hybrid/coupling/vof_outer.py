@@ -163,6 +163,18 @@ class VoFOuter:
         self.vof.set_boundary_mass(self.group, mass_out[f])
 
     # ------------------------------------------------------------------ protocol
+    def facet_width(self) -> np.ndarray:
+        """(facets,) ``2 d_f``: twice the distance of each coupled facet's cell centroid
+        from the facet, on every rank (a rectangle's is its side across the facet)."""
+        from mpi4py import MPI
+
+        fv = self.vof.fv
+        idx = self.vof.flow.bd.faces(self.group)
+        width = np.zeros(self.n_facets)
+        width[self.local_facets] = 2.0 * fv.bdelta[idx]
+        self.comm.Allreduce(MPI.IN_PLACE, width, op=MPI.SUM)
+        return width
+
     def stable_dt(self) -> float:
         return self.vof.stable_dt()
 

@@ -7,13 +7,17 @@ what ``hybrid list`` prints.
 
 from __future__ import annotations
 
+import hashlib
 import inspect
+from pathlib import Path
 from typing import Any, Callable
 
 from hybrid.errors import ConfigError
 
 SceneFunction = Callable[..., Any]
 SCENES: dict[str, SceneFunction] = {}
+#: scene name -> the user's file that registered it (:func:`load_file`)
+SCENE_FILES: dict[str, str] = {}
 
 
 def scene(name: str) -> Callable[[SceneFunction], SceneFunction]:
@@ -27,6 +31,63 @@ def scene(name: str) -> Callable[[SceneFunction], SceneFunction]:
         return fn
 
     return deco
+
+
+def load_file(path: str | Path) -> list[str]:
+    """Run a user's scene file (a Python file whose functions carry ``@scene(name)``, as
+    the package's own scenes do) and return the names it registered, in order.
+
+    A file already loaded is not run again. A missing file, one that fails to import, or
+    one that registers no scene is a :class:`ConfigError`.
+    """
+    import importlib.util
+    import sys
+
+    path = Path(path).resolve()
+    known = [n for n, f in SCENE_FILES.items() if f == str(path)]
+    if known:
+        return known
+    if path.suffix != ".py" or not path.is_file():
+        raise ConfigError(f"scene file {str(path)!r}: no such Python file")
+    module = f"hybrid_user_scene_{hashlib.sha256(str(path).encode()).hexdigest()[:12]}"
+    spec = importlib.util.spec_from_file_location(module, path)
+    before = set(SCENES)
+    try:
+        mod = importlib.util.module_from_spec(spec)
+        sys.modules[module] = mod
+        spec.loader.exec_module(mod)  # type: ignore[union-attr]
+    except ConfigError:
+        raise
+    except Exception as exc:
+        sys.modules.pop(module, None)
+        for name in set(SCENES) - before:
+            del SCENES[name]
+        raise ConfigError(f"scene file {str(path)!r} fails to load: "
+                          f"{type(exc).__name__}: {exc}") from exc
+    names = [n for n in SCENES if n not in before]
+    if not names:
+        raise ConfigError(f"scene file {str(path)!r} registers no scene: decorate its scene "
+                          f"function with @scene(\"name\") from hybrid.scenes")
+    for n in names:
+        SCENE_FILES[n] = str(path)
+    return names
+
+
+def resolve(target: str) -> str:
+    """The scene name of ``target``: a registered name, or ``file.py`` / ``file.py:name``
+    (the file is loaded; without ``:name`` it must register exactly one scene)."""
+    file, _, name = target.partition(":") if ".py:" in target else (target, "", "")
+    if not file.endswith(".py"):
+        return target
+    names = load_file(file)
+    if name:
+        if name not in names:
+            raise ConfigError(f"scene file {file!r} has no scene {name!r}; it has {names}")
+        return name
+    if len(names) > 1:
+        raise ConfigError(f"scene file {file!r} has several scenes {names}: name one, "
+                          f"{file}:{names[0]}")
+    return names[0]
 
 
 def parameters(name: str) -> dict[str, inspect.Parameter]:

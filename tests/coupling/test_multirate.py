@@ -191,3 +191,33 @@ def test_multirate_resume_is_bitwise(tmp_path):
     a, b = whole.solver.sph.particles, resumed.solver.sph.particles
     assert a.n == b.n and np.array_equal(a.x[:a.n], b.x[:b.n])
     assert np.array_equal(whole.solver.outer.vof.alpha, resumed.solver.outer.vof.alpha)
+
+
+def test_acoustic_length_is_the_facet_or_the_narrower_cell_across_it():
+    from hybrid.coupling.stepper import coupled_width
+
+    facet = np.full(4, 1.0 / 12)
+    # a rectangle's width is its facet length up to round-off: the length, bit for bit
+    assert coupled_width(facet, facet * (1 + 1e-15)) == facet.min()
+    assert coupled_width(facet, facet * (1 - 1e-15)) == facet.min()
+    assert coupled_width(facet, None) == facet.min()
+    # a triangle is narrower: 2/3 of an equilateral triangle's height
+    tri = facet * 2.0 / 3.0 * np.sqrt(3.0) / 2.0
+    assert coupled_width(facet, np.r_[facet[:3], tri[3:]]) == tri[3]
+
+
+@pytest.mark.parametrize("mode_cells", ["quad", "tri"])
+def test_vof_facet_width_is_twice_the_centroid_distance(mode_cells):
+    """Quads of the coupled KH strip: the facet length; its triangles: a third of it
+    (two triangles per square, centroids at a third of the side from the facet)."""
+    from hybrid.scenes import make
+
+    sc = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 24})
+    mesh = dataclasses.replace(sc.regions.mesh, params={**sc.regions.mesh.params,
+                                                         "cell": mode_cells})
+    st = build(dataclasses.replace(sc, regions=dataclasses.replace(sc.regions, mesh=mesh)),
+               None)
+    w = st.outer.facet_width()
+    h = 3.0 / 24
+    expect = h if mode_cells == "quad" else 2.0 * h / 3.0
+    assert w.shape == (st.n_facets,) and np.allclose(w, expect, rtol=1e-12)

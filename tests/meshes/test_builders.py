@@ -36,8 +36,10 @@ TRI, QUAD = 2, 3  # gmsh element types
 SIDES = {"left", "right", "bottom", "top"}
 
 
-@pytest.mark.parametrize("name", sorted(meshes.BUILDERS))
+@pytest.mark.parametrize("name", sorted(set(meshes.BUILDERS) - {"file"}))
 def test_every_builder_names_fluid_and_sides(name):
+    """The package's own geometries (a user's file has the user's names:
+    tests/meshes/test_from_file.py)."""
     m = _mesh(name, {})
     assert SIDES | {"fluid"} <= set(m["groups"])
     assert m["groups"]["fluid"][0] == 2
