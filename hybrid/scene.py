@@ -93,7 +93,47 @@ class Disc:
         return (cx - r, cy - r), (cx + r, cy + r)
 
 
-Shape = Box | Disc
+@dataclass(frozen=True)
+class Polygon:
+    """A closed polygon through ``vertices`` (either orientation, no self-crossing); the
+    SPH region a mesh's hole encloses: :meth:`from_mesh`."""
+
+    vertices: tuple[tuple[float, float], ...]
+
+    def _xy(self) -> tuple[Array, Array]:
+        v = np.asarray(self.vertices, dtype=float)
+        return np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1])
+
+    def signed_distance(self, x: Array) -> Array:
+        """Distance to the nearest edge, negative inside (even–odd rule; exact)."""
+        from hybrid.shape_kernels import polygon_signed_distance
+
+        x = np.asarray(x, dtype=float)
+        pts = np.ascontiguousarray(x.reshape(-1, 2))
+        vx, vy = self._xy()
+        out = polygon_signed_distance(pts, vx, vy, np.empty(len(pts)))
+        return out.reshape(x.shape[:-1])
+
+    def area(self) -> float:
+        vx, vy = self._xy()
+        return float(0.5 * abs(np.sum(vx * np.roll(vy, -1) - np.roll(vx, -1) * vy)))
+
+    def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        vx, vy = self._xy()
+        return (float(vx.min()), float(vy.min())), (float(vx.max()), float(vy.max()))
+
+    @classmethod
+    def from_mesh(cls, mesh: "MeshSpec", curves: tuple[str, ...] = ("coupled",)) -> "Polygon":
+        """The hole of ``mesh`` bounded by its physical ``curves`` (the coupled curve, and
+        walls if the region reaches them): their mesh nodes in loop order, so the SPH
+        region is the VoF's hole exactly and no shape is typed twice. Curves that do not
+        close into one loop are a :class:`ConfigError` naming where they stay open."""
+        from meshes.hole import hole_loop
+
+        return cls(tuple((float(a), float(b)) for a, b in hole_loop(mesh, curves)))
+
+
+Shape = Box | Disc | Polygon
 
 
 # --------------------------------------------------------------------------- pieces
@@ -488,6 +528,8 @@ def _validate(s: Scene, check_mesh: bool) -> None:
     if reg.sph is None and reg.mesh is None:
         _fail("regions", reg, "an SPH region, a VoF mesh, or both")
     if reg.sph is not None:
+        if isinstance(reg.sph, Polygon) and len(reg.sph.vertices) < 3:
+            _fail("regions.sph", reg.sph, "a polygon of at least 3 vertices")
         if reg.sph.area() <= 0 or (isinstance(reg.sph, Disc) and reg.sph.radius <= 0):
             _fail("regions.sph", reg.sph, "a region of positive area")
         (blo, bhi) = reg.sph.bounds()

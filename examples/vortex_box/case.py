@@ -1,8 +1,8 @@
 """A user's own case: a drop carried by a vortex through an SPH patch in a closed tank.
 
 The VoF mesh is this folder's gmsh script ``box_hole.geo`` (a square tank with a square
-hole); the SPH fills the hole; the coupled curve is the script's physical group
-``coupled``. The flow is the tank's first Taylor–Green mode,
+hole); the SPH fills the hole, taken from the mesh (``Polygon.from_mesh``: the loop of the
+script's physical curve ``coupled``), so its shape is written once, in the script. The flow is the tank's first Taylor–Green mode,
 ``u = U (sin(pi x) cos(pi y), -cos(pi x) sin(pi y))``, which slips along the walls and
 decays by viscosity; a drop of a second fluid of the same density starts at
 ``(0.5, 0.125)`` and is carried into the SPH patch and out of it.
@@ -18,8 +18,8 @@ from pathlib import Path
 
 import numpy as np
 
-from hybrid.scene import (Box, Domain, Fluid, Initial, MeshSpec, Output, Regions, Resolution,
-                          Scene, Time)
+from hybrid.scene import (Domain, Fluid, Initial, MeshSpec, Output, Polygon, Regions,
+                          Resolution, Scene, Time)
 from hybrid.scenes import scene
 
 HERE = Path(__file__).resolve().parent
@@ -45,13 +45,14 @@ def vortex_box(t_end: float = 1.0, re: float = 100.0, ma: float = 0.1) -> Scene:
     c = U / ma
     mu = U * 1.0 / re
     walls = {side: "slip" for side in ("left", "right", "bottom", "top")}
+    mesh = MeshSpec.file(HERE / "box_hole.geo")
     return Scene(
         name="vortex_box",
         domain=Domain((0.0, 0.0), (1.0, 1.0), (False, False)),
         fluids=(Fluid("liquid", 1.0, c, 7.0, mu), Fluid("drop", 1.0, c, 7.0, mu)),
         initial=Initial(fluid=fluid, velocity=velocity),
-        regions=Regions(sph=Box((0.25, 0.25), (0.75, 0.75)),
-                        mesh=MeshSpec.file(HERE / "box_hole.geo"),
+        # the SPH region is the mesh's hole, taken from the coupled curve
+        regions=Regions(sph=Polygon.from_mesh(mesh, ("coupled",)), mesh=mesh,
                         coupled="coupled", boundaries={**walls, "coupled": "coupled"}),
         resolution=Resolution(dx=DX),
         time=Time(t_end=t_end),
