@@ -223,6 +223,37 @@ class Regions:
 BOUNDARY_KINDS = ("periodic", "wall", "slip", "coupled")
 
 
+@dataclass(frozen=True)
+class Inlet:
+    """A VoF inflow boundary (``regions.boundaries[group] = Inlet(...)``).
+
+    ``velocity``: ``u(x, t)`` on the group's face midpoints ``x`` (n, 2) at time ``t``,
+    returning (n, 2), or a constant pair; ``fraction``: the volume fraction of the first
+    fluid of ``Scene.fluids`` entering, ``f(x, t)`` returning (n,) or a constant in
+    [0, 1]. The pressure is free (zero normal gradient through the pressure equation).
+    """
+
+    velocity: Callable[[Array, float], Array] | tuple[float, float]
+    fraction: Callable[[Array, float], Array] | float = 1.0
+
+
+@dataclass(frozen=True)
+class Outlet:
+    """A VoF outflow boundary: fixed ``pressure`` (the scene's pressure, 0 by default),
+    zero-gradient velocity and volume fraction; what flows back in (backflow) is of the
+    face's pressure and of first-fluid fraction ``backflow``."""
+
+    pressure: float = 0.0
+    backflow: float = 1.0
+
+
+def open_value(value: Any, x: Array, t: float, shape: tuple[int, ...]) -> Array:
+    """An :class:`Inlet`'s ``velocity`` or ``fraction`` at points ``x`` and time ``t``:
+    a callable's result or the constant, as a float array of ``shape``."""
+    v = value(x, t) if callable(value) else value
+    return np.broadcast_to(np.asarray(v, dtype=float), shape).astype(float)
+
+
 #: the choices of ``Time.ghost_time``
 GHOST_TIMES = ("extrapolate", "lag")
 
@@ -544,8 +575,13 @@ def _validate(s: Scene, check_mesh: bool) -> None:
     if reg.sph is not None and reg.mesh is not None and not reg.coupled:
         _fail("regions.coupled", reg.coupled, "the name of the mesh's coupled curve group")
     for group, kind in reg.boundaries.items():
-        if kind not in BOUNDARY_KINDS:
-            _fail(f"regions.boundaries[{group!r}]", kind, f"one of {BOUNDARY_KINDS}")
+        field_name = f"regions.boundaries[{group!r}]"
+        if isinstance(kind, (Inlet, Outlet)):
+            if reg.mesh is None:
+                _fail(field_name, kind, "a kind of a VoF mesh's group (no mesh in this scene)")
+            _check_open(s, field_name, kind)
+        elif kind not in BOUNDARY_KINDS:
+            _fail(field_name, kind, f"one of {BOUNDARY_KINDS}, Inlet(...) or Outlet(...)")
     if s.prescribed_flow is not None:
         if reg.mode != "vof":
             _fail("prescribed_flow", type(s.prescribed_flow).__name__,
@@ -571,6 +607,36 @@ def _validate(s: Scene, check_mesh: bool) -> None:
         from meshes import check_mesh_spec
 
         check_mesh_spec(s)
+
+
+def _check_open(s: Scene, field_name: str, b: Any) -> None:
+    """An inlet's fraction in [0, 1] and velocity finite (sampled over the domain at
+    t = 0); an outlet's pressure above every fluid's cavitation limit, its backflow a
+    fraction."""
+    if isinstance(b, Inlet):
+        x = _sample_points(s)
+        try:
+            u = open_value(b.velocity, x, 0.0, (len(x), 2))
+            f = open_value(b.fraction, x, 0.0, (len(x),))
+        except ConfigError:
+            raise
+        except Exception as exc:
+            _fail(field_name, b, f"callables of (x (n, 2), t) giving (n, 2) and (n,) "
+                                 f"({type(exc).__name__}: {exc})")
+        if not np.all(np.isfinite(u)):
+            _fail(f"{field_name}.velocity", b.velocity, "finite everywhere")
+        if not np.all((f >= 0.0) & (f <= 1.0)):
+            _fail(f"{field_name}.fraction", b.fraction,
+                  f"a volume fraction in [0, 1] (got {float(f.min()):.3g} .. "
+                  f"{float(f.max()):.3g})")
+        return
+    if not 0.0 <= float(b.backflow) <= 1.0:
+        _fail(f"{field_name}.backflow", b.backflow, "a volume fraction in [0, 1]")
+    pb = float(s.physics.background_pressure)
+    limit = max(pb - f.rho0 * f.c ** 2 / f.gamma for f in s.fluids)
+    if not (math.isfinite(float(b.pressure)) and float(b.pressure) > limit):
+        _fail(f"{field_name}.pressure", b.pressure,
+              f"above every fluid's cavitation limit p_b - rho0 c^2 / gamma = {limit:.6g}")
 
 
 def _sample_points(s: Scene, n: int = 33) -> Array:

@@ -29,6 +29,32 @@ def physical_groups(model: Any) -> dict[str, tuple[int, int]]:
     return {model.getPhysicalName(d, t): (d, t) for d, t in model.getPhysicalGroups()}
 
 
+def _open_sides(scene: Any, model: Any, groups: dict) -> None:
+    """An inlet or outlet may not lie on a side of the domain that is periodic."""
+    from hybrid.scene import Inlet, Outlet
+
+    d = scene.domain
+    for name, kind in scene.regions.boundaries.items():
+        if not isinstance(kind, (Inlet, Outlet)) or not any(d.periodic):
+            continue
+        _, coords = model.mesh.getNodesForPhysicalGroup(1, groups[name][1])
+        if len(coords) == 0:
+            model.mesh.generate(1)
+            _, coords = model.mesh.getNodesForPhysicalGroup(1, groups[name][1])
+        x = np.asarray(coords, dtype=float).reshape(-1, 3)[:, :2]
+        tol = ON_BOUNDARY_RTOL * max(d.size)
+        for axis in range(2):
+            if not d.periodic[axis] or not len(x):
+                continue
+            for side in (d.lo[axis], d.hi[axis]):
+                if np.all(np.abs(x[:, axis] - side) <= tol):
+                    what = "an inlet" if isinstance(kind, Inlet) else "an outlet"
+                    raise ConfigError(
+                        f"regions.boundaries[{name!r}] = {type(kind).__name__}(...) is not "
+                        f"allowed: {what} on a periodic side of the domain (axis {axis} is "
+                        f"periodic in domain.periodic)")
+
+
 def check_mesh_spec(scene: Any) -> None:
     """Raise :class:`ConfigError` when ``scene``'s mesh cannot serve its regions.
 
@@ -57,6 +83,7 @@ def check_mesh_spec(scene: Any) -> None:
                     f"regions.boundaries[{name!r}]: {name!r} is not a physical group of "
                     f"mesh {spec.builder!r}; allowed: {allowed}"
                 )
+        _open_sides(scene, model, groups)
         if reg.coupled is None:
             return
         if reg.coupled not in groups or groups[reg.coupled][0] != 1:

@@ -34,7 +34,7 @@ from hybrid.vof_fem import advection as adv
 from hybrid.vof_fem import flow_kernels as fk
 from hybrid.vof_fem import momentum as mo
 from hybrid.vof_fem import phase_mass as pm
-from hybrid.vof_fem.boundary import DIRICHLET, BoundaryData
+from hybrid.vof_fem.boundary import DIRICHLET, BoundaryData, OpenBoundaries, boundary_kinds
 from hybrid.vof_fem import pressure as pr
 from hybrid.vof_fem.pressure import PressureSystem
 
@@ -59,7 +59,8 @@ class Flow:
         self.g = np.asarray(sc.physics.gravity, dtype=float)
         self.has_gravity = bool(np.any(self.g != 0.0))
         self.viscous = bool(sc.physics.viscosity) and any(f.mu > 0 for f in sc.fluids)
-        self.bd = BoundaryData(fv, dict(sc.regions.boundaries))
+        self.bd = BoundaryData(fv, boundary_kinds(dict(sc.regions.boundaries)))
+        self.open = OpenBoundaries(self.bd, dict(sc.regions.boundaries))
         x = np.column_stack([fv.cx, fv.cy])
         if sc.initial.pressure is not None:
             self.p = np.asarray(sc.initial.pressure(x), dtype=float).copy()

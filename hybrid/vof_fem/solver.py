@@ -21,6 +21,7 @@ import numpy as np
 from hybrid.errors import ConfigError, SolverFailure
 from hybrid.solver import Sample
 from hybrid.vof_fem import advection as adv
+from hybrid.vof_fem.boundary import boundary_kinds
 from hybrid.vof_fem.faces import FVMesh, build_fv_mesh
 from hybrid.vof_fem.flow_kernels import alpha_ok
 from hybrid.vof_fem.initial import cell_fractions
@@ -60,7 +61,7 @@ class VoFSolver:
         if len(self.fluid_names) > 2:
             raise ConfigError(f"fluids = {self.fluid_names!r} is not allowed: the VoF "
                               "solver takes one or two fluids")
-        kinds = dict(scene.regions.boundaries)
+        kinds = boundary_kinds(dict(scene.regions.boundaries))
         self.fv: FVMesh = build_fv_mesh(mesh, facet_tags, groups, kinds, periods_of(scene),
                                         comm)
         fv = self.fv
@@ -139,6 +140,7 @@ class VoFSolver:
     def advance(self, dt: float) -> None:
         self._last_good = self._state(self._last_good)
         if self.flow is not None:
+            self.flow.open.apply(self.t)
             self.flow.advance(dt)
         else:
             self._advance_prescribed(dt)
