@@ -39,7 +39,9 @@ RUNS: dict[str, list[tuple[str, list[str]]]] = {
     "coupled": [("Kelvin–Helmholtz, coupled against SPH-only, L/dx = 120",
                  ["bench", "coupled", "-n", "120", "--steps", "400", "--json"]),
                 ("Kelvin–Helmholtz, coupled against SPH-only, L/dx = 240",
-                 ["bench", "coupled", "-n", "240", "--steps", "200", "--json"])],
+                 ["bench", "coupled", "-n", "240", "--steps", "200", "--json"]),
+                ("Kelvin–Helmholtz, coupled against SPH-only, L/dx = 600 (the seed's)",
+                 ["bench", "coupled", "-n", "600", "--steps", "60", "--json"])],
 }
 TITLES = {"sph": "SPH", "vof": "VoF", "coupled": "Coupled"}
 
