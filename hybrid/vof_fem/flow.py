@@ -45,6 +45,34 @@ FLOOR_SWEEPS = 60
 FLOOR_DUST = 1e-17
 
 
+#: the viscous step's share of Heun's limit ``1 / max_c s_c`` (see viscous_stiffness)
+VISCOUS_FACTOR = 0.8
+
+
+def viscous_stiffness(fv: Any, viscous: np.ndarray) -> float:
+    r"""``max_c sum_f L_f / (delta_f V_c)`` over this rank's owned cells: the largest
+    diagonal of the viscous operator per unit kinematic viscosity.
+
+    By Gershgorin the explicit viscous operator's eigenvalues lie in
+    :math:`[-2 \nu s_c, 0]`, ``s_c`` that sum, and Heun's method is stable for
+    :math:`\Delta t\, 2\nu s_{max} \le 2`. A square interior cell has ``s = 4/h^2``; a
+    cell on a no-slip wall ``5/h^2`` (the wall face's ``delta`` is ``h/2``); a cell
+    ``h x h/2`` has ``10/h^2``. Boundary faces count where ``viscous`` (walls and
+    Dirichlet velocities).
+    """
+    n = fv.n_own
+    if n == 0:
+        return 0.0
+    g = np.zeros(fv.n_ext)
+    w = fv.flen / fv.fdelta
+    np.add.at(g, fv.fo, w)
+    np.add.at(g, fv.fn, w)
+    if len(fv.bc):
+        v = np.asarray(viscous, dtype=bool)
+        np.add.at(g, fv.bc[v], fv.blen[v] / fv.bdelta[v])
+    return float(np.max(g[:n] / fv.vol[:n]))
+
+
 class Flow:
     """State and operators of the pressure-coupled solver (see module docstring)."""
 
@@ -195,7 +223,12 @@ class Flow:
                 self._h2 = comm.allreduce(float(np.min(fv.vol[:n])) if n else np.inf,
                                           op=MPI.MIN)
                 self._nu = np.max([f.mu / f.rho0 for f in self.fluids])
-            dt = min(dt, 0.2 * self._h2 / self._nu)
+                self._g_visc = comm.allreduce(viscous_stiffness(fv, self.bd.viscous),
+                                              op=MPI.MAX)
+            # 0.2 h^2 / nu: 0.8 of Heun's limit on a square interior cell; the operator's
+            # own stiffness bounds it on wall cells and stretched cells
+            dt = min(dt, 0.2 * self._h2 / self._nu,
+                     VISCOUS_FACTOR / (self._nu * self._g_visc))
         return float(min(dt, tm.t_end))
 
     def _H_of(self, u: np.ndarray, rho: np.ndarray, mu_f: np.ndarray | None,

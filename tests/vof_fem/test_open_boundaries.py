@@ -57,3 +57,74 @@ def test_open_boundary_needs_a_mesh():
                                      boundaries={"left": Inlet((1.0, 0.0))}))
     with pytest.raises(ConfigError, match="VoF mesh"):
         sph.validate()
+
+
+MU, U_MEAN = 0.05, 1.0
+
+
+def parabola(y):
+    """Poiseuille profile of mean ``U_MEAN`` between walls at ``y = 0`` and ``1``."""
+    return 6.0 * U_MEAN * y * (1.0 - y)
+
+
+def poiseuille(ny: int, t_end: float, open_ends: bool, c: float = 40.0) -> Scene:
+    """A 4 x 1 channel with no-slip walls, from the exact profile: between an inlet
+    (the profile) and an outlet (``p = 0``), or periodic and driven by a body force."""
+    from hybrid.scene import Physics
+
+    profile = lambda x, t=0.0: np.column_stack([parabola(x[:, 1]), 0.0 * x[:, 1]])  # noqa: E731
+    ends = ({"left": Inlet(profile), "right": Outlet(0.0)} if open_ends
+            else {"left": "periodic", "right": "periodic"})
+    return Scene(name="poiseuille", domain=Domain((0.0, 0.0), (4.0, 1.0), (not open_ends, False)),
+                 fluids=(Fluid("a", 1.0, c, 7.0, MU),), initial=Initial("a", profile),
+                 regions=Regions(mesh=MeshSpec("periodic_box", {"L": 4.0, "y0": 0.0, "y1": 1.0,
+                                                                 "nx": 64, "ny": ny}),
+                                 boundaries={**ends, "bottom": "wall", "top": "wall"}),
+                 physics=Physics(gravity=(0.0, 0.0) if open_ends else (12 * MU * U_MEAN, 0.0)),
+                 resolution=Resolution(dx=1 / 48), time=Time(t_end=t_end),
+                 output=Output(every=0.0))
+
+
+def profile_and_gradient(result):
+    smp = result.solver.sample()
+    x, u, p = smp.x, smp.u, smp.p
+    mid = np.abs(x[:, 0] - 2.0) < 0.04        # the two columns of cells next to x = 2
+    err = np.abs(u[mid, 0] - parabola(x[mid, 1])).max() / parabola(0.5)
+    core = (x[:, 0] > 1.0) & (x[:, 0] < 3.0)
+    dpdx = np.polyfit(x[core, 0], p[core], 1)[0]
+    return err, dpdx / (-12.0 * MU * U_MEAN) - 1.0, np.abs(u[:, 1]).max()
+
+
+def test_poiseuille_between_an_inlet_and_an_outlet(tmp_path):
+    """Measured at Ma = 0.025, t = 10 (steady): profile 0.33 % / 0.095 % and pressure
+    gradient 0.42 % / 0.02 % from the exact ones at 16 / 32 cells across (at Ma = 0.1
+    the density's 2.4 % fall along the channel adds ~1 % to the velocity)."""
+    r = run(poiseuille(16, 10.0, open_ends=True), out=tmp_path, quiet=True)
+    assert r.summary["stable"] and abs(r.summary["mass_drift"]["a"]) < 1e-12
+    err, dp, vmax = profile_and_gradient(r)
+    assert err < 0.01 and abs(dp) < 0.01 and vmax < 0.01
+
+
+def test_viscous_step_holds_on_walls_and_stretched_cells(tmp_path):
+    """Periodic Poiseuille on cells of 1/16 x 1/32: with the step 0.2 h^2 / nu of a
+    square cell it blew up (vertical velocity 0.3 U by t = 2); on the operator's own
+    stiffness it holds the profile to 0.095 % (0.37 % on 1/16 x 1/16)."""
+    r = run(poiseuille(32, 2.0, open_ends=False, c=10.0), out=tmp_path, quiet=True)
+    err, _, vmax = profile_and_gradient(r)
+    assert r.summary["stable"] and err < 0.002 and vmax < 1e-10
+
+
+def test_viscous_stiffness_of_square_and_wall_cells():
+    from hybrid.vof_fem.flow import viscous_stiffness
+    from hybrid.vof_fem.solver import VoFSolver
+    from hybrid.vof_fem.mesh import load_mesh
+
+    sc = poiseuille(16, 1.0, open_ends=False)
+    md = load_mesh(sc.regions.mesh)
+    vof = VoFSolver(sc, md.comm, md.mesh, md.facet_tags, md.groups)
+    h = 1.0 / 16
+    # interior cells 4 / h^2, cells on a no-slip wall 5 / h^2 (the wall's delta is h / 2)
+    assert viscous_stiffness(vof.fv, vof.flow.bd.viscous) == pytest.approx(5.0 / h ** 2,
+                                                                            rel=1e-12)
+    assert viscous_stiffness(vof.fv, np.zeros(len(vof.fv.bc), bool)) == pytest.approx(
+        4.0 / h ** 2, rel=1e-12)
