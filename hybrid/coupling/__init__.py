@@ -24,7 +24,7 @@ def build(scene: Any, comm: Any = None) -> Any:
     from hybrid.coupling.ghosts import ghosts_for_scene
     from hybrid.coupling.region import inside_test
     from hybrid.coupling.segments import build_segments, check_lattice_fit
-    from hybrid.coupling.stepper import CoupledStepper
+    from hybrid.coupling.stepper import CoupledStepper, Interface
     from hybrid.coupling.vof_outer import VoFOuter
     from hybrid.sph import build as build_sph
     from hybrid.vof_fem.mesh import load_mesh
@@ -56,11 +56,11 @@ def build(scene: Any, comm: Any = None) -> Any:
     shape = scene.regions.sph
     d = scene.domain
     period = tuple(d.size[a] if d.periodic[a] else 0.0 for a in range(2))
-    stepper = CoupledStepper(sph, outer, seg.midpoint, seg.normal, seg.tangent, seg.area,
-                             seg_facet, len(facets), ghosts.x,
-                             inside_test(shape), (d.lo, d.hi), period,
-                             tuple(f.name for f in scene.fluids), comm=comm,
-                             substeps=scene.time.substeps, ghost_time=scene.time.ghost_time)
+    interface = Interface(seg.midpoint, seg.normal, seg.tangent, seg.area, seg_facet,
+                          len(facets), ghosts.x, inside_test(shape), (d.lo, d.hi), period)
+    stepper = CoupledStepper(sph, outer, interface, tuple(f.name for f in scene.fluids),
+                             comm=comm, substeps=scene.time.substeps,
+                             ghost_time=scene.time.ghost_time)
     check_substeps(scene, stepper.sph.stable_dt())
     return stepper
 

@@ -43,7 +43,7 @@ from __future__ import annotations
 import math
 import time as _time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, NamedTuple
 
 import numpy as np
 from numba import njit
@@ -115,6 +115,28 @@ def refresh_fluid_rows(n, first, sel, rho, m, p, V, fluid, kind, rho0_f, c_f, ga
 
 
 
+class Interface(NamedTuple):
+    """The coupled interface as the stepping sees it.
+
+    ``seg_x`` (S, 2) segment midpoints, ``seg_n_in`` (S, 2) unit normals *into* the SPH
+    region, ``seg_t`` (S, 2) tangents, ``seg_area`` (S,) areas, ``seg_facet`` (S,) the
+    facet of each segment (0..``n_facets``-1 in the outer domain's facet order);
+    ``ghost_x`` (G, 2) the ghost positions; ``inside`` ``f(x) -> bool`` for the SPH
+    region; ``box`` the SPH domain's ``(lo, hi)`` and ``period`` its periods (0: none).
+    """
+
+    seg_x: np.ndarray
+    seg_n_in: np.ndarray
+    seg_t: np.ndarray
+    seg_area: np.ndarray
+    seg_facet: np.ndarray
+    n_facets: int
+    ghost_x: np.ndarray
+    inside: Any
+    box: tuple
+    period: tuple[float, float]
+
+
 class CoupledStepper:
     """SPH region + outer domain, exchanging Dirichlet data and mass every step.
 
@@ -122,11 +144,9 @@ class CoupledStepper:
     ----------
     sph : the SPH solver of the region (its particles get the ghosts appended).
     outer : the outer domain (:class:`~hybrid.coupling.outer.Outer`).
-    segments : midpoints, normals *into* the SPH region, tangents, areas, and the facet
-        index of each segment (``facet``, 0..F-1 in the outer domain's facet order).
-    ghost_x : (G, 2) ghost positions.
-    inside : ``f(x) -> bool`` for the SPH region.
-    box, period : the SPH domain box and periods (for Shepard).
+    interface : the segments, ghosts, region and box (:class:`Interface`).
+    fluid_names : the scene's fluids, in order.
+    comm : the outer domain's communicator (None: serial).
     merge_close_pairs : the merge of close pairs at the interface
         (:class:`~hybrid.coupling.exchange.InterfaceExchange`); on by default.
     substeps : SPH steps per outer step, ``"auto"`` or a positive integer (module
@@ -137,12 +157,12 @@ class CoupledStepper:
 
     mode = "coupled"
 
-    def __init__(self, sph: Any, outer: Outer, seg_x: np.ndarray, seg_n_in: np.ndarray,
-                 seg_t: np.ndarray, seg_area: np.ndarray, seg_facet: np.ndarray,
-                 n_facets: int, ghost_x: np.ndarray, inside: Any, box: tuple,
-                 period: tuple[float, float], fluid_names: tuple[str, ...],
-                 comm: Any = None, merge_close_pairs: bool = True,
-                 substeps: int | str = 1, ghost_time: str = "extrapolate") -> None:
+    def __init__(self, sph: Any, outer: Outer, interface: Interface,
+                 fluid_names: tuple[str, ...], comm: Any = None,
+                 merge_close_pairs: bool = True, substeps: int | str = 1,
+                 ghost_time: str = "extrapolate") -> None:
+        (seg_x, seg_n_in, seg_t, seg_area, seg_facet, n_facets, ghost_x, inside, box,
+         period) = interface
         self.sph = sph
         if ghost_time not in GHOST_TIMES:
             raise ValueError(f"ghost_time = {ghost_time!r}: one of {GHOST_TIMES}")

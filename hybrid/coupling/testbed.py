@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from hybrid.coupling.ghosts import band_lattice
-from hybrid.coupling.stepper import CoupledStepper
+from hybrid.coupling.stepper import CoupledStepper, Interface
 
 
 def disc_segments(nf: int, dx: float, centre: tuple[float, float] = (0.5, 0.5)
@@ -66,8 +66,8 @@ def field_stepper(scene: Any, outer: Any, r: np.ndarray, n_in: np.ndarray, t: np
     gx = np.asarray(d.lo) + (idx + 0.5) * res.dx
     facet = np.arange(len(r)) if facet is None else np.asarray(facet)
     shape = scene.regions.sph
-    return CoupledStepper(sph, outer, r, n_in, t, np.full(len(r), res.dx), facet,
-                          int(facet.max()) + 1, gx, lambda p: shape.signed_distance(p) <= 0.0,
-                          (d.lo, d.hi), d.size, tuple(f.name for f in scene.fluids),
+    interface = Interface(r, n_in, t, np.full(len(r), res.dx), facet, int(facet.max()) + 1,
+                          gx, lambda p: shape.signed_distance(p) <= 0.0, (d.lo, d.hi), d.size)
+    return CoupledStepper(sph, outer, interface, tuple(f.name for f in scene.fluids),
                           merge_close_pairs=merge_close_pairs, substeps=substeps,
                           ghost_time=ghost_time)

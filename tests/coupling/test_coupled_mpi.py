@@ -9,7 +9,7 @@ from hybrid.coupling import build
 from hybrid.coupling.decomposition import coupled_slabs
 from hybrid.coupling.ghosts import band_lattice
 from hybrid.coupling.outer import uniform_outer
-from hybrid.coupling.stepper import CoupledStepper
+from hybrid.coupling.stepper import CoupledStepper, Interface
 from hybrid.scene import Box, Domain, Fluid, Initial, Regions, Resolution, Scene, Time
 from hybrid.scenes import make
 from hybrid.sph import build as build_sph
@@ -130,9 +130,9 @@ def _channel(comm, nx, U):
     idx, _ = band_lattice(band, d.lo, d.hi, d.periodic, dx, res.H)
     gx = np.asarray(d.lo) + (idx + 0.5) * dx
     outer = uniform_outer(0.0, U, (1.0,), m0=np.array([1.0]))
-    return CoupledStepper(sph, outer, r, n_in, t, np.full(len(r), dx), np.arange(len(r)), len(r),
-                          gx, lambda p: band.signed_distance(p) <= 0.0, (d.lo, d.hi), d.size,
-                          ("water",), comm=comm)
+    interface = Interface(r, n_in, t, np.full(len(r), dx), np.arange(len(r)), len(r), gx,
+                          lambda p: band.signed_distance(p) <= 0.0, (d.lo, d.hi), d.size)
+    return CoupledStepper(sph, outer, interface, ("water",), comm=comm)
 
 
 @pytest.mark.mpi
