@@ -239,12 +239,20 @@ class Inlet:
 
 @dataclass(frozen=True)
 class Outlet:
-    """A VoF outflow boundary: fixed ``pressure`` (the scene's pressure, 0 by default),
+    """A VoF outflow boundary: ``pressure`` (the scene's pressure, 0 by default),
     zero-gradient velocity and volume fraction; what flows back in (backflow) is of the
-    face's pressure and of first-fluid fraction ``backflow``."""
+    face's pressure and of first-fluid fraction ``backflow``.
+
+    ``transmissive``: the face pressure is not held at ``pressure``; the incoming
+    acoustic characteristic is (``p - rho c u_n`` at its far-field value, the far field's
+    velocity a running mean over ``4 l / c``, ``l`` the domain's longer side), so that
+    sound leaves instead of being reflected while a steady outflow sees ``pressure``
+    (:meth:`hybrid.vof_fem.boundary.OpenBoundaries.transmit`).
+    """
 
     pressure: float = 0.0
     backflow: float = 1.0
+    transmissive: bool = False
 
 
 def open_value(value: Any, x: Array, t: float, shape: tuple[int, ...]) -> Array:

@@ -27,6 +27,10 @@ KIND_CODES = {"wall": WALL, "slip": SLIP, "coupled": DIRICHLET, "dirichlet": DIR
               "inlet": DIRICHLET, "outlet": DIRICHLET}
 
 
+#: the running mean of a transmissive outlet spans this many sound crossings l / c
+TAU_LENGTHS = 4.0
+
+
 def boundary_kinds(boundaries: dict) -> dict[str, str]:
     """The scene's ``regions.boundaries`` as kind names: :class:`~hybrid.scene.Inlet`
     and :class:`~hybrid.scene.Outlet` become ``inlet`` and ``outlet``."""
@@ -45,17 +49,26 @@ class OpenBoundaries:
     ``alpha``, and no viscous stress (zero-gradient velocity), set once.
     """
 
-    def __init__(self, bd: "BoundaryData", boundaries: dict) -> None:
+    def __init__(self, bd: "BoundaryData", boundaries: dict, c: float = 0.0,
+                 length: float = 1.0) -> None:
         from hybrid.scene import Inlet, Outlet
 
         self.bd = bd
         self.inlets = [(n, b, bd.faces(n)) for n, b in boundaries.items() if isinstance(b, Inlet)]
+        #: transmissive outlets: (faces, far-field pressure)
+        self.transmissive: list[tuple[np.ndarray, float]] = []
         for name, b in boundaries.items():
             if isinstance(b, Outlet):
                 idx = bd.faces(name)
                 bd.set(name, p=np.full(len(idx), float(b.pressure)),
                        alpha=np.full(len(idx), float(b.backflow)))
                 bd.viscous[idx] = False
+                if b.transmissive:
+                    self.transmissive.append((idx, float(b.pressure)))
+        self.c = float(c)
+        self.length = float(length)
+        #: running mean of each transmissive outlet's normal velocity (None: not yet)
+        self._ubar: list[np.ndarray | None] = [None] * len(self.transmissive)
         fv = bd.fv
         self._x = {n: np.column_stack([fv.bmx[idx], fv.bmy[idx]]) for n, _, idx in self.inlets}
 
@@ -73,6 +86,43 @@ class OpenBoundaries:
                                   f"{float(a.min()):.3g} .. {float(a.max()):.3g})")
             self.bd.set(name, u=np.ascontiguousarray(u), alpha=np.ascontiguousarray(a))
 
+
+    # ------------------------------------------------------- transmissive outlets
+    def transmit(self, dt: float, ut: np.ndarray, rho: np.ndarray, bcoef: np.ndarray) -> None:
+        r"""Transmissive outlets as a Robin condition of the pressure equation.
+
+        The incoming characteristic is held at its far-field value (Thompson 1987;
+        Poinsot & Lele 1992): ``p_b = p_inf + rho c (phi_b / L - ubar)``, ``ubar`` the
+        running mean of the face's normal velocity over ``tau = 4 l / c``. With the face flux
+        ``phi_b = L (u*_n + dt (p_c - p_b) / (rho delta))`` this is
+        ``p_b = (P_0 + k p_c) / (1 + k)``, ``P_0 = p_inf + rho c (u*_n - ubar)``,
+        ``k = c dt / delta``: a Dirichlet face of value ``P_0`` whose coefficient is
+        ``bcoef / (1 + k)``. Sets ``P_0`` and scales ``bcoef`` (call between the
+        predicted boundary fluxes and the pressure assembly).
+        """
+        fv, bd = self.bd.fv, self.bd
+        self._k = []
+        for j, (idx, p_inf) in enumerate(self.transmissive):
+            cell = fv.bc[idx]
+            un = ut[cell, 0] * fv.bnx[idx] + ut[cell, 1] * fv.bny[idx]
+            if self._ubar[j] is None:
+                self._ubar[j] = un.copy()
+            k = self.c * dt / fv.bdelta[idx]
+            bd.p[idx] = p_inf + rho[cell] * self.c * (un - self._ubar[j])
+            bcoef[idx] /= 1.0 + k
+            self._k.append(k)
+
+    def transmitted(self, dt: float, p: np.ndarray, u: np.ndarray) -> None:
+        """After the pressure solve: the faces' pressure ``(P_0 + k p_c) / (1 + k)`` (what
+        the corrected fluxes use) and the running means advanced with the new ``u``."""
+        fv, bd = self.bd.fv, self.bd
+        tau = TAU_LENGTHS * self.length / self.c
+        for j, (idx, _) in enumerate(self.transmissive):
+            cell = fv.bc[idx]
+            k = self._k[j]
+            bd.p[idx] = (bd.p[idx] + k * p[cell]) / (1.0 + k)
+            un = u[cell, 0] * fv.bnx[idx] + u[cell, 1] * fv.bny[idx]
+            self._ubar[j] += (dt / tau) * (un - self._ubar[j])
 
 class BoundaryData:
     """Per-boundary-face kinds and Dirichlet values of one rank."""
@@ -132,3 +182,4 @@ def _shaped(v, shape, name, what) -> np.ndarray:
     if not np.isfinite(a).all():
         raise ConfigError(f"Dirichlet {what} of boundary {name!r}: non-finite value")
     return a
+

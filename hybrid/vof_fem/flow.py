@@ -88,7 +88,8 @@ class Flow:
         self.has_gravity = bool(np.any(self.g != 0.0))
         self.viscous = bool(sc.physics.viscosity) and any(f.mu > 0 for f in sc.fluids)
         self.bd = BoundaryData(fv, boundary_kinds(dict(sc.regions.boundaries)))
-        self.open = OpenBoundaries(self.bd, dict(sc.regions.boundaries))
+        self.open = OpenBoundaries(self.bd, dict(sc.regions.boundaries),
+                                   c=max(f.c for f in sc.fluids), length=max(sc.domain.size))
         x = np.column_stack([fv.cx, fv.cy])
         if sc.initial.pressure is not None:
             self.p = np.asarray(sc.initial.pressure(x), dtype=float).copy()
@@ -287,6 +288,8 @@ class Flow:
         pr.predicted_boundary(bd.kind, DIRICHLET, bd.has_p, bd.has_u, bd.u, ut, fv.bc, fv.blen,
                               fv.bnx, fv.bny, self.bgn, self.rho, fv.bdelta, dt, bphis, bcoef,
                               dirp)
+        if self.open.transmissive:
+            self.open.transmit(dt, ut, self.rho, bcoef)
         mo.pressure_convection(self.p, self.phi, fv.fo, fv.fn, n, fv.vol, self._pconv)
         mo.divergence(self._phis, fv.fo, fv.fn, n, fv.bc, bphis, self._div)
         cdiag, rhs = self._cdiag, self._rhs
@@ -305,6 +308,8 @@ class Flow:
         # by check(), collectively)
         i = fk.first_not_above(pnew, self._p_limit)
         self._solve_bad = None if i < 0 else (int(i), float(pnew[i]))
+        if self.open.transmissive:
+            self.open.transmitted(dt, self.p, ut)
         # 4. corrections
         t0 = time.perf_counter()
         gn = self.gn

@@ -67,13 +67,15 @@ def parabola(y):
     return 6.0 * U_MEAN * y * (1.0 - y)
 
 
-def poiseuille(ny: int, t_end: float, open_ends: bool, c: float = 40.0) -> Scene:
+def poiseuille(ny: int, t_end: float, open_ends: bool, c: float = 40.0,
+               transmissive: bool = False) -> Scene:
     """A 4 x 1 channel with no-slip walls, from the exact profile: between an inlet
     (the profile) and an outlet (``p = 0``), or periodic and driven by a body force."""
     from hybrid.scene import Physics
 
     profile = lambda x, t=0.0: np.column_stack([parabola(x[:, 1]), 0.0 * x[:, 1]])  # noqa: E731
-    ends = ({"left": Inlet(profile), "right": Outlet(0.0)} if open_ends
+    ends = ({"left": Inlet(profile), "right": Outlet(0.0, transmissive=transmissive)}
+            if open_ends
             else {"left": "periodic", "right": "periodic"})
     return Scene(name="poiseuille", domain=Domain((0.0, 0.0), (4.0, 1.0), (not open_ends, False)),
                  fluids=(Fluid("a", 1.0, c, 7.0, MU),), initial=Initial("a", profile),
@@ -95,11 +97,14 @@ def profile_and_gradient(result):
     return err, dpdx / (-12.0 * MU * U_MEAN) - 1.0, np.abs(u[:, 1]).max()
 
 
-def test_poiseuille_between_an_inlet_and_an_outlet(tmp_path):
+@pytest.mark.parametrize("transmissive", [False, True])
+def test_poiseuille_between_an_inlet_and_an_outlet(tmp_path, transmissive):
     """Measured at Ma = 0.025, t = 10 (steady): profile 0.33 % / 0.095 % and pressure
-    gradient 0.42 % / 0.02 % from the exact ones at 16 / 32 cells across (at Ma = 0.1
-    the density's 2.4 % fall along the channel adds ~1 % to the velocity)."""
-    r = run(poiseuille(16, 10.0, open_ends=True), out=tmp_path, quiet=True)
+    gradient 0.42 % / 0.02 % from the exact ones at 16 / 32 cells across, with either
+    outlet (at Ma = 0.1 the density's 2.4 % fall along the channel adds ~1 % to the
+    velocity)."""
+    r = run(poiseuille(16, 10.0, open_ends=True, transmissive=transmissive), out=tmp_path,
+            quiet=True)
     assert r.summary["stable"] and abs(r.summary["mass_drift"]["a"]) < 1e-12
     err, dp, vmax = profile_and_gradient(r)
     assert err < 0.01 and abs(dp) < 0.01 and vmax < 0.01
@@ -128,3 +133,40 @@ def test_viscous_stiffness_of_square_and_wall_cells():
                                                                             rel=1e-12)
     assert viscous_stiffness(vof.fv, np.zeros(len(vof.fv.bc), bool)) == pytest.approx(
         4.0 / h ** 2, rel=1e-12)
+
+
+def pulse_reflection(transmissive: bool, nx: int = 128) -> float:
+    """A sound pulse (from a velocity bump ``1e-3 c``, half of it running right) leaves a
+    4 x 0.25 channel through its outlet: the largest pressure at ``x = 3`` on the way
+    back (before the half that went left comes back from the wall) over the largest on
+    the way out."""
+    from hybrid.run import build_solver
+
+    c, x0, w = 10.0, 2.0, 0.15
+    bump = lambda x: np.column_stack([1e-3 * np.exp(-((x[:, 0] - x0) / w) ** 2),  # noqa: E731
+                                      0.0 * x[:, 0]])
+    dt = 0.25 * (4.0 / nx) / c
+    sc = Scene(name="pulse", domain=Domain((0.0, 0.0), (4.0, 0.25), (False, False)),
+               fluids=(Fluid("a", 1.0, c, 7.0, 0.0),), initial=Initial("a", bump),
+               regions=Regions(mesh=MeshSpec("periodic_box", {"L": 4.0, "y0": 0.0,
+                                                               "y1": 0.25, "nx": nx, "ny": 2}),
+                               boundaries={"left": "slip", "bottom": "slip", "top": "slip",
+                                           "right": Outlet(0.0, transmissive=transmissive)}),
+               resolution=Resolution(dx=1 / 48), time=Time(t_end=0.5, dt=dt),
+               output=Output(every=0.0)).validate()
+    s = build_solver(sc, None)
+    probe = int(np.argmin(np.abs(s.sample().x[:, 0] - 3.0)))
+    t, p = [], []
+    while s.t < 0.42:
+        s.advance(dt)
+        t.append(s.t)
+        p.append(s.sample().p[probe])
+    t, p = np.array(t), np.abs(np.array(p))
+    return float(p[(t > 0.23) & (t < 0.42)].max() / p[t < 0.18].max())
+
+
+def test_transmissive_outlet_lets_sound_out():
+    """Measured: 1.3 % reflected at 32 cells per length (4.2 % at 16), against 74 % from
+    the outlet at fixed pressure."""
+    assert pulse_reflection(True) < 0.05
+    assert pulse_reflection(False) > 0.5
