@@ -27,10 +27,16 @@ def channel(t_end: float, inlet=None, outlet=None, periodic=(False, False), **bo
                  output=Output(every=0.0))
 
 
+@pytest.mark.mpi
 def test_channel_with_inflow_and_outflow_balances_each_fluid(tmp_path):
     """2,000 steps of slugs through the channel: storage = inflow - outflow per fluid
     (measured: 2e-15 and 2e-14 relative)."""
-    s = run(channel(62.5), out=tmp_path, quiet=True).summary
+    from pathlib import Path
+
+    from mpi4py import MPI
+
+    out = Path(MPI.COMM_WORLD.bcast(str(tmp_path), root=0))  # one folder for every rank
+    s = run(channel(62.5), out=out, quiet=True).summary
     assert s["stable"] and s["steps"] == 2000
     assert max(abs(v) for v in s["mass_drift"].values()) < 1e-12
     m = s["mass"]
