@@ -205,13 +205,14 @@ class Regions:
     coupled : name of the mesh's physical curve group that is the coupled interface;
         required when both ``sph`` and ``mesh`` are set.
     boundaries : physical group name -> boundary kind of the VoF mesh
-        (``"periodic"``, ``"wall"``, ``"slip"``, ``"coupled"``).
+        (``"periodic"``, ``"wall"``, ``"slip"``, ``"coupled"``, or an open boundary
+        :class:`Inlet` / :class:`Outlet`).
     """
 
     sph: Shape | None = None
     mesh: MeshSpec | None = None
     coupled: str | None = None
-    boundaries: Mapping[str, str] = field(default_factory=dict)
+    boundaries: Mapping[str, "str | Inlet | Outlet"] = field(default_factory=dict)
 
     @property
     def mode(self) -> str:

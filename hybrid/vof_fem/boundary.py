@@ -86,7 +86,6 @@ class OpenBoundaries:
                                   f"{float(a.min()):.3g} .. {float(a.max()):.3g})")
             self.bd.set(name, u=np.ascontiguousarray(u), alpha=np.ascontiguousarray(a))
 
-
     # ------------------------------------------------------- transmissive outlets
     def transmit(self, dt: float, ut: np.ndarray, rho: np.ndarray, bcoef: np.ndarray) -> None:
         r"""Transmissive outlets as a Robin condition of the pressure equation.
@@ -114,7 +113,9 @@ class OpenBoundaries:
 
     def transmitted(self, dt: float, p: np.ndarray, u: np.ndarray) -> None:
         """After the pressure solve: the faces' pressure ``(P_0 + k p_c) / (1 + k)`` (what
-        the corrected fluxes use) and the running means advanced with the new ``u``."""
+        the corrected fluxes use) and the running means advanced with ``u`` (the
+        predicted velocity). The running means are not in a checkpoint: a resumed run
+        starts them again from the velocity it resumes with."""
         fv, bd = self.bd.fv, self.bd
         tau = TAU_LENGTHS * self.length / self.c
         for j, (idx, _) in enumerate(self.transmissive):
@@ -123,6 +124,7 @@ class OpenBoundaries:
             bd.p[idx] = (bd.p[idx] + k * p[cell]) / (1.0 + k)
             un = u[cell, 0] * fv.bnx[idx] + u[cell, 1] * fv.bny[idx]
             self._ubar[j] += (dt / tau) * (un - self._ubar[j])
+
 
 class BoundaryData:
     """Per-boundary-face kinds and Dirichlet values of one rank."""
@@ -158,7 +160,8 @@ class BoundaryData:
         idx = self.faces(name)
         if self.kinds[name] not in ("coupled", "dirichlet", "inlet", "outlet"):
             raise ConfigError(f"boundary group {name!r} is a {self.kinds[name]!r} boundary; "
-                              "Dirichlet values need kind 'coupled' or 'dirichlet'")
+                              "Dirichlet values need kind 'coupled', 'dirichlet', 'inlet' "
+                              "or 'outlet'")
         n = len(idx)
         if p is not None:
             self.p[idx] = _shaped(p, (n,), name, "p")
@@ -182,4 +185,3 @@ def _shaped(v, shape, name, what) -> np.ndarray:
     if not np.isfinite(a).all():
         raise ConfigError(f"Dirichlet {what} of boundary {name!r}: non-finite value")
     return a
-
