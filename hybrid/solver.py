@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -73,6 +73,6 @@ class Solver(Protocol):
 
     def mass(self) -> dict[str, float]: ...
 
-    def counts(self) -> dict[str, int]: ...
+    def counts(self) -> dict[str, Any]: ...
 
     def write_fields(self, directory: Path, index: int) -> None: ...

@@ -654,7 +654,10 @@ class CoupledStepper:
     def counts(self) -> dict[str, int]:
         """The SPH's counts, the outer domain's cells and the SPH steps taken."""
         c = self.sph.counts()
-        c["n_cells"] = self.outer.counts()["n_cells"]
+        outer = self.outer.counts()
+        c["n_cells"] = outer["n_cells"]
+        if "vof_mass_clipped" in outer:
+            c["vof_mass_clipped"] = outer["vof_mass_clipped"]
         c["sph_steps"] = int(self.sph_steps)
         return c
 

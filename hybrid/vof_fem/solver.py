@@ -260,8 +260,14 @@ class VoFSolver:
         n = self.fv.n_own
         return self.comm.allreduce(float(np.sum(self.alpha[:n] * self.fv.vol[:n])))
 
-    def counts(self) -> dict[str, int]:
-        return {"n_particles": 0, "n_cells": int(self.fv.n_global)}
+    def counts(self) -> dict[str, Any]:
+        """Cell count, and the mass per fluid the floor of the phase masses clipped (what
+        its sweeps could not repair; lost, so part of ``mass_drift``)."""
+        out: dict[str, Any] = {"n_particles": 0, "n_cells": int(self.fv.n_global)}
+        if self.flow is not None:
+            clipped = [self.comm.allreduce(float(c)) for c in self.flow.mass_clipped]
+            out["vof_mass_clipped"] = dict(zip(self.fluid_names, clipped))
+        return out
 
     def write_fields(self, directory: Path, index: int) -> None:
         from hybrid.vof_fem.output import write_xdmf

@@ -19,7 +19,8 @@ def test_sample_mass_and_counts_of_the_kh_box():
     assert comm.allreduce(float(smp.volume.sum())) == pytest.approx(2.0, rel=1e-13)
     np.testing.assert_allclose(smp.alpha.sum(axis=1), 1.0, rtol=0, atol=1e-15)
     assert np.all((smp.alpha >= 0.0) & (smp.alpha <= 1.0))
-    assert s.counts() == {"n_particles": 0, "n_cells": 128}
+    assert s.counts() == {"n_particles": 0, "n_cells": 128,
+                          "vof_mass_clipped": {"outer": 0.0, "inner": 0.0}}
     # the masses are the phase masses alpha_k rho_k V, summed over the ranks
     m = s.mass()
     rho_k = [f.rho0 for f in sc.fluids]
