@@ -173,7 +173,7 @@ def write_outputs(args: argparse.Namespace, rows: list[dict]) -> None:
             ax.annotate(f"L/{r['resolution']}", (r["wall_s"], run_error(r)), fontsize=7,
                         textcoords="offset points", xytext=(4, 4))
         bx.loglog([r["resolution"] for r in rr], [r["error_upper"] for r in rr], "o-",
-                  color=COLOURS[m], label=f"{m} upper, order {orders[m]:.2f}")
+                  color=COLOURS[m], label=f"{m} upper (order of the larger: {orders[m]:.2f})")
         bx.loglog([r["resolution"] for r in rr], [r["error_lower"] for r in rr], "s--",
                   color=COLOURS[m], alpha=0.6, label=f"{m} lower")
     for a in (ax, bx):
