@@ -88,7 +88,11 @@ def test_coupled_kh_decomposed_equals_serial():
     v_par, v_ser = _same_vof_and_masses(par, ser)
     # each particle reported once (by its owner), each cell by its owner
     assert COMM.allreduce(len(par.sample().x)) == len(ser.sample().x)
-    assert par.counts() == ser.counts()
+    c_par, c_ser = par.counts(), ser.counts()
+    # the VoF floor's clipped dust (1e-19) follows the partition; the sizes do not
+    for c in (c_par, c_ser):
+        assert max(c.pop("vof_mass_clipped").values()) < 1e-15
+    assert c_par == c_ser
     if COMM.rank == 0:
         print(f"max particle difference {worst:.3e}, VoF {np.abs(v_par - v_ser).max():.3e}")
 
