@@ -12,6 +12,7 @@ names the field, the value and what is allowed.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -100,7 +101,10 @@ class Polygon:
 
     vertices: tuple[tuple[float, float], ...]
 
+    @functools.cached_property
     def _xy(self) -> tuple[Array, Array]:
+        """The vertices' coordinates as contiguous arrays, made once (the coupled step
+        asks ``signed_distance`` every step)."""
         v = np.asarray(self.vertices, dtype=float)
         return np.ascontiguousarray(v[:, 0]), np.ascontiguousarray(v[:, 1])
 
@@ -110,16 +114,16 @@ class Polygon:
 
         x = np.asarray(x, dtype=float)
         pts = np.ascontiguousarray(x.reshape(-1, 2))
-        vx, vy = self._xy()
+        vx, vy = self._xy
         out = polygon_signed_distance(pts, vx, vy, np.empty(len(pts)))
         return out.reshape(x.shape[:-1])
 
     def area(self) -> float:
-        vx, vy = self._xy()
+        vx, vy = self._xy
         return float(0.5 * abs(np.sum(vx * np.roll(vy, -1) - np.roll(vx, -1) * vy)))
 
     def bounds(self) -> tuple[tuple[float, float], tuple[float, float]]:
-        vx, vy = self._xy()
+        vx, vy = self._xy
         return (float(vx.min()), float(vy.min())), (float(vx.max()), float(vy.max()))
 
     @classmethod
