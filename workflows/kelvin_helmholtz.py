@@ -28,6 +28,7 @@ import numpy as np
 
 from hybrid.diagnostics.kh_mode import RAYLEIGH_RATE
 from hybrid.errors import ConfigError
+from hybrid.io.figures import periodic_fluid_distribution
 from hybrid.run import run
 from hybrid.scenes import make
 
@@ -45,6 +46,9 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
                    help="VoF cell size in units of dx, VoF-only and coupled (seed: 3)")
     p.add_argument("--initial", default="seed", choices=("seed", "solenoidal"),
                    help="the seed's initial field or its divergence-free projection")
+    p.add_argument("--band-half-width", type=float, default=0.25, metavar="W",
+                   help="coupled run: SPH band y in L/2 ± W L (the seed's 0.25; 0.3 holds "
+                        "the roll-up to t = 4)")
     p.add_argument("--density-ratio", type=float, default=1.0)
     p.add_argument("--t-end", type=float, default=4.0)
     p.add_argument("--quiet", action="store_true")
@@ -61,7 +65,8 @@ def run_modes(args: argparse.Namespace) -> dict[str, object]:
         scene = make("kelvin_helmholtz", {"mode": mode, "resolution": args.resolution,
                                           "density_ratio": args.density_ratio,
                                           "t_end": args.t_end, "initial": args.initial,
-                                          "cell_over_dx": args.cell_over_dx})
+                                          "cell_over_dx": args.cell_over_dx,
+                                          "band_half_width": args.band_half_width})
         print(f"[kh] {mode}: dx = L/{args.resolution}, t_end = {args.t_end}, "
               f"initial {args.initial}, VoF cells {args.cell_over_dx} dx", flush=True)
         results[mode] = run(scene, out=out / mode, quiet=args.quiet)
@@ -80,19 +85,7 @@ def rms_difference(t_a, m_a, t_b, m_b) -> float:
 
 def fluid_distribution(ax, result, title: str) -> None:
     """Filled contour of the ``inner`` fluid's volume fraction over ``x, y in [0, L]``."""
-    smp = result.solver.sample()
-    x, y, a = smp.x[:, 0], smp.x[:, 1], smp.alpha[:, -1]
-    # periodic copies (x period L, y period 2L) so the contour closes at the box edges
-    x = np.concatenate([x + sx for sx in (-1.0, 0.0, 1.0) for _ in (0, 1)])
-    y = np.concatenate([y + sy for _ in (0, 1, 2) for sy in (0.0, 2.0)])
-    a = np.tile(a, 6)
-    sel = (y >= -0.1) & (y <= 1.1) & (x >= -0.1) & (x <= 1.1)
-    x, y, a = x[sel], y[sel], a[sel]
-    ax.tricontourf(x, y, a, levels=[-0.01, 0.5, 1.01], colors=["#a6cee3", "#1f4e99"])
-    ax.set_xlim(0, 1)
-    ax.set_ylim(0, 1)
-    ax.set_aspect("equal")
-    ax.set_title(title)
+    periodic_fluid_distribution(ax, result.solver.sample(), title)
     ax.set_xlabel("x / L")
 
 

@@ -40,8 +40,13 @@ LADDERS = {
     "quick": {"sph": [24, 36], "vof": [16, 32], "coupled": [24, 36]},
 }
 T_END = {"full": 4.0, "quick": 0.7}
+#: half-widths of the coupled runs' SPH band, in L: the seed's 0.25 and 0.3, which holds
+#: the roll-up's mixing zone to t = 4 (docs/method/coupling.md)
+BANDS = {"full": [0.25, 0.3], "quick": [0.25]}
+SEED_BAND = 0.25
 TARGET = 0.02
 COLOURS = {"vof": "tab:orange", "sph": "tab:blue", "coupled": "tab:green"}
+WIDE_COLOURS = ["tab:red", "tab:purple", "tab:brown"]
 
 
 def parse(argv: list[str] | None = None) -> argparse.Namespace:
@@ -62,6 +67,9 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--cell-over-dx", type=int, default=3,
                    help="coupled runs: VoF cells of this many dx (default: the seed's 3; "
                         "1 puts both interfaces at the same spacing)")
+    p.add_argument("--band-half-width", type=float, nargs="+", default=None, metavar="W",
+                   help="coupled runs: one ladder per SPH band y in L/2 ± W L (default: the "
+                        "seed's 0.25 and 0.3 for the full ladder, 0.25 for --quick)")
     p.add_argument("--cached-only", action="store_true",
                    help="report the runs of the ladder already in the cache, run nothing "
                         "(the figure of a ladder cut short)")
@@ -78,19 +86,24 @@ def ladder(args: argparse.Namespace) -> list[dict]:
     every = args.checkpoint_every or (None if args.quick else 2000)
     rows = []
     # the cheap rung of every method first, so a ladder cut short still compares them
-    rungs = sorted(((i, method, res) for method in args.methods
+    bands = args.band_half_width or BANDS[size]
+    rungs = sorted(((i, method, w, res) for method in args.methods
+                    for w in (bands if method == "coupled" else [SEED_BAND])
                     for i, res in enumerate(LADDERS[size][method])), key=lambda r: r[0])
-    for _, method, res in rungs:
+    for _, method, w, res in rungs:
             k = args.cell_over_dx if method == "coupled" else 1
+            label = method if w == SEED_BAND else f"{method} ±{w:g} L"
             sc = make("kelvin_helmholtz", {"mode": method, "resolution": res, "ma": args.ma,
                                            "t_end": T_END[size], "output_dt": 0.0,
-                                           "initial": args.initial, "cell_over_dx": k})
+                                           "initial": args.initial, "cell_over_dx": k,
+                                           "band_half_width": w})
             if args.cached_only and not (cache_folder(sc, cache) / "summary.json").exists():
-                print(f"[time_vs_error] {method} L/{res}: not in the cache, left out")
+                print(f"[time_vs_error] {label} L/{res}: not in the cache, left out")
                 continue
             s, _, cached = run_cached(sc, cache, args.force, checkpoint_every=every)
             rows.append({
-                "method": method,
+                "method": label,
+                "band_half_width": w if method == "coupled" else float("nan"),
                 "resolution": res,
                 "wall_s": s["wall_s"], "steps": s["steps"],
                 "unknowns": s["n_particles"] + s["n_cells"],
@@ -163,19 +176,21 @@ def write_outputs(args: argparse.Namespace, rows: list[dict]) -> None:
     methods = list(dict.fromkeys(r["method"] for r in rows))
     orders = {m: observed_order([r for r in rows if r["method"] == m]) for m in methods}
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.6), dpi=130)
+    wide = iter(WIDE_COLOURS)
+    colours = {m: COLOURS.get(m) or next(wide) for m in methods}
     for m in methods:
         rr = [r for r in rows if r["method"] == m and np.isfinite(run_error(r))]
         if not rr:
             continue
         ax.loglog([r["wall_s"] for r in rr], [run_error(r) for r in rr], "o-", lw=1.6,
-                  color=COLOURS[m], label=m)
+                  color=colours[m], label=m)
         for r in rr:
             ax.annotate(f"L/{r['resolution']}", (r["wall_s"], run_error(r)), fontsize=7,
                         textcoords="offset points", xytext=(4, 4))
         bx.loglog([r["resolution"] for r in rr], [r["error_upper"] for r in rr], "o-",
-                  color=COLOURS[m], label=f"{m} upper (order of the larger: {orders[m]:.2f})")
+                  color=colours[m], label=f"{m} upper (order of the larger: {orders[m]:.2f})")
         bx.loglog([r["resolution"] for r in rr], [r["error_lower"] for r in rr], "s--",
-                  color=COLOURS[m], alpha=0.6, label=f"{m} lower")
+                  color=colours[m], alpha=0.6, label=f"{m} lower")
     for a in (ax, bx):
         a.axhline(args.target, color="0.4", lw=0.8, ls=":")
         a.grid(alpha=0.3, which="both")
@@ -188,7 +203,7 @@ def write_outputs(args: argparse.Namespace, rows: list[dict]) -> None:
     fig.tight_layout()
     fig.savefig(out / "time_vs_error.png")
     plt.close(fig)
-    keys = ["method", "resolution", "wall_s", "steps", "unknowns", "error_upper",
+    keys = ["method", "band_half_width", "resolution", "wall_s", "steps", "unknowns", "error_upper",
             "error_lower", "growth_rate", "stable", "cached"]
     with open(out / "time_vs_error.csv", "w") as fh:
         fh.write(",".join(keys) + "\n")

@@ -19,6 +19,11 @@ The Rayleigh value is a bound only: the answer at ``Re = 1e4`` is the converged
 incompressible reference of :mod:`hybrid.diagnostics.kh_reference` (growth 3.37),
 against which a run with the reference's parameters gets ``M_error_upper`` and
 ``M_error_lower``.
+
+The series also carries ``V_inner_above``: the volume of the ``inner`` fluid above
+``y = 3L/4``, the seed band's upper edge, :math:`\sum_i \alpha_{inner,i} V_i` over
+``y_i >= 3L/4``. It is the measure of the band-edge sheet (docs/method/coupling.md):
+SPH-only carries about 0.003 L² there at ``t = 4``.
 """
 
 from __future__ import annotations
@@ -45,6 +50,12 @@ def mode_sums(sample: Sample, y0: float, y_lo: float, y_hi: float, L: float) -> 
                      np.sum(w)])
 
 
+def volume_above(sample: Sample, y0: float, fluid: int = -1) -> float:
+    """Local volume of fluid ``fluid`` (column of ``alpha``) at ``y >= y0`` (this rank)."""
+    sel = sample.x[:, 1] >= y0
+    return float(np.sum(sample.alpha[sel, fluid] * sample.volume[sel]))
+
+
 def mode_amplitude(sums: np.ndarray) -> float:
     """``M = 2 sqrt(s^2 + c^2) / d`` from globally reduced sums."""
     s, c, d = sums
@@ -63,7 +74,8 @@ def growth_rate(t: np.ndarray, M: np.ndarray, t0: float = 0.4, t1: float = 1.2) 
 @analysis("kh_mode")
 class KHMode:
     """Records ``M`` for the upper (y0 = L/2, over y in [0, L]) and the lower interface
-    (y0 = -L/2, over y in [-L, 0]) and their mean; reports growth rate and M at t=1..4."""
+    (y0 = -L/2, over y in [-L, 0]) and their mean, and ``V_inner_above`` (the inner
+    fluid's volume above y = 3L/4); reports growth rate and M at t=1..4."""
 
     def __init__(self, scene: Any, comm: Any) -> None:
         self.comm = comm
@@ -87,8 +99,10 @@ class KHMode:
         L, ym = self.L, self.y_mid
         up = self._reduce(mode_sums(smp, ym + 0.5 * L, ym, self.hi + 1e-12, L))
         lo = self._reduce(mode_sums(smp, ym - 0.5 * L, self.lo - 1e-12, ym, L))
+        above = self._reduce(np.array([volume_above(smp, ym + 0.75 * L)]))[0]
         m_up, m_lo = mode_amplitude(up), mode_amplitude(lo)
-        return {"M": 0.5 * (m_up + m_lo), "M_upper": m_up, "M_lower": m_lo}
+        return {"M": 0.5 * (m_up + m_lo), "M_upper": m_up, "M_lower": m_lo,
+                "V_inner_above": float(above)}
 
     def finish(self, solver: Any, series: dict[str, list[float]]) -> dict[str, Any]:
         t = np.asarray(series.get("t", []))

@@ -8,7 +8,8 @@ Periodic box ``x in [0, L]``, ``y in [-L, L]``; fluid ``inner`` in ``|y| < L/2``
 
 with ``a = 0.05 L``, ``A = 0.01 U``, ``s = 0.2 L``, ``Re = rho 2U L / mu = 1e4`` and
 ``Ma = U / c = 0.1`` (Lecoanet et al. 2016 as adapted by the seed). The coupled case puts
-the SPH band at ``y in [L/4, 3L/4]`` (the upper interface) and VoF cells of
+the SPH band at ``y in [L/4, 3L/4]`` (the upper interface; ``band_half_width`` widens it)
+and VoF cells of
 ``Δx = cell_over_dx dx`` everywhere else (the seed: ``Δx = H = 3 dx``); the VoF-only case
 uses the same cells.
 """
@@ -109,11 +110,13 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
                      courant: float = 0.5, disorder: float = 0.0, series_dt: float = 0.05,
                      output_dt: float = 1.0, initial: str = "seed",
                      substeps: str = "auto", ghost_time: str = "extrapolate",
-                     cell_over_dx: int = 3) -> Scene:
+                     cell_over_dx: int = 3, band_half_width: float = 0.25) -> Scene:
     """Seed's Kelvin–Helmholtz benchmark (Re=1e4, Ma=0.1), mode coupled|sph|vof;
     initial seed|solenoidal (the seed's field or its divergence-free projection);
     substeps auto|K (coupled: SPH steps per VoF step, ``Time.substeps``); ghost_time
-    extrapolate|lag (``Time.ghost_time``); cell_over_dx: VoF cell Δx / dx (seed 3)."""
+    extrapolate|lag (``Time.ghost_time``); cell_over_dx: VoF cell Δx / dx (seed 3);
+    band_half_width: coupled SPH band ``y in L/2 ± w`` in units of L (the seed's 0.25;
+    0.3 holds the roll-up's mixing zone to t = 4, docs/method/coupling.md)."""
     from hybrid.errors import ConfigError
 
     if mode not in MODES:
@@ -128,11 +131,18 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
         raise ConfigError(
             f"resolution = {resolution!r} is not allowed: L/dx must be a positive multiple "
             f"of cell_over_dx = {k} (VoF cells are {k} dx)")
-    if mode == "coupled" and resolution % (4 * k):
+    w = float(band_half_width)
+    if not 0.0 < w < 0.5:
+        raise ConfigError(f"band_half_width = {band_half_width!r} is not allowed: the SPH band "
+                          f"y in L/2 ± w needs 0 < w < 0.5 (units of L; the seed's 0.25)")
+    b0, b1 = round(0.5 - w, 12), round(0.5 + w, 12)  # 0.2, not 0.19999999999999998
+    edge_cells = b0 * resolution / k
+    if mode == "coupled" and abs(edge_cells - round(edge_cells)) > 1e-9:
         raise ConfigError(
-            f"resolution = {resolution!r} is not allowed in mode 'coupled': L/dx must be a "
-            f"multiple of {4 * k}, so that the VoF cells ({k} dx) tile the bands between "
-            f"the coupled boundaries at y = L/4, 3L/4 and y = -L")
+            f"resolution = {resolution!r} is not allowed in mode 'coupled' with "
+            f"band_half_width = {w!r}: (1/2 - w) L/dx must be a multiple of cell_over_dx = "
+            f"{k}, so that the VoF cells ({k} dx) tile the bands between the coupled "
+            f"boundaries at y = {b0:g} L, {b1:g} L and y = -L")
     dx = L / resolution
     # the speed-of-sound rule (hybrid.eos.sound_speeds) with the variation ma^2: the
     # densest fluid has c = U / ma, a lighter one sqrt(rho_max / rho) times that, so
@@ -156,9 +166,10 @@ def kelvin_helmholtz(mode: str = "coupled", resolution: int = 120, density_ratio
                                                          "ny": 2 * cells, "cell": "quad"}),
                           boundaries=periodic)
     else:
-        regions = Regions(sph=Box((0.0, 0.25 * L), (L, 0.75 * L)),
+        regions = Regions(sph=Box((0.0, b0 * L), (L, b1 * L)),
                           mesh=MeshSpec("kh_coupled_strip", {"L": L, "dx": dx,
-                                                             "cell_over_dx": k, "cell": "quad"}),
+                                                             "cell_over_dx": k, "cell": "quad",
+                                                             "band": (b0, b1)}),
                           coupled="coupled", boundaries={**periodic, "coupled": "coupled"})
     return Scene(
         name="kelvin_helmholtz",

@@ -57,3 +57,22 @@ def test_kh_mode_reduction_is_rank_agnostic():
     ser = KHMode(scene, None).record(Whole())
     for k in ser:
         assert par[k] == pytest.approx(ser[k], rel=1e-12)
+
+
+def test_inner_volume_above_the_band_edge():
+    """``V_inner_above`` sums the inner fluid's volume at y >= 3L/4 and nothing else."""
+    from hybrid.diagnostics.kh_mode import KHMode
+    from hybrid.scenes import make
+
+    n = 80
+    full = lattice_sample(n)
+    inner = np.abs(full.x[:, 1]) < 0.8           # inner fluid reaching 0.05 L above 3L/4
+    alpha = np.column_stack([~inner, inner]).astype(float)
+    smp = Sample(full.x, full.u, full.volume, alpha, full.rho, full.p)
+
+    class Whole:
+        def sample(self):
+            return smp
+
+    rec = KHMode(make("kelvin_helmholtz", {"mode": "sph"}), None).record(Whole())
+    assert rec["V_inner_above"] == pytest.approx(0.05, rel=1e-12)

@@ -59,3 +59,24 @@ def test_vof_cells_are_cell_over_dx_particle_spacings(mode):
 def test_vof_cells_that_do_not_tile_the_box_are_refused(over):
     with pytest.raises(ConfigError, match="cell_over_dx|multiple"):
         make("kelvin_helmholtz", {"resolution": 48, **over})
+
+
+def test_band_half_width_places_the_sph_band_and_the_mesh_hole():
+    """The coupled band is ``y in L/2 ± w`` in the SPH region and in the mesh alike."""
+    seed = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 60})
+    assert (seed.regions.sph.lo[1], seed.regions.sph.hi[1]) == (0.25, 0.75)
+    wide = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 60,
+                                     "band_half_width": 0.3})
+    lo, hi = wide.regions.sph.lo[1], wide.regions.sph.hi[1]
+    assert (lo, hi) == pytest.approx((0.2, 0.8), abs=1e-15)
+    assert wide.regions.mesh.params["band"] == pytest.approx((0.2, 0.8), abs=1e-15)
+    assert wide.hash() != seed.hash()
+
+
+@pytest.mark.parametrize("over", [{"band_half_width": 0.0}, {"band_half_width": 0.5},
+                                  {"band_half_width": -0.1},
+                                  {"resolution": 48, "band_half_width": 0.3}])
+def test_bands_that_the_cells_do_not_tile_are_refused(over):
+    # 0.2 * 48 / 3 = 3.2 cells below the band: refused; 0, 0.5 and < 0 are not bands
+    with pytest.raises(ConfigError, match="band_half_width"):
+        make("kelvin_helmholtz", {"mode": "coupled", "resolution": 60, **over})

@@ -31,6 +31,25 @@ def test_kelvin_helmholtz_smoke(tmp_path):
     assert rows[0] == ["t", "M_sph"] and len(rows) > 2
 
 
+def test_kh_band_smoke(tmp_path):
+    """One SPH-only and two coupled runs with different bands: figure, table, and the
+    wider band holding more particles."""
+    kb = load("kh_band")
+    rc = kb.main(["--out", str(tmp_path), "--resolution", "24", "--band-half-width", "0.25",
+                  "0.375", "--t-end", "0.6", "--quiet"])
+    assert rc == 0
+    assert (tmp_path / "kh_band.png").stat().st_size > 0
+    rows = list(csv.DictReader(open(tmp_path / "kh_band.csv")))
+    assert [r["band_half_width"] for r in rows] == ["", "0.25", "0.375"]
+    assert all(np.isfinite(float(r["error_upper"])) for r in rows)
+    # no inner fluid above 3L/4 yet at t = 0.6
+    assert all(abs(float(r["V_inner_above"])) < 1e-12 for r in rows)
+    n = [json.loads((tmp_path / f"run{i}" / "summary.json").read_text())["n_particles"]
+         for i in (1, 2)]
+    assert n[1] == pytest.approx(n[0] * 0.75 / 0.5, rel=0.05)
+    assert "| / SPH-only |" in (tmp_path / "kh_band.md").read_text()
+
+
 @pytest.mark.slow
 def test_time_vs_error_quick_and_cache(tmp_path, capsys):
     tve = load("time_vs_error")
