@@ -70,6 +70,9 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--band-half-width", type=float, nargs="+", default=None, metavar="W",
                    help="coupled runs: one ladder per SPH band y in L/2 ± W L (default: the "
                         "seed's 0.25 and 0.3 for the full ladder, 0.25 for --quick)")
+    p.add_argument("--max-resolution", type=int, default=None, metavar="N",
+                   help="run the ladders' rungs up to L/N only (the cheap part of a ladder "
+                        "first; a later run without it adds the rest from the cache)")
     p.add_argument("--cached-only", action="store_true",
                    help="report the runs of the ladder already in the cache, run nothing "
                         "(the figure of a ladder cut short)")
@@ -89,7 +92,9 @@ def ladder(args: argparse.Namespace) -> list[dict]:
     bands = args.band_half_width or BANDS[size]
     rungs = sorted(((i, method, w, res) for method in args.methods
                     for w in (bands if method == "coupled" else [SEED_BAND])
-                    for i, res in enumerate(LADDERS[size][method])), key=lambda r: r[0])
+                    for i, res in enumerate(LADDERS[size][method])
+                    if args.max_resolution is None or res <= args.max_resolution),
+                   key=lambda r: r[0])
     for _, method, w, res in rungs:
             k = args.cell_over_dx if method == "coupled" else 1
             label = method if w == SEED_BAND else f"{method} ±{w:g} L"

@@ -77,6 +77,16 @@ def test_time_vs_error_cached_only_runs_nothing(tmp_path, capsys):
     assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())
 
 
+def test_time_vs_error_caps_the_ladder_and_ladders_each_band(tmp_path, capsys):
+    tve = load("time_vs_error")
+    assert tve.main(["--out", str(tmp_path), "--quick", "--cached-only", "--max-resolution",
+                     "24", "--band-half-width", "0.25", "0.375"]) == 1
+    out = capsys.readouterr().out
+    assert "coupled L/24: not in the cache" in out
+    assert "coupled ±0.375 L L/24: not in the cache" in out
+    assert "L/36" not in out and "L/16" in out
+
+
 def test_time_vs_error_answer_interpolates_along_the_ladder():
     tve = load("time_vs_error")
     rows = [{"method": "a", "resolution": n, "wall_s": w, "error_upper": e, "error_lower": e}
