@@ -674,6 +674,79 @@ def static_droplet(args: argparse.Namespace):
                       index_note=_quick_note(args), out_dir=args.out)
 
 
+#: (mode, resolution across the side, density ratio)
+SQ_FULL = (("vof", 32, 1.0), ("vof", 32, 1000.0), ("sph", 20, 1.0), ("sph", 40, 1.0))
+SQ_QUICK = (("vof", 16, 1.0), ("sph", 20, 1.0))
+SQ_T_END, SQ_T_END_QUICK = 3.0, 1.0
+
+
+@case(Case(
+    name="square_droplet", title="Square droplet relaxing to a circle (VoF, SPH)",
+    setup=("The static droplet's box, fluids and Laplace number 12000, but the liquid starts "
+           "as a square of side 0.4 turned by 30° (on the grid lines a square has no mixed "
+           "cell and stays square in the VoF), at rest and at uniform pressure (`hybrid run "
+           "square_droplet --set mode=M --set resolution=N`, `N` cells or particle spacings "
+           "across the side). Surface tension pulls it into a circle in about one capillary "
+           "time `sqrt(rho D^3 / sigma) = 0.25`; the oscillations decay in about 0.4. "
+           "Measured: the circularity (the analysis `bubble`: the perimeter of the circle of "
+           "the liquid's area over the liquid's perimeter, the VoF's from the fitted circles "
+           "in the mixed cells, the SPH's from the level 1/2 of the smoothed colour), every "
+           "0.02, to t = 3."),
+    command="python workflows/validate.py square_droplet",
+    reference=("The circle: circularity 1 (the square's own is `sqrt(pi) / 2 = 0.886`; each "
+               "perimeter estimate rounds its corners at t = 0)."),
+    tolerance=("Final circularity within 0.01 of 1 (the issue's `>= 0.99`, and a perimeter "
+               "that falls short, circularity above 1, counts as a miss too)."),
+    tests=("tests/scenes/test_square_droplet.py",)))
+def square_droplet(args: argparse.Namespace):
+    desc = DESCRIPTIONS["square_droplet"]
+    rows, checks, results, t0 = [], [], {}, time.perf_counter()
+    t_end = SQ_T_END_QUICK if args.quick else SQ_T_END
+    for mode, n, ratio in _sizes(args, SQ_FULL, SQ_QUICK):
+        res = _run("square_droplet", {"mode": mode, "resolution": n, "density_ratio": ratio,
+                                      "t_end": t_end, "series_dt": 0.02})
+        s = res.summary
+        results[(mode, n, ratio)] = res
+        c = np.asarray(res.series["circularity"])
+        t = np.asarray(res.series["t"])
+        rows.append({"mode": mode, "N": n, "density ratio": ratio, "steps": s["steps"],
+                     "circularity t=0": float(c[0]),
+                     "circularity t=1": float(np.interp(1.0, t, c)),
+                     "circularity final": s["circularity_final"],
+                     "mass drift": max(abs(v) for v in s["mass_drift"].values()),
+                     "stable": s["stable"], "wall s": s["wall_s"]})
+        checks.append(Check(f"final circularity, {mode}, N = {n}, ratio {ratio:g}",
+                            s["circularity_final"], "within", 0.01, reference=1.0))
+    plt = _plt()
+    fig, axes = plt.subplots(1, 1 + len(results), figsize=(4.6 + 3.2 * len(results), 3.6),
+                             gridspec_kw={"width_ratios": [1.6] + [1] * len(results)})
+    for (mode, n, ratio), res in results.items():
+        ser = res.series
+        axes[0].plot(ser["t"], ser["circularity"], lw=1.3,
+                     label=f"{mode} N = {n}, ratio {ratio:g}")
+    axes[0].axhline(1.0, color="k", lw=0.8, ls=":")
+    axes[0].set(xlabel="t", ylabel="circularity", title="circularity", ylim=(0.85, 1.05))
+    axes[0].legend(fontsize=7)
+    for ax, ((mode, n, ratio), res) in zip(axes[1:], results.items()):
+        smp = res.solver.sample()
+        liquid = smp.alpha[:, 0]
+        if mode == "sph":
+            ax.scatter(smp.x[:, 0], smp.x[:, 1], c=liquid, s=2.0, cmap="Blues", vmin=0, vmax=1)
+        else:
+            ax.tricontourf(smp.x[:, 0], smp.x[:, 1], liquid, levels=[-0.01, 0.5, 1.01],
+                           colors=["#a6cee3", "#1f4e99"])
+        ax.add_patch(plt.Circle((0.5, 0.5), np.sqrt(0.16 / np.pi), fill=False, color="r",
+                                lw=0.8))
+        ax.set(xlim=(0.15, 0.85), ylim=(0.15, 0.85), aspect="equal",
+               title=f"{mode} N = {n}, ratio {ratio:g}, t = {res.solver.t:.2f}")
+        ax.title.set_fontsize(8)
+    fig.tight_layout()
+    desc = dataclasses.replace(desc, **{"command": _cmd("square_droplet", args),
+                   "setup": desc.setup + _sizes_note(args, SQ_FULL, "runs (mode, N, ratio)")})
+    return write_page(desc, checks, rows, [fig], wall_s=time.perf_counter() - t0,
+                      index_note=_quick_note(args), out_dir=args.out)
+
+
 #: (case, N, density variation of the sound-speed rule): the first row is the rule's
 #: default 1 %, the compressibility share against the scene's 0.1 %
 RB_FULL = ((1, 40, 0.01), (1, 40, 0.001), (1, 80, 0.001), (2, 40, 0.001), (2, 80, 0.001))
