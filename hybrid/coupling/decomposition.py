@@ -24,6 +24,11 @@ to the rank whose slab holds it, with the global id the serial run gives it.
 Merging light particles needs the nearest particles of each light one, which may sit
 on another rank: :func:`~hybrid.coupling.particle_count.merge_light_distributed`
 replays the serial rule on a small replicated table.
+
+The coupled stepper asks its **layout** (:class:`WholeBand` or :class:`SlabBand`, made
+by :func:`band_layout`) every question whose answer depends on how the band is held:
+which ghosts and new particles a rank owns, the boundary layer, how a failure is raised
+and a particle named, the mass sums, and who writes the particles.
 """
 
 from __future__ import annotations
@@ -145,3 +150,90 @@ def layer_rows(P: Any, n: int, x_old: np.ndarray, shepard_grid: Any, shepard_kin
     a = shepard_grid.rows(P.x, n, P.kind, shepard_kinds)
     b = exchange.candidates(x_old[:n], P.kind[:n] == FLUID)
     return np.union1d(a, b).astype(np.int64)
+
+
+class WholeBand:
+    """The whole SPH band on this rank: serial, or replicated on each rank of the outer
+    domain's communicator (then rank 0 reports and writes the particles)."""
+
+    #: the end-of-step checks travel with the merge's gather (:class:`SlabBand` only)
+    checks_in_merge = False
+
+    def __init__(self, rank: int = 0) -> None:
+        self.comm = None
+        self.rank = rank
+        #: whether this rank's samples and field files hold the particles
+        self.reports_particles = rank == 0
+
+    def owns(self, x: np.ndarray) -> np.ndarray:
+        """Which of the points ``x`` this rank's particles take (all of them)."""
+        return np.ones(len(x), dtype=bool)
+
+    def boundary_layer(self, P: Any, n: int, x_old: np.ndarray, shepard_grid: Any,
+                       shepard_kinds: np.ndarray, exchange: Any) -> tuple[Any, Any]:
+        """``(rows, layer)``: all live rows, in global-id order already."""
+        return slice(0, n), WholeLayer(P, x_old)
+
+    def raise_first(self, exc: Any) -> None:
+        """Raise ``exc`` if there is one."""
+        if exc is not None:
+            raise exc
+
+    def name(self, P: Any, i: int) -> int:
+        """How a failure names particle row ``i``: its row."""
+        return i
+
+    def sum(self, values: np.ndarray) -> np.ndarray:
+        """The sum over ranks of ``values`` (this rank's own)."""
+        return values
+
+
+class SlabBand:
+    """The SPH band cut into slabs over the ranks of ``comm`` (``halo`` the SPH's)."""
+
+    checks_in_merge = True
+    reports_particles = True
+
+    def __init__(self, comm: Any, halo: Any) -> None:
+        self.comm = comm
+        self.rank = comm.rank
+        self.slabs = halo.slabs
+
+    def owns(self, x: np.ndarray) -> np.ndarray:
+        """Which of the points ``x`` lie in this rank's slab."""
+        return self.slabs.owner(x) == self.rank
+
+    def boundary_layer(self, P: Any, n: int, x_old: np.ndarray, shepard_grid: Any,
+                       shepard_kinds: np.ndarray, exchange: Any) -> tuple[Any, Any]:
+        """``(rows, layer)``: this rank's :func:`layer_rows` and every rank's, gathered."""
+        rows = layer_rows(P, n, x_old, shepard_grid, shepard_kinds, exchange)
+        return rows, gather_layer(self.comm, P, rows, x_old)
+
+    def raise_first(self, exc: Any) -> None:
+        """The failure of the lowest rank that has one, raised on every rank
+        (collective)."""
+        from hybrid.errors import SolverFailure
+
+        found = self.comm.allgather(None if exc is None else (str(exc), exc.step, exc.t))
+        for f in found:
+            if f is not None:
+                raise SolverFailure(f[0], f[1], f[2])
+
+    def name(self, P: Any, i: int) -> int:
+        """How a failure names particle row ``i``: its global id."""
+        return int(P.gid[i])
+
+    def sum(self, values: np.ndarray) -> np.ndarray:
+        """The sum over ranks of ``values``, in place (collective)."""
+        from mpi4py import MPI
+
+        self.comm.Allreduce(MPI.IN_PLACE, values, op=MPI.SUM)
+        return values
+
+
+def band_layout(sph: Any, comm: Any) -> WholeBand | SlabBand:
+    """The layout of a coupled run's band: slabs when the SPH has a halo (decomposed),
+    else the whole band on this rank of ``comm`` (the outer domain's, or None)."""
+    if sph.halo is not None:
+        return SlabBand(sph.comm, sph.halo)
+    return WholeBand(0 if comm is None else comm.rank)

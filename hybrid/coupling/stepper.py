@@ -49,7 +49,7 @@ import numpy as np
 from numba import njit
 
 from hybrid.coupling.cells import PointGrid, periodic_images
-from hybrid.coupling.decomposition import WholeLayer, gather_layer, layer_rows
+from hybrid.coupling.decomposition import band_layout
 from hybrid.coupling.exchange import ExchangeResult, InterfaceExchange
 from hybrid.coupling.ghosts import ghost_fluid_density, set_ghost_rows
 from hybrid.coupling.mass_flux import segment_densities
@@ -172,11 +172,12 @@ class CoupledStepper:
             raise ValueError(f"substeps = {substeps!r}: 'auto' or a positive integer")
         #: SPH steps per outer step: "auto" or K (1: single-rate)
         self.substeps = substeps if substeps == "auto" else int(substeps)
-        #: several ranks: the SPH band is decomposed in slabs (``sph.halo``, see
-        #: :mod:`hybrid.coupling.decomposition`); the interface work is replicated on a
-        #: gathered boundary layer. ``comm`` is the outer domain's communicator.
-        self.comm = sph.comm if sph.halo is not None else None
-        self.rank = 0 if comm is None else comm.rank
+        #: how the band is held (:mod:`hybrid.coupling.decomposition`): whole on this
+        #: rank, or in slabs over several ranks (``sph.halo``), the interface work then
+        #: replicated on a gathered boundary layer. ``comm`` is the outer domain's.
+        self.layout = band_layout(sph, comm)
+        #: the SPH's communicator when the band is in slabs, else None
+        self.comm = self.layout.comm
         self.outer = outer
         self.fluid_names = fluid_names
         P = sph.particles
@@ -211,10 +212,7 @@ class CoupledStepper:
         # build's particles N+G+gid, then created particles (N the build's count)
         self.ghost_x = np.ascontiguousarray(ghost_x, dtype=float)
         G = len(ghost_x)
-        if self.comm is None:
-            self.ghost_idx = np.arange(G, dtype=np.int64)
-        else:
-            self.ghost_idx = np.flatnonzero(sph.halo.slabs.owner(self.ghost_x) == self.comm.rank)
+        self.ghost_idx = np.flatnonzero(self.layout.owns(self.ghost_x)).astype(np.int64)
         p_g, u_g, a_g = outer.ghost_states(self.ghost_x)
         fl_g = self._ghost_fluid(a_g)
         rho_g = self._rho(p_g, fl_g)
@@ -310,16 +308,9 @@ class CoupledStepper:
         P.n_halo = 0
 
     def _raise_first(self, exc: SolverFailure | None) -> None:
-        """Raise ``exc`` (serially), or on several ranks the failure of the lowest rank
-        that has one, on every rank (collective)."""
-        if self.comm is None:
-            if exc is not None:
-                raise exc
-            return
-        found = self.comm.allgather(None if exc is None else (str(exc), exc.step, exc.t))
-        for f in found:
-            if f is not None:
-                raise SolverFailure(f[0], f[1], f[2])
+        """Raise ``exc``, or in slabs the failure of the lowest rank that has one, on
+        every rank (collective)."""
+        self.layout.raise_first(exc)
 
     # --------------------------------------------------------------- stepping
     def stable_dt(self) -> float:
@@ -453,12 +444,8 @@ class CoupledStepper:
         particles (in global-id order), on several ranks the gathered layer
         (:mod:`hybrid.coupling.decomposition`). Returns ``(rows, layer)``."""
         P = self.sph.particles
-        n = P.n_own
-        x_old = self.sph.integrator.x0
-        if self.comm is None:
-            return slice(0, n), WholeLayer(P, x_old)
-        rows = layer_rows(P, n, x_old, self._shepard_grid, _SHEPARD_KINDS, self.exchange)
-        return rows, gather_layer(self.comm, P, rows, x_old)
+        return self.layout.boundary_layer(P, P.n_own, self.sph.integrator.x0,
+                                          self._shepard_grid, _SHEPARD_KINDS, self.exchange)
 
     def _apply_exchange(self, res: ExchangeResult, rows: Any, L: Any) -> tuple[bool, int]:
         """This rank's share of the exchange: masses, the moves of merged pairs, removals
@@ -491,8 +478,7 @@ class CoupledStepper:
         first_new = P.n
         if n_new:
             gid = P.next_gid + np.arange(n_new, dtype=np.int64)
-            own = (np.ones(n_new, dtype=bool) if self.comm is None
-                   else s.halo.slabs.owner(res.new_x) == self.comm.rank)
+            own = self.layout.owns(res.new_x)
             P.append(res.new_x[own], res.new_u[own], res.new_rho[own], res.new_m[own],
                      res.new_fluid[own].astype(np.int32), FLUID, gid=gid[own])
             P.next_gid = int(gid[-1]) + 1
@@ -503,11 +489,11 @@ class CoupledStepper:
         (:func:`~hybrid.coupling.particle_count.merge_light`): the number of merges and,
         on several ranks without merges, the end-of-step failure found on the way
         (:meth:`_merge_distributed`)."""
-        if self.comm is None:
-            s = self.sph
-            return merge_light(s.particles, self.exchange.seg_tree, self.exchange.m0,
-                               1.5 * s.dx), None
-        return self._merge_distributed(dt)
+        if self.layout.checks_in_merge:
+            return self._merge_distributed(dt)
+        s = self.sph
+        return merge_light(s.particles, self.exchange.seg_tree, self.exchange.m0,
+                           1.5 * s.dx), None
 
     def _refresh_rows(self, first: int) -> None:
         """The exchange changed masses (and merging positions): volumes ``m / rho`` of
@@ -522,7 +508,7 @@ class CoupledStepper:
                             failure: SolverFailure | None) -> None:
         """Negative masses and particles stuck outside stop the run (on several ranks
         without merges the checks already travelled with the merge's gather)."""
-        if self.comm is None or merged:
+        if merged or not self.layout.checks_in_merge:
             self._raise_first(self._check_outside() or self._check_mass(dt))
         elif failure is not None:
             raise failure
@@ -566,9 +552,8 @@ class CoupledStepper:
         return int(merged), None
 
     def _name(self, i: int) -> int:
-        """How a failure names particle row ``i``: its row serially, its global id on
-        several ranks."""
-        return i if self.comm is None else int(self.sph.particles.gid[i])
+        """How a failure names particle row ``i``: its row, or in slabs its global id."""
+        return self.layout.name(self.sph.particles, i)
 
     def _check_mass(self, dt: float) -> SolverFailure | None:
         """A particle of negative mass (a bookkeeping error, never physics) stops the
@@ -613,11 +598,8 @@ class CoupledStepper:
         P = self.sph.particles
         n = P.n_own
         own = P.kind[:n] == FLUID
-        m = np.bincount(P.fluid[:n][own], weights=P.m[:n][own], minlength=self.F)
-        if self.comm is not None:
-            from mpi4py import MPI
-
-            self.comm.Allreduce(MPI.IN_PLACE, m, op=MPI.SUM)
+        m = self.layout.sum(np.bincount(P.fluid[:n][own], weights=P.m[:n][own],
+                                        minlength=self.F))
         return m + self.exchange.pending_mass()
 
     def mass(self) -> dict[str, float]:
@@ -646,7 +628,7 @@ class CoupledStepper:
         """This rank's share: its particles (on rank 0 only when the SPH is replicated),
         the VoF cells it owns."""
         parts = [self.sph.sample()]
-        if self.rank != 0 and self.comm is None:
+        if not self.layout.reports_particles:
             parts = [Sample.concatenate(parts).take(np.zeros(0, dtype=np.int64))]
         parts.append(self.outer.sample())
         return Sample.concatenate(parts)
@@ -662,8 +644,8 @@ class CoupledStepper:
         return c
 
     def write_fields(self, directory: Path, index: int) -> None:
-        # decomposed: gathered to rank 0 (collective); replicated: rank 0 writes its copy
-        if self.rank == 0 or self.comm is not None:
+        # in slabs: gathered to rank 0 (collective); replicated: rank 0 writes its copy
+        if self.layout.reports_particles:
             self.sph.write_fields(directory, index)
         self.outer.write_fields(directory, index)
 
