@@ -26,9 +26,8 @@ def reflection(resolution: int, substeps: str = "auto") -> tuple[float, dict]:
 @pytest.mark.parametrize("substeps,speed_tol", [("1", 0.05), ("auto", 0.06)])
 def test_pulse_reflection_below_five_percent(substeps, speed_tol):
     """Measured at L/dx = 72: single-rate 3.1 % reflection, wave speed 9.84; multi-rate
-    (32 VoF steps of 8 SPH steps) 1.4 % and 10.53, 5.3 % fast: the multi-rate interface
-    is first order in the VoF step (the excess grows about linearly with K,
-    docs/method/coupling.md)."""
+    (32 VoF steps of 8 SPH steps) 1.4 % and 10.53, 5.3 % fast: the excess grows about
+    linearly with the VoF step (K = 2, 4, 8), its source is open (docs/method/coupling.md)."""
     ratio, summary = reflection(72, substeps)
     assert summary["stable"]
     assert ratio < 0.05
