@@ -42,7 +42,12 @@ def build_solver(scene: Scene, comm: Any = None) -> Any:
     configure()
     mode = scene.mode
     if mode == "sph":
-        from hybrid.sph import build
+        from hybrid.coupling.open_boundary import open_sides
+
+        if open_sides(scene):
+            from hybrid.coupling.open_boundary import build
+        else:
+            from hybrid.sph import build
     elif mode == "vof":
         from hybrid.vof_fem import build
     else:

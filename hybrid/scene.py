@@ -226,7 +226,9 @@ class Regions:
         required when both ``sph`` and ``mesh`` are set.
     boundaries : physical group name -> boundary kind of the VoF mesh
         (``"periodic"``, ``"wall"``, ``"slip"``, ``"coupled"``, or an open boundary
-        :class:`Inlet` / :class:`Outlet`).
+        :class:`Inlet` / :class:`Outlet`); in an SPH-only scene a domain side
+        (``"left"``, ``"right"``, ``"bottom"``, ``"top"``) -> ``Inlet`` / ``Outlet``
+        (:mod:`hybrid.coupling.open_boundary`).
     """
 
     sph: Shape | None = None
@@ -613,8 +615,13 @@ def _validate(s: Scene, check_mesh: bool) -> None:
     for group, kind in reg.boundaries.items():
         field_name = f"regions.boundaries[{group!r}]"
         if isinstance(kind, (Inlet, Outlet)):
-            if reg.mesh is None:
-                _fail(field_name, kind, "a kind of a VoF mesh's group (no mesh in this scene)")
+            if reg.mesh is None and reg.sph is None:
+                _fail(field_name, kind, "a kind of a VoF mesh's group or of an SPH-only "
+                                        "scene's side")
+            if reg.mesh is None:  # an SPH-only scene's side (hybrid.coupling.open_boundary)
+                from hybrid.coupling.open_boundary import check_open_sides
+
+                check_open_sides(s)
             _check_open(s, field_name, kind)
         elif kind not in BOUNDARY_KINDS:
             _fail(field_name, kind, f"one of {BOUNDARY_KINDS}, Inlet(...) or Outlet(...)")

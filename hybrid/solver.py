@@ -45,6 +45,12 @@ class Sample:
                         ("x", "u", "volume", "alpha", "rho", "p")))
 
     @staticmethod
+    def empty(n_fluids: int) -> "Sample":
+        """No points (a domain with no cells or particles on this rank)."""
+        return Sample(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0),
+                      np.zeros((0, n_fluids)), np.zeros(0), np.zeros(0))
+
+    @staticmethod
     def concatenate(parts: list["Sample"]) -> "Sample":
         return Sample(*(np.concatenate([getattr(s, k) for s in parts]) for k in
                         ("x", "u", "volume", "alpha", "rho", "p")))

@@ -6,7 +6,8 @@
 (5)–(8) (``mass_flux``), the columns of the segments (``columns``), the corrective
 increments of III.B (``correction``), every birth, removal and merge of particles
 (``particle_count``), one exchange step in order (``exchange``), the coupled step of
-III.C (``stepper``), the domain outside (``outer``, ``vof_outer``), the parallel layout
+III.C (``stepper``), the domain outside (``outer``, ``vof_outer``, and the prescribed
+state of an SPH-only scene's open sides, ``open_boundary``), the parallel layout
 (``decomposition``) and the cell grid of all searches (``cells``).
 """
 

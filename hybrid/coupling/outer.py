@@ -127,8 +127,7 @@ class FieldOuter:
         pass
 
     def sample(self) -> Sample:
-        return Sample(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0),
-                      np.zeros((0, self.n_fluids)), np.zeros(0), np.zeros(0))
+        return Sample.empty(self.n_fluids)
 
     def counts(self) -> dict[str, int]:
         return {"n_cells": 0}

@@ -29,7 +29,8 @@ PARTS: dict[str, tuple[str, ...]] = {
     "sph": ("", "particles", "integrator", "nl", "halo"),
     "vof": ("", "flow", "flow.pressure"),
     "coupled": ("", "exchange", "sph", "sph.particles", "sph.integrator", "sph.nl",
-                "sph.halo", "outer.vof", "outer.vof.flow", "outer.vof.flow.pressure"),
+                "sph.halo", "outer.vof", "outer.vof.flow", "outer.vof.flow.pressure",
+                "outer.state"),
 }
 SCALARS = (bool, int, float, np.integer, np.floating, np.bool_)
 
