@@ -30,7 +30,8 @@ balance ``storage - inflow + outflow`` per fluid, to round-off.
 
 Internally the domain is extended by the ghost band (``ceil(H/dx)`` lattice rows) across
 each open side, so that ghosts, neighbour search and walls (along the other axis, over
-the band too) stay inside it; the SPH region is the scene's box. Serial only for now.
+the band too) stay inside it; the SPH region is the scene's box. On several ranks the
+band is cut into slabs (:mod:`hybrid.coupling.decomposition`), the outer state replicated.
 """
 
 from __future__ import annotations
@@ -276,9 +277,6 @@ def build(scene: Any, comm: Any = None) -> Any:
     from hybrid.coupling.stepper import CoupledStepper, Interface
     from hybrid.sph import build as build_sph
 
-    if comm is not None and comm.size > 1:
-        raise ConfigError("regions.boundaries: open sides of an SPH-only scene run on one "
-                          "rank only (mpirun -n 1)")
     check_open_sides(scene)
     sides = list(open_sides(scene))
     bounds = [open_sides(scene)[s] for s in sides]
@@ -295,7 +293,13 @@ def build(scene: Any, comm: Any = None) -> Any:
     others = {k: v for k, v in scene.regions.boundaries.items() if k not in sides}
     inner = scene.replace(domain=dataclasses.replace(d, lo=tuple(lo), hi=tuple(hi)),
                           regions=dataclasses.replace(scene.regions, boundaries=others))
-    sph = build_sph(inner, None)
+    if comm is not None and comm.size > 1:
+        from hybrid.coupling.decomposition import coupled_slabs
+
+        sph = build_sph(inner, comm, slabs=lambda size, width: coupled_slabs(inner, size, width))
+    else:
+        sph = build_sph(inner, None)
+        comm = None
     seg_x, seg_n, seg_t, seg_side, ghost_x, ghost_seg = side_geometry(
         scene.regions.sph, sides, dx, H)
     p0 = (np.asarray(scene.initial.pressure(ghost_x), float)
@@ -319,4 +323,4 @@ def build(scene: Any, comm: Any = None) -> Any:
     interface = Interface(seg_x, seg_n, seg_t, np.full(S, dx), np.arange(S), S, ghost_x,
                           lambda x: box.signed_distance(x) <= 0.0, reach, period)
     return CoupledStepper(sph, outer, interface, tuple(f.name for f in scene.fluids),
-                          substeps=1, ghost_time=scene.time.ghost_time)
+                          comm=comm, substeps=1, ghost_time=scene.time.ghost_time)

@@ -94,12 +94,26 @@ def test_resume_is_bitwise_and_keeps_the_inflow(tmp_path):
 
 
 @pytest.mark.mpi
-def test_open_sides_run_on_one_rank_and_refuse_several():
+def test_open_sides_on_ranks_equal_serial():
+    """The band in slabs over the ranks: inflow and particles those of one rank."""
     from mpi4py import MPI
 
+    from hybrid.sph.gather import gather_rows
+
     comm = MPI.COMM_WORLD
-    if comm.size == 1:
-        assert build_solver(make("sph_slugs"), comm).outer.net_inflow().shape == (2,)
-    else:
-        with pytest.raises(ConfigError, match="one rank"):
-            build_solver(make("sph_slugs"), comm)
+    scene = make("sph_slugs", {"t_end": 5.0})
+    par = run(scene, out=None, quiet=True, max_steps=300, comm=comm)
+    ser = run(scene, out=None, quiet=True, max_steps=300, comm=MPI.COMM_SELF)
+    assert par.summary["stable"] and par.summary["steps"] == 300
+    for k, v in ser.summary["mass"]["inflow"].items():
+        assert par.summary["mass"]["inflow"][k] == pytest.approx(v, abs=1e-13)
+
+    def rows(r, c):
+        smp = r.solver.sample()
+        mine = np.column_stack([smp.x, smp.u, smp.alpha])
+        allr = gather_rows(c, mine, root=None) if c.size > 1 else mine
+        return allr[np.lexsort((allr[:, 1], allr[:, 0]))]
+
+    a, b = rows(par, comm), rows(ser, MPI.COMM_SELF)
+    assert a.shape == b.shape
+    assert np.abs(a - b).max() < 1e-10
