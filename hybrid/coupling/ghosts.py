@@ -77,7 +77,9 @@ def periodic_signed_distance(shape: Any, x: np.ndarray, size: tuple[float, float
 
 def band_lattice(shape: Any, lo: tuple[float, float], hi: tuple[float, float],
                  periodic: tuple[bool, bool], dx: float, H: float) -> tuple[np.ndarray, np.ndarray]:
-    """Lattice points outside ``shape`` within ``H`` of it (no mesh involved).
+    """Lattice points outside ``shape`` within ``H`` of it (no mesh involved); beyond a
+    non-periodic side that the shape reaches (a wall: its wall particles are the outside
+    there) none.
 
     Returns
     -------
@@ -87,7 +89,8 @@ def band_lattice(shape: Any, lo: tuple[float, float], hi: tuple[float, float],
     Raises
     ------
     ConfigError
-        If the band crosses a non-periodic side of the domain.
+        If the band crosses a non-periodic side of the domain that the shape does not
+        reach.
     """
     lo_a, hi_a = np.asarray(lo, float), np.asarray(hi, float)
     size = hi_a - lo_a
@@ -110,6 +113,12 @@ def band_lattice(shape: Any, lo: tuple[float, float], hi: tuple[float, float],
     index, dist, x = index[keep], dist[keep], x[keep]
     for a, name in enumerate("xy"):
         out = (index[:, a] < 0) | (index[:, a] >= counts[a])
+        if not periodic[a] and np.any(out):
+            # beyond a wall the region reaches, the wall particles are the outside
+            walls = ((index[:, a] < 0) & (blo[a] <= lo_a[a] + 0.5 * dx)) | \
+                    ((index[:, a] >= counts[a]) & (bhi[a] >= hi_a[a] - 0.5 * dx))
+            keep = ~(out & walls)
+            index, dist, x, out = index[keep], dist[keep], x[keep], out[keep]
         if not periodic[a] and np.any(out):
             p = x[np.flatnonzero(out)[0]]
             raise ConfigError(

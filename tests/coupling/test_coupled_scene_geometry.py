@@ -32,3 +32,32 @@ def test_kelvin_helmholtz_coupled_geometry():
     assert g.distance.max() <= H and g.distance.min() > 0
     assert np.all(scene.regions.sph.signed_distance(g.x) > 0)
     assert COMM.allreduce(len(g.owned)) == len(g)
+
+
+def test_an_sph_region_reaching_walls_has_ghosts_along_the_coupled_side_only():
+    """An SPH box against three walls of a tank and coupled to the VoF along x = 0.5:
+    the ghost band stops at the walls (their particles are the outside there), and the
+    fluid at rest stays at rest with its mass."""
+    import numpy as np
+
+    from hybrid.run import run
+    from hybrid.scene import (Box, Domain, Fluid, Initial, MeshSpec, Output, Regions,
+                              Resolution, Scene, Time)
+
+    sc = Scene(name="coupled_tank", domain=Domain((0.0, 0.0), (1.0, 1.0), (False, False)),
+               fluids=(Fluid("water", 1.0, 10.0, 7.0, 0.01),),
+               initial=Initial("water", lambda x: np.zeros_like(x)),
+               regions=Regions(sph=Box((0.5, 0.0), (1.0, 1.0)),
+                               mesh=MeshSpec("rectangle", {"x0": 0.0, "x1": 0.5, "y0": 0.0,
+                                                           "y1": 1.0, "nx": 4, "ny": 8}),
+                               coupled="right",
+                               boundaries={"left": "wall", "bottom": "wall", "top": "wall",
+                                           "right": "coupled"}),
+               resolution=Resolution(dx=1.0 / 24), time=Time(t_end=0.2),
+               output=Output(every=0.0, series_every=0.05))
+    r = run(sc, out=None, quiet=True)
+    assert r.summary["stable"]
+    g = r.solver.ghost_x
+    assert len(g) and g[:, 0].max() < 0.5 and g[:, 1].min() > 0.0 and g[:, 1].max() < 1.0
+    assert np.abs(r.solver.sample().u).max() < 1e-12
+    assert abs(r.summary["mass_drift"]["water"]) < 1e-12
