@@ -185,3 +185,29 @@ def test_coupled_resume_on_the_same_ranks_is_bitwise(tmp_path):
     assert np.array_equal(_particles(whole.solver), _particles(resumed.solver))
     assert np.array_equal(_vof_fields(whole.solver, COMM), _vof_fields(resumed.solver, COMM))
     assert whole.series == resumed.series
+
+
+@pytest.mark.mpi
+def test_slab_band_layout_answers_collectively():
+    """Slabs over the ranks: ownership by slab, failures raised on every rank from the
+    lowest rank that has one, sums over ranks, particles named by global id."""
+    from types import SimpleNamespace
+
+    from hybrid.coupling.decomposition import SlabBand
+    from hybrid.errors import SolverFailure
+
+    scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36})
+    slabs = coupled_slabs(scene, COMM.size, 0.1)
+    band = SlabBand(COMM, SimpleNamespace(slabs=slabs))
+    x = np.column_stack([np.linspace(0.01, 0.99, 50), np.full(50, 0.5)])
+    mine = band.owns(x)
+    assert np.array_equal(mine, slabs.owner(x) == COMM.rank)
+    assert COMM.allreduce(int(mine.sum())) == 50
+    assert band.sum(np.array([COMM.rank + 1.0]))[0] == COMM.size * (COMM.size + 1) / 2
+    P = SimpleNamespace(gid=np.array([7, 9, 11]))
+    assert band.name(P, 1) == 9
+    band.raise_first(None)
+    last = COMM.size - 1
+    exc = SolverFailure(f"rank {last} failed", 5, 0.25) if COMM.rank == last else None
+    with pytest.raises(SolverFailure, match=f"rank {last} failed"):
+        band.raise_first(exc)

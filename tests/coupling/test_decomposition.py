@@ -32,3 +32,23 @@ def test_coupled_kh_slabs_cut_the_band_along_x():
     s = coupled_slabs(scene, 2, 0.1)
     assert s.axis == 0 and s.periodic and s.lo == 0.0 and s.length == 1.0
     assert list(s.owner(np.array([[0.1, 0.3], [0.6, 0.7], [1.05, 0.4]]))) == [0, 1, 0]
+
+
+def test_whole_band_layout_answers_for_one_rank():
+    import pytest
+
+    from hybrid.coupling.decomposition import WholeBand
+    from hybrid.errors import SolverFailure
+
+    P = cloud(1, n=20)
+    serial, replica = WholeBand(0), WholeBand(1)
+    assert serial.reports_particles and not replica.reports_particles
+    assert serial.owns(P.x[:7]).all() and serial.owns(P.x[:7]).shape == (7,)
+    rows, layer = serial.boundary_layer(P, P.n, P.x, None, None, None)
+    assert rows == slice(0, P.n) and layer.n == P.n
+    assert serial.name(P, 4) == 4
+    m = np.array([1.0, 2.0])
+    assert serial.sum(m) is m
+    serial.raise_first(None)
+    with pytest.raises(SolverFailure, match="boom"):
+        serial.raise_first(SolverFailure("boom", 3, 0.5))
