@@ -73,8 +73,14 @@ def test_disc_band_equals_brute_force():
 
 
 def test_band_through_a_non_periodic_side_is_rejected():
+    """A region short of a wall whose band would cross it is refused; a region that
+    reaches the wall has no ghosts beyond it (the wall particles are the outside)."""
+    short = Box((0.5 * H, 0.25), (1.0 - 0.5 * H, 0.75))
     with pytest.raises(ConfigError, match="non-periodic x side"):
-        band_lattice(BAND, (0.0, -1.0), (1.0, 1.0), (False, True), DX, H)
+        band_lattice(short, (0.0, -1.0), (1.0, 1.0), (False, True), DX, H)
+    index, dist = band_lattice(BAND, (0.0, -1.0), (1.0, 1.0), (False, True), DX, H)
+    assert len(index) and index[:, 0].min() >= 0 and index[:, 0].max() < round(1.0 / DX)
+    assert np.all(dist > 0) and np.all(dist <= H * (1 + 1e-12))
 
 
 def test_band_outside_the_mesh_is_rejected():

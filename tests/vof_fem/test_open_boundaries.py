@@ -57,12 +57,17 @@ def test_bad_open_boundaries_are_one_clear_error(change, match):
         channel(1.0, **change).validate()
 
 
-def test_open_boundary_needs_a_mesh():
+def test_open_boundary_without_a_mesh_is_a_side_of_an_sph_box():
+    """Without a mesh an open boundary is an SPH-only scene's domain side
+    (hybrid.coupling.open_boundary); a group name is refused."""
     sc = channel(1.0)
     sph = sc.replace(regions=Regions(sph=Box((0.0, 0.0), (2.0, 1.0)),
                                      boundaries={"left": Inlet((1.0, 0.0))}))
-    with pytest.raises(ConfigError, match="VoF mesh"):
-        sph.validate()
+    sph.validate()
+    named = sc.replace(regions=Regions(sph=Box((0.0, 0.0), (2.0, 1.0)),
+                                       boundaries={"inlet": Inlet((1.0, 0.0))}))
+    with pytest.raises(ConfigError, match="domain sides"):
+        named.validate()
 
 
 MU, U_MEAN = 0.05, 1.0
