@@ -245,7 +245,7 @@ class SideOuter:
 
 def check_open_sides(scene: Any) -> None:
     """An SPH-only scene's open sides: named sides of a non-periodic axis that its SPH
-    box touches; at most two fluids (the fraction is the first one's)."""
+    box touches, all on one axis; at most two fluids (the fraction is the first one's)."""
     d = scene.domain
     region = scene.regions.sph
     for name, b in open_sides(scene).items():
@@ -267,6 +267,11 @@ def check_open_sides(scene: Any) -> None:
             raise ConfigError(f"{field} = {type(b).__name__}(...) is not allowed: the SPH "
                               f"box {region.lo}..{region.hi} does not reach the {name} side "
                               f"of the domain ({'xy'[a]} = {edge:g})")
+    axes = {SIDES[name][0] for name in open_sides(scene) if name in SIDES}
+    if len(axes) > 1:
+        raise ConfigError(f"regions.boundaries: open sides {sorted(open_sides(scene))} on both "
+                          f"axes are not allowed (the ghosts of the corner between them are "
+                          f"not built): open sides of one axis only")
     if len(scene.fluids) > 2:
         raise ConfigError(f"regions.boundaries: open sides with {len(scene.fluids)} fluids "
                           f"are not allowed (the inlet's fraction is the first of two)")

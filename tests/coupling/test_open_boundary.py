@@ -69,9 +69,10 @@ def test_a_pulse_leaves_through_a_transmissive_outlet():
     ({"inlet": Inlet((1.0, 0.0))}, "domain sides"),                 # not a side
     ({"right": Outlet(-1e9)}, "cavitation"),                        # below the EOS limit
     ({"left": Inlet((1.0, 0.0), 1.5)}, "fraction"),                 # not a fraction
+    ({"left": Inlet((1.0, 0.0)), "top": Outlet(0.0)}, "both axes"),  # a corner between
 ])
 def test_bad_open_sides_are_refused(boundaries, match):
-    sc = make("sph_slugs")
+    sc = make("sph_poiseuille" if match == "both axes" else "sph_slugs")
     regions = sc.regions
     if "SPH box" in match:
         regions = dataclasses.replace(regions, sph=Box((0.1, 0.0), (1.0, 0.5)))
