@@ -50,7 +50,7 @@ test: venv
 validate: venv
 	$(PY) workflows/validate.py; rc=$$?; \
 	$(PY) workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz --resolution 120 \
-	    --initial solenoidal --page || rc=1; \
+	    --initial solenoidal --band-half-width 0.3 --page || rc=1; \
 	$(PY) -m pytest -q -m slow tests || rc=1; exit $$rc
 
 # hybrid bench sph|vof|coupled in fresh processes, written to docs/benchmarks.md

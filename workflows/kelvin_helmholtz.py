@@ -200,14 +200,17 @@ def write_validation_page(args: argparse.Namespace, results: dict) -> None:
                "two shear layers at `y = ±L/2`, Re = 1e4, Ma = 0.1, the seeded mode "
                f"`k = 2π/L`, density ratio {args.density_ratio:g}; VoF only (cells of "
                f"`{args.cell_over_dx} dx`), SPH only, and coupled (SPH band "
-               f"`y in [L/4, 3L/4]`, VoF cells of `{args.cell_over_dx} dx` elsewhere), "
+               f"`y in L/2 ± {args.band_half_width:g} L`"
+               + (" (the seed's)" if args.band_half_width == 0.25 else
+                  " (the seed's is ± 0.25 L, narrower than the roll-up: docs/method/coupling.md)")
+               + f", VoF cells of `{args.cell_over_dx} dx` elsewhere), "
                f"`dx = L/{args.resolution}`, to `t = {args.t_end:g}`, from the "
                + ("seed's initial field." if args.initial == "seed" else
                   "seed's initial field projected onto divergence-free fields (the "
                   "reference's initial state).")),
         command=("python workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz "
                  f"--resolution {args.resolution} --cell-over-dx {args.cell_over_dx} "
-                 f"--initial {args.initial} --page"),
+                 f"--initial {args.initial} --band-half-width {args.band_half_width:g} --page"),
         reference=(f"The same initial-value problem in the incompressible limit, solved by "
                    f"{meta['solver']} at {meta['resolution']} (largest relative difference "
                    f"in `M(t)` from the coarser resolution: {diffs}); growth fit on "
@@ -234,6 +237,12 @@ def write_validation_page(args: argparse.Namespace, results: dict) -> None:
         if mode == "coupled":
             drift = max(abs(v) for v in s["mass_drift"].values())
             checks.append(Check("coupled: mass drift per fluid", drift, "<=", 1e-12, fmt=".1e"))
+    if {"coupled", "sph"} <= set(results) and "M_error_upper" in results["sph"].summary:
+        # the coupling must not cost accuracy where the SPH is: the upper interface
+        checks.append(Check("coupled upper interface: error over SPH-only's",
+                            results["coupled"].summary["M_error_upper"]
+                            / results["sph"].summary["M_error_upper"], "<=", 1.2,
+                            fmt=".2f"))
     out = Path(args.out)
     write_page(case, checks, table,
                [out / "fig3_mode_amplitude.png", out / "fig2_fluid_distribution.png"],
