@@ -22,10 +22,12 @@ def _timed(solver: Any, sph: Any, sph_steps: int, comm: Any) -> tuple[float, flo
 
 
 def bench(resolution: int = 120, steps: int = 100, comm: Any = None,
-          schemes: tuple[str, ...] = ("auto", "1")) -> dict[str, Any]:
+          schemes: tuple[str, ...] = ("auto", "1"),
+          band_half_width: float = 0.25) -> dict[str, Any]:
     """The seed's KH case at ``L/dx = resolution``: SPH-only and the coupled run with each
     of ``schemes`` (``Time.substeps``: ``"auto"`` multi-rate, ``"1"`` single-rate), each
-    for at least ``steps`` SPH steps after one warm-up step, in this process.
+    for at least ``steps`` SPH steps after one warm-up step, in this process; the coupled
+    SPH band is ``y in L/2 ± band_half_width L`` (the seed's 0.25).
 
     Reports per scheme (keys ``coupled_*`` for the first, ``coupled_<scheme>_*`` for the
     others): wall time, SPH steps, VoF steps, the split of the wall time into SPH,
@@ -46,7 +48,7 @@ def bench(resolution: int = 120, steps: int = 100, comm: Any = None,
     ranks = 1 if comm is None else comm.size
     out: dict[str, Any] = {"resolution": resolution, "steps": steps,
                            "threads": numba.get_num_threads(), "ranks": ranks,
-                           "schemes": list(schemes)}
+                           "schemes": list(schemes), "band_half_width": band_half_width}
     runs = [("sph", "sph", None)] + [
         ("coupled" if k == 0 else f"coupled_{s}", "coupled", s) for k, s in enumerate(schemes)]
     per_time = {}
@@ -54,6 +56,7 @@ def bench(resolution: int = 120, steps: int = 100, comm: Any = None,
         params: dict[str, Any] = {"mode": mode, "resolution": resolution}
         if sub is not None:
             params["substeps"] = sub
+            params["band_half_width"] = band_half_width
         solver = build_solver(make("kelvin_helmholtz", params), comm)
         solver.advance(solver.stable_dt())  # compile and warm up
         coupled = mode == "coupled"

@@ -26,3 +26,10 @@ def test_coupled_bench_reports_a_consistent_split():
     assert out["n_cells"] > 0
     row = coupled_row("KH", out)
     assert row["speed-up per simulated time (auto / 1)"].count("x") == 2
+
+
+def test_coupled_bench_takes_the_band():
+    """The wider band ``L/2 ± 0.375 L`` holds 0.75 L of the height instead of 0.5 L."""
+    out = bench(resolution=24, steps=5, schemes=("auto",), band_half_width=0.375)
+    assert out["band_half_width"] == 0.375
+    assert out["coupled_n_particles"] == 24 * 18
