@@ -6,12 +6,14 @@ from typing import Any
 
 
 def run_bench(what: str, n: int | None = None, steps: int | None = None,
-              case: str | None = None, comm: Any = None) -> dict[str, Any]:
+              case: str | None = None, comm: Any = None,
+              band_half_width: float | None = None) -> dict[str, Any]:
     """Run benchmark ``what`` (``sph``, ``vof``, ``coupled``, ``skip`` or ``scaling``).
 
     ``n`` is the particle count (sph, skip, scaling), cells per side (vof) or ``L/dx``
     (coupled); None takes the benchmark's default. ``case`` picks the SPH box (``tg`` or
-    ``kh``); ``comm`` distributes the SPH and coupled benchmarks over its ranks.
+    ``kh``); ``comm`` distributes the SPH and coupled benchmarks over its ranks;
+    ``band_half_width`` is the coupled KH run's SPH band (None: the seed's).
     """
     kwargs: dict[str, Any] = {}
     if steps is not None:
@@ -43,6 +45,8 @@ def run_bench(what: str, n: int | None = None, steps: int | None = None,
 
         if n is not None:
             kwargs["resolution"] = n
+        if band_half_width is not None:
+            kwargs["band_half_width"] = band_half_width
         if comm is not None and comm.size > 1:
             kwargs["comm"] = comm
         return coupled_bench(**kwargs)

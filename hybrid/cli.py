@@ -83,7 +83,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         from mpi4py import MPI
 
         comm = MPI.COMM_WORLD
-    result = run_bench(args.what, args.n, args.steps, case=args.case, comm=comm)
+    result = run_bench(args.what, args.n, args.steps, case=args.case, comm=comm,
+                       band_half_width=args.band_half_width)
     if _rank() == 0:
         if args.json:
             print(json.dumps(result))
@@ -139,6 +140,8 @@ def parser() -> argparse.ArgumentParser:
     q.add_argument("--case", choices=["tg", "kh"], default=None,
                    help="sph: Taylor-Green box (default) or the Kelvin-Helmholtz box")
     q.add_argument("--steps", type=int, default=None)
+    q.add_argument("--band-half-width", type=float, default=None, metavar="W",
+                   help="coupled: the KH run's SPH band y in L/2 ± W L (default the seed's 0.25)")
     q.add_argument("--json", action="store_true", help="one JSON object on stdout")
     q.set_defaults(func=cmd_bench)
     q = sub.add_parser("report", help="print a results folder's summary")

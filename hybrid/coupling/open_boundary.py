@@ -248,7 +248,8 @@ def check_open_sides(scene: Any) -> None:
     box touches, all on one axis; at most two fluids (the fraction is the first one's)."""
     d = scene.domain
     region = scene.regions.sph
-    for name, b in open_sides(scene).items():
+    opened = open_sides(scene)
+    for name, b in opened.items():
         field = f"regions.boundaries[{name!r}]"
         if name not in SIDES:
             raise ConfigError(f"{field} = {type(b).__name__}(...) is not allowed: an SPH-only "
@@ -267,9 +268,9 @@ def check_open_sides(scene: Any) -> None:
             raise ConfigError(f"{field} = {type(b).__name__}(...) is not allowed: the SPH "
                               f"box {region.lo}..{region.hi} does not reach the {name} side "
                               f"of the domain ({'xy'[a]} = {edge:g})")
-    axes = {SIDES[name][0] for name in open_sides(scene) if name in SIDES}
+    axes = {SIDES[name][0] for name in opened}
     if len(axes) > 1:
-        raise ConfigError(f"regions.boundaries: open sides {sorted(open_sides(scene))} on both "
+        raise ConfigError(f"regions.boundaries: open sides {sorted(opened)} on both "
                           f"axes are not allowed (the ghosts of the corner between them are "
                           f"not built): open sides of one axis only")
     if len(scene.fluids) > 2:
@@ -283,8 +284,8 @@ def build(scene: Any, comm: Any = None) -> Any:
     from hybrid.sph import build as build_sph
 
     check_open_sides(scene)
-    sides = list(open_sides(scene))
-    bounds = [open_sides(scene)[s] for s in sides]
+    opened = open_sides(scene)
+    sides, bounds = list(opened), list(opened.values())
     res, d = scene.resolution, scene.domain
     dx, H = float(res.dx), float(res.H)
     band = math.ceil(H / dx - 1e-9) * dx
