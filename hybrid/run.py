@@ -176,8 +176,7 @@ class _Driver:
                 "wall_s": st.wall_before + _time.perf_counter() - self.wall0,
                 "code_version": code_version(), "ranks": 1 if comm is None else comm.size,
                 "checkpoint_every": st.checkpoint_every}
-        if hasattr(solver, "on_checkpoint"):  # e.g. the VoF's AMG: set up afresh next
-            solver.on_checkpoint()
+        solver.on_checkpoint()
         d = checkpoint.write(self.out, solver, meta, self.rank)  # type: ignore[arg-type]
         st.last_checkpoint = f"{d} (step {solver.step_index}, t = {solver.t:.6g})"
 
@@ -297,7 +296,7 @@ class _Driver:
             "dt_max": st.dt_max if st.dt_max > 0 else None,
             "wall_s": None,
             "mass": mass_report(st.mass0, solver.mass(),
-                                solver.net_inflow() if hasattr(solver, "net_inflow") else None),
+                                solver.net_inflow()),
             "stable": failure is None,
             "failure": failure,
         }

@@ -79,6 +79,16 @@ class Solver(Protocol):
 
     def mass(self) -> dict[str, float]: ...
 
+    def net_inflow(self) -> dict[str, float]:
+        """Mass per fluid that entered through open boundaries since t = 0 (negative
+        when it left); zeros for a closed or periodic domain."""
+        ...
+
+    def on_checkpoint(self) -> None:
+        """A checkpoint is about to be written: drop what a resumed run rebuilds (a
+        preconditioner, say), so that both runs go on from the same state."""
+        ...
+
     def counts(self) -> dict[str, Any]: ...
 
     def write_fields(self, directory: Path, index: int) -> None: ...

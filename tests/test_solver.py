@@ -1,4 +1,5 @@
-"""The diagnostics' sample: rows taken and samples joined keep every field aligned."""
+"""The solver interface: the diagnostics' sample keeps every field aligned; every solver offers
+the whole protocol the run loop calls."""
 
 import numpy as np
 
@@ -25,3 +26,29 @@ def test_take_and_concatenate_keep_rows_aligned():
         assert np.array_equal(getattr(c, k)[:4], getattr(a, k))
         assert np.array_equal(getattr(c, k)[4:], getattr(b, k))
     assert np.array_equal(c.take(np.arange(4, 7)).p, b.p)
+
+
+def test_every_solver_offers_the_whole_protocol():
+    """The run loop calls every member of ``Solver`` with no probing: each solver class
+    defines them all (a missing one would fail only in the run that needs it)."""
+    import inspect
+
+    from hybrid.coupling.stepper import CoupledStepper
+    from hybrid.solver import Solver
+    from hybrid.sph.solver import SPHSolver
+    from hybrid.vof_fem.solver import VoFSolver
+
+    members = [n for n, v in vars(Solver).items() if inspect.isfunction(v)
+               and not n.startswith("_")]
+    assert {"advance", "net_inflow", "on_checkpoint", "write_fields"} <= set(members)
+    for cls in (SPHSolver, VoFSolver, CoupledStepper):
+        missing = [n for n in members if not callable(getattr(cls, n, None))]
+        assert not missing, f"{cls.__name__} lacks {missing}"
+
+
+def test_sph_only_run_reports_no_inflow():
+    from hybrid.run import run
+    from hybrid.scenes import make
+
+    r = run(make("taylor_green", {"nx": 20, "t_end": 0.005}), out=None, quiet=True)
+    assert r.summary["mass"]["inflow"] == {name: 0.0 for name in r.summary["mass"]["final"]}

@@ -571,6 +571,14 @@ class SPHSolver:
             out[name] = v
         return out
 
+    def net_inflow(self) -> dict[str, float]:
+        """Zeros: an SPH-only domain is closed or periodic (open sides are the coupled
+        stepper's, with a prescribed outer state)."""
+        return {name: 0.0 for name in self.fluid_names}
+
+    def on_checkpoint(self) -> None:
+        """Nothing to drop: the SPH state is its arrays, all of them written."""
+
     def counts(self) -> dict[str, int]:
         n = int(np.count_nonzero(self.particles.kind[: self.particles.n_own] == FLUID))
         if self.comm is not None:

@@ -226,6 +226,11 @@ class Flow:
             self._st = np.zeros(nf)
             self._body = np.zeros(nf)
             self._plic = None
+        #: mass per phase the coupling gives to boundary faces (set_boundary_mass)
+        self.bmass = np.zeros((nb, nk))
+        self.has_bmass = np.zeros(nb, dtype=bool)
+        self._co_work = tuple(np.zeros(n_own) for _ in range(3))
+        self._limits = self._fixed_limits()
 
     # -------------------------------------------------------------- properties
     def _eos(self) -> None:
@@ -260,11 +265,34 @@ class Flow:
                                           *self._zero_term, np.empty_like(a))
 
     # --------------------------------------------------------------- stepping
+    def _fixed_limits(self) -> float:
+        """The step limits that do not change during a run, over all ranks: capillary
+        (:func:`hybrid.scene.capillary_dt` on the smallest cell, times
+        ``CAPILLARY_FACTOR``) and viscous, ``0.2 h^2 / nu`` (0.8 of Heun's limit on a
+        square interior cell) and ``VISCOUS_FACTOR / (nu G)`` with ``G`` the viscous
+        operator's own stiffness (it bounds the step on wall and stretched cells)."""
+        from mpi4py import MPI
+
+        fv, comm, n = self.fv, self.fv.comm, self.fv.n_own
+        dt = np.inf
+        if not (self.capillary or self.viscous):
+            return dt
+        vmin = comm.allreduce(float(np.min(fv.vol[:n])) if n else np.inf, op=MPI.MIN)
+        if self.capillary:
+            from hybrid.scene import capillary_dt
+
+            rho_mean = 0.5 * sum(f.rho0 for f in self.fluids)
+            dt = min(dt, CAPILLARY_FACTOR * capillary_dt(rho_mean, float(np.sqrt(vmin)),
+                                                         self.sigma))
+        if self.viscous:
+            nu = np.max([f.mu / f.rho0 for f in self.fluids])
+            g_visc = comm.allreduce(viscous_stiffness(fv, self.bd.viscous), op=MPI.MAX)
+            dt = min(dt, 0.2 * vmin / nu, VISCOUS_FACTOR / (nu * g_visc))
+        return dt
+
     def stable_dt(self) -> float:
         fv = self.fv
         n = fv.n_own
-        if not hasattr(self, "_co_work"):
-            self._co_work = tuple(np.zeros(n) for _ in range(3))
         # |Phi| summed per owned cell, the largest convective Courant number per unit dt
         cmax = fk.courant_max(self.phi, fv.fo, fv.fn, fv.bc, self.bphi, fv.vol, n,
                               *self._co_work) if n else 0.0
@@ -275,41 +303,18 @@ class Flow:
             cmax = comm.allreduce(float(cmax), op=MPI.MAX)
         tm = self.S.scene.time
         dt = tm.courant / cmax if cmax > 0 else tm.t_end
-        if self.capillary:
-            if not hasattr(self, "_dt_cap"):
-                from mpi4py import MPI
+        dt = min(dt, self._limits)
+        if self._mixture_viscous:  # the step bound of the mixture viscosity, per step
+            from mpi4py import MPI
 
-                from hybrid.scene import capillary_dt
-
-                vmin = comm.allreduce(float(np.min(fv.vol[:n])) if n else np.inf, op=MPI.MIN)
-                rho_mean = 0.5 * sum(f.rho0 for f in self.fluids)
-                self._dt_cap = CAPILLARY_FACTOR * capillary_dt(rho_mean, float(np.sqrt(vmin)),
-                                                               self.sigma)
-            dt = min(dt, self._dt_cap)
-        if self.viscous:
-            if not hasattr(self, "_h2"):
-                from mpi4py import MPI
-
-                self._h2 = comm.allreduce(float(np.min(fv.vol[:n])) if n else np.inf,
-                                          op=MPI.MIN)
-                self._nu = np.max([f.mu / f.rho0 for f in self.fluids])
-                self._g_visc = comm.allreduce(viscous_stiffness(fv, self.bd.viscous),
-                                              op=MPI.MAX)
-            # 0.2 h^2 / nu: 0.8 of Heun's limit on a square interior cell; the operator's
-            # own stiffness bounds it on wall cells and stretched cells
-            dt = min(dt, 0.2 * self._h2 / self._nu,
-                     VISCOUS_FACTOR / (self._nu * self._g_visc))
-            if self._mixture_viscous:
-                from mpi4py import MPI
-
-                mu = self._mu()
-                mu_f = np.empty(len(fv.fo))
-                self._face_mu(mu, fv.fo, fv.fn, fv.fw, mu_f)
-                rate = mixture_viscous_rate(fv, mu_f, mu[fv.bc] if len(fv.bc) else mu[:0],
-                                            self.bd.viscous, self.rho)
-                rate = comm.allreduce(rate, op=MPI.MAX) if comm.size > 1 else rate
-                if rate > 0:
-                    dt = min(dt, VISCOUS_FACTOR / rate)
+            mu = self._mu()
+            mu_f = np.empty(len(fv.fo))
+            self._face_mu(mu, fv.fo, fv.fn, fv.fw, mu_f)
+            rate = mixture_viscous_rate(fv, mu_f, mu[fv.bc] if len(fv.bc) else mu[:0],
+                                        self.bd.viscous, self.rho)
+            rate = comm.allreduce(rate, op=MPI.MAX) if comm.size > 1 else rate
+            if rate > 0:
+                dt = min(dt, VISCOUS_FACTOR / rate)
         return float(min(dt, tm.t_end))
 
     def _H_of(self, u: np.ndarray, rho: np.ndarray, mu_f: np.ndarray | None,
@@ -444,9 +449,6 @@ class Flow:
         if dm.shape != (len(idx), len(self.fluids)):
             raise ValueError(f"boundary mass of {name!r}: shape {dm.shape}, expected "
                              f"{(len(idx), len(self.fluids))}")
-        if not hasattr(self, "bmass"):
-            self.bmass = np.zeros((len(self.fv.bc), len(self.fluids)))
-            self.has_bmass = np.zeros(len(self.fv.bc), dtype=bool)
         self.bmass[idx] = dm
         self.has_bmass[idx] = True
 
@@ -492,9 +494,6 @@ class Flow:
         (:func:`~hybrid.vof_fem.flow_kernels.boundary_masses`)."""
         S, fv, bd = self.S, self.fv, self.bd
         nb = len(fv.bc)
-        if not hasattr(self, "bmass"):
-            self.bmass = np.zeros((nb, len(self.fluids)))
-            self.has_bmass = np.zeros(nb, dtype=bool)
         given = self.has_bmass
         out = fk.boundary_masses(self.bphi, dt, fv.bc, S.alpha, bd.alpha, self.p, bd.p,
                                  bd.has_p, given, self.bmass, len(self.fluids) == 2,
