@@ -22,11 +22,20 @@ from hybrid.scenes.registry import scene
 U = 1.0
 
 
+def _check_resolution(resolution: int, least: int, what: str) -> None:
+    from hybrid.errors import ConfigError
+
+    if not isinstance(resolution, (int, np.integer)) or resolution < least:
+        raise ConfigError(f"resolution = {resolution!r} is not allowed: an integer >= {least} "
+                          f"({what})")
+
+
 @scene("sph_poiseuille")
 def sph_poiseuille(resolution: int = 20, length: float = 1.0, height: float = 0.5,
                    mu: float = 0.05, c: float = 15.0, t_end: float = 1.0) -> Scene:
     """Poiseuille flow between an inlet and an outlet (SPH only); resolution: particles
     across the channel."""
+    _check_resolution(resolution, 6, "particles across the channel")
     G = 12.0 * mu * U / height**2
 
     def profile(x: np.ndarray, t: float = 0.0) -> np.ndarray:
@@ -54,6 +63,7 @@ def slugs(x: np.ndarray, t: float) -> np.ndarray:
 @scene("sph_slugs")
 def sph_slugs(resolution: int = 24, t_end: float = 1.5, ma: float = 0.1) -> Scene:
     """Slugs of two fluids through an SPH channel periodic in y (inlet, outlet)."""
+    _check_resolution(resolution, 8, "particles per unit length")
     c = U / ma
     return Scene(
         name="sph_slugs",
@@ -74,6 +84,7 @@ def sph_pulse_out(resolution: int = 60, transmissive: bool = True, amplitude: fl
                   t_end: float = 0.12) -> Scene:
     """A plane pressure pulse leaving an SPH channel through an outlet (wall at x = 0,
     periodic in y); resolution: particles per unit length."""
+    _check_resolution(resolution, 20, "particles per unit length")
 
     def pressure(x: np.ndarray) -> np.ndarray:
         return amplitude * np.exp(-(((x[:, 0] - x0) / width) ** 2))
