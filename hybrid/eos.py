@@ -22,7 +22,30 @@ code is called from Numba kernels and from NumPy.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
+import numpy as np
 from numba import njit
+
+
+class EosTable(NamedTuple):
+    """The Tait constants of every fluid, as the compiled kernels take them: fluid ``f``
+    has ``p(rho) = rho0[f] c[f]^2 / gamma[f] ((rho / rho0[f])^gamma[f] - 1) + p_b``.
+
+    A Numba kernel reads the fields by name (``eos.c[f]``); the arrays are shared with
+    the solver that made the table, so a state restored in place keeps it current.
+    """
+
+    rho0: np.ndarray
+    c: np.ndarray
+    gamma: np.ndarray
+    p_b: float
+
+    @staticmethod
+    def of(fluids, p_b: float) -> "EosTable":
+        """The table of ``fluids`` (objects with ``rho0``, ``c``, ``gamma``)."""
+        return EosTable(*(np.array([float(getattr(f, k)) for f in fluids])
+                          for k in ("rho0", "c", "gamma")), float(p_b))
 
 
 @njit(cache=True)

@@ -182,9 +182,10 @@ def ghosts_for_scene(meshdata: vm.MeshData, scene: Any) -> Ghosts:
 
 
 @njit(cache=True)
-def ghost_fluid_density(p, alpha, rho0_f, c_f, gamma_f, p_b, fl_out, rho_out):
+def ghost_fluid_density(p, alpha, eos, fl_out, rho_out):
     """Per ghost: its fluid, the first largest ``alpha`` (``np.argmax``; a NaN counts as
-    the largest), and its density ``rho_f(p)`` by that fluid's EOS."""
+    the largest), and its density ``rho_f(p)`` by that fluid's EOS (``eos`` an
+    :class:`~hybrid.eos.EosTable`)."""
     F = alpha.shape[1]
     for g in range(p.shape[0]):
         best = 0
@@ -196,7 +197,7 @@ def ghost_fluid_density(p, alpha, rho0_f, c_f, gamma_f, p_b, fl_out, rho_out):
             if b > a or b != b:
                 best = k
         fl_out[g] = best
-        rho_out[g] = density(p[g], rho0_f[best], c_f[best], gamma_f[best], p_b)
+        rho_out[g] = density(p[g], eos.rho0[best], eos.c[best], eos.gamma[best], eos.p_b)
     return fl_out, rho_out
 
 

@@ -153,10 +153,10 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
 
 
 @njit(cache=True)
-def segment_densities(p_s, rho0_f, c_f, gamma_f, p_b, out):
+def segment_densities(p_s, eos, out):
     """Eq. (7)'s phase densities: ``out[s, k] = rho_k(p_s)`` by each fluid's EOS
-    (:func:`hybrid.eos.density`)."""
+    (:func:`hybrid.eos.density`; ``eos`` an :class:`~hybrid.eos.EosTable`)."""
     for s in range(p_s.shape[0]):
         for k in range(out.shape[1]):
-            out[s, k] = density(p_s[s], rho0_f[k], c_f[k], gamma_f[k], p_b)
+            out[s, k] = density(p_s[s], eos.rho0[k], eos.c[k], eos.gamma[k], eos.p_b)
     return out

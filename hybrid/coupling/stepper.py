@@ -99,7 +99,7 @@ def transport_velocity(x, x_old, n, period, dt, out):
 
 
 @njit(cache=True)
-def refresh_fluid_rows(n, first, sel, rho, m, p, V, fluid, kind, rho0_f, c_f, gamma_f, p_b):
+def refresh_fluid_rows(n, first, sel, rho, m, p, V, fluid, kind, eos):
     """After the exchange: ``V_i = m_i / rho_i`` for every particle ``i < n`` of kind
     ``sel``, and ``p_i = p(rho_i)`` for those at ``i >= first`` only (rows appended by
     the exchange; below ``first`` no density changed since the SPH's own final EOS
@@ -110,7 +110,7 @@ def refresh_fluid_rows(n, first, sel, rho, m, p, V, fluid, kind, rho0_f, c_f, ga
             continue
         f = fluid[i]
         if i >= first:
-            p[i] = pressure(rho[i], rho0_f[f], c_f[f], gamma_f[f], p_b)
+            p[i] = pressure(rho[i], eos.rho0[f], eos.c[f], eos.gamma[f], eos.p_b)
         V[i] = m[i] / rho[i]
 
 
@@ -275,8 +275,7 @@ class CoupledStepper:
                                 f"{bad} at {tuple(self.seg_x[bad])} has no SPH neighbour",
                                 self.step_index + 1, self.t)
         p_s, u_s, a_s = out[:, 0], out[:, 1:3], out[:, 3:]
-        rho_s = segment_densities(p_s, s.rho0_f, s.c_f, s.gamma_f, s.p_b,
-                                  np.empty((len(p_s), self.F)))
+        rho_s = segment_densities(p_s, s.eos, np.empty((len(p_s), self.F)))
         return p_s, u_s, a_s, rho_s
 
     def _set_ghosts(self, p_g: np.ndarray, u_g: np.ndarray, a_g: np.ndarray) -> None:
@@ -287,8 +286,8 @@ class CoupledStepper:
         P = self.sph.particles
         s = self.sph
         G = len(p_g)
-        fl_g, rho_g = ghost_fluid_density(p_g, a_g, s.rho0_f, s.c_f, s.gamma_f, s.p_b,
-                                          np.empty(G, np.int32), np.empty(G))
+        fl_g, rho_g = ghost_fluid_density(p_g, a_g, s.eos, np.empty(G, np.int32),
+                                          np.empty(G))
         g = self.ghosts
         set_ghost_rows(np.arange(g.start, g.stop), self.ghost_idx, u_g, fl_g, rho_g,
                        self._cell_area, P.u, P.fluid, P.rho, P.m)
@@ -501,8 +500,7 @@ class CoupledStepper:
         from ``first`` (a merge moves rows: then all, as ``eos_pass_kind``)."""
         s = self.sph
         P = s.particles
-        refresh_fluid_rows(P.n, first, FLUID, P.rho, P.m, P.p, P.V, P.fluid, P.kind, s.rho0_f,
-                           s.c_f, s.gamma_f, s.p_b)
+        refresh_fluid_rows(P.n, first, FLUID, P.rho, P.m, P.p, P.V, P.fluid, P.kind, s.eos)
 
     def _end_of_step_checks(self, dt: float, merged: int,
                             failure: SolverFailure | None) -> None:

@@ -27,7 +27,8 @@ from typing import Callable
 import numpy as np
 
 from hybrid.sph.particles import Particles
-from hybrid.sph.state import correct, predict
+from hybrid.eos import EosTable
+from hybrid.sph.state import Rates, StepStart, correct, predict
 
 
 class Heun:
@@ -35,19 +36,20 @@ class Heun:
 
     ``evaluate(dt, drho, du, ds, moved2)`` must bring neighbours (rebuilt when
     ``moved2`` exceeds the squared half skin) and walls up to date for the current state
-    and write the rates of the fluid particles. ``eos`` is ``(rho0_f, c_f, gamma_f, p_b,
-    band_lo, band_hi)``. After :meth:`step`, ``moved2``, ``bad``, ``vmax``, ``amax`` hold
+    and write the rates of the fluid particles. ``eos`` holds the fluids' Tait constants,
+    ``band`` the allowed ``(lo, hi)`` of ``rho/rho0``. After :meth:`step`, ``moved2``, ``bad``, ``vmax``, ``amax`` hold
     the reductions of the final update.
     """
 
     def __init__(self, particles: Particles, evaluate: Callable, neighbours, lo: np.ndarray,
-                 period: np.ndarray, eos: tuple) -> None:
+                 period: np.ndarray, eos: EosTable, band: tuple[float, float]) -> None:
         self.P = particles
         self.evaluate = evaluate
         self.nl = neighbours
         self.lo = lo
         self.period = period
         self.eos = eos
+        self.band = (float(band[0]), float(band[1]))
         self.capacity = 0
         self.moved2 = np.inf
         self.bad = 0
@@ -98,13 +100,13 @@ class Heun:
         # owned particles only (on several ranks the halo follows its owners); read after
         # each evaluation, which may have migrated particles
         n = P.n_own
-        d2, bad = predict(n, P.kind, P.fluid, dt, self.x0, self.u0, self.rho0, self.du1,
-                          self.drho1, self.ds1, P.x, P.u, P.rho, P.m, P.p, P.V, self.lo,
-                          self.period, nl.xref, nl.box, *self.eos)
+        y0 = StepStart(self.x0, self.u0, self.rho0)
+        k1 = Rates(self.drho1, self.du1, self.ds1)
+        d2, bad = predict(n, P.kind, P.fluid, dt, y0, k1, P.x, P.u, P.rho, P.m, P.p, P.V,
+                          self.lo, self.period, nl.xref, nl.box, self.eos, self.band)
         self.evaluate(dt, self.drho, self.du, self.ds, d2)
         n = P.n_own
         d2, bad2, vmax, amax = correct(
-            n, P.kind, P.fluid, dt, self.x0, self.u0, self.rho0, self.du1, self.drho1,
-            self.ds1, self.du, self.drho, self.ds, P.x, P.u, P.rho, P.m, P.p, P.V, self.lo,
-            self.period, nl.xref, nl.box, *self.eos)
+            n, P.kind, P.fluid, dt, y0, k1, Rates(self.drho, self.du, self.ds), P.x, P.u,
+            P.rho, P.m, P.p, P.V, self.lo, self.period, nl.xref, nl.box, self.eos, self.band)
         self.moved2, self.bad, self.vmax, self.amax = d2, bad2, vmax, amax

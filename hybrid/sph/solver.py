@@ -26,6 +26,7 @@ from typing import Any, Callable
 import numpy as np
 from numba import parallel_chunksize
 
+from hybrid.eos import EosTable
 from hybrid.errors import SolverFailure
 from hybrid.solver import Sample
 from hybrid.sph.gather import gather_rows
@@ -81,6 +82,8 @@ class SPHSolver:
         self.fluid_names = fluid_names
         self.rho0_f, self.c_f, self.gamma_f, self.mu_f = rho0_f, c_f, gamma_f, mu_f
         self.p_b = float(p_b)
+        #: the fluids' Tait constants for the kernels (the same arrays as ``rho0_f``, ...)
+        self.eos = EosTable(rho0_f, c_f, gamma_f, self.p_b)
         self.kernel = kernel
         self.terms = terms
         self.rates = rates
@@ -132,8 +135,8 @@ class SPHSolver:
             self.dt_capillary = CAPILLARY_SAFETY * capillary_dt(
                 0.5 * float(rho0_f[0] + rho0_f[1]), float(dx), self.sigma)
             self.timers["surface_tension"] = 0.0
-        self.integrator = Heun(particles, self._evaluate, neighbours, lo, period,
-                               (rho0_f, c_f, gamma_f, self.p_b, self.band[0], self.band[1]))
+        self.integrator = Heun(particles, self._evaluate, neighbours, lo, period, self.eos,
+                               self.band)
         self._amax = math.hypot(self.gx, self.gy)
         self.refresh()
 
@@ -176,15 +179,13 @@ class SPHSolver:
         self.integrator.moved2 = moved * moved
         self.integrator.vmax = 0.0
         t1 = _time.perf_counter()
-        eos_pass(P.n, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f, self.c_f,
-                 self.gamma_f, self.p_b)
+        eos_pass(P.n, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.eos)
         t2 = _time.perf_counter()
         if self.has_walls:
             nl = self.nl
             wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
                         nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
-                        self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
-                        self.p_b, self.dx**2)
+                        self.kernel.w, self.gx, self.gy, self.eos, self.dx**2)
         t3 = _time.perf_counter()
         tm = self.timers
         tm["neighbours"] += t1 - t0
@@ -209,8 +210,7 @@ class SPHSolver:
         if self.has_walls:
             wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
                         nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
-                        self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
-                        self.p_b, self.dx**2)
+                        self.kernel.w, self.gx, self.gy, self.eos, self.dx**2)
         t2 = _time.perf_counter()
         with parallel_chunksize(RATES_CHUNK):
             self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
@@ -319,8 +319,7 @@ class SPHSolver:
         t0 = _time.perf_counter()
         wall_states(P.n_own, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
                     nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
-                    self.kernel.w, self.gx, self.gy, self.rho0_f, self.c_f, self.gamma_f,
-                    self.p_b, self.dx**2)
+                    self.kernel.w, self.gx, self.gy, self.eos, self.dx**2)
         self.timers["walls"] += _time.perf_counter() - t0
         self._halo_update()
 
@@ -330,8 +329,7 @@ class SPHSolver:
         P = self.particles
         nl = self.nl
         t0 = _time.perf_counter()
-        eos_pass(P.n_own, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f, self.c_f,
-                 self.gamma_f, self.p_b)
+        eos_pass(P.n_own, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.eos)
         self.timers["eos"] += _time.perf_counter() - t0
         if nl.valid and nl.n == P.n and nl.rows == P.n_own:
             moved = float(max_displacement(P.x, nl.xref, P.n_own, nl.box))
@@ -403,7 +401,7 @@ class SPHSolver:
         self._limits_reduced = False
         if self.step_index == 0 or it.vmax == 0.0:
             vmax, amax = max_speed_terms(P.n_own, P.kind, P.fluid, P.u, it.ds, it.du, P.rho,
-                                         self.rho0_f, self.c_f, self.gamma_f)
+                                         self.eos)
             amax = max(amax, self._amax)
         else:
             vmax, amax = it.vmax, it.amax
@@ -439,8 +437,7 @@ class SPHSolver:
         tm = self.timers
         P = self.particles
         # ghost densities may have been set from outside since the last refresh
-        eos_pass_kind(P.n, GHOST, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.rho0_f,
-                      self.c_f, self.gamma_f, self.p_b)
+        eos_pass_kind(P.n, GHOST, P.rho, P.m, P.p, P.V, P.fluid, P.kind, self.eos)
         parts = ("neighbours", "walls", "rates", "comm", "eos")
         if self.surface_tension is not None:
             parts += ("surface_tension",)

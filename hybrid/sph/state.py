@@ -9,6 +9,7 @@ acceleration, count of bad particles), so a step launches few parallel loops.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -18,26 +19,42 @@ from hybrid.sph.neighbours import min_image
 from hybrid.sph.particles import DEACTIVATED, FLUID
 
 
+class StepStart(NamedTuple):
+    """The state ``y^n`` a step starts from (per particle)."""
+
+    x: np.ndarray
+    u: np.ndarray
+    rho: np.ndarray
+
+
+class Rates(NamedTuple):
+    """``f(y)`` of one stage: ``drho/dt``, ``du/dt`` and the shifting velocity ``du``."""
+
+    drho: np.ndarray
+    du: np.ndarray
+    ds: np.ndarray
+
+
 @njit(cache=True, parallel=True)
-def eos_pass(n, rho, m, p, V, fluid, kind, rho0_f, c_f, gamma_f, p_b):
+def eos_pass(n, rho, m, p, V, fluid, kind, eos):
     """``p_i = p(rho_i)`` by the Tait law of the particle's fluid and ``V_i = m_i/rho_i``."""
     for i in prange(n):
         if kind[i] == DEACTIVATED:
             continue
         f = fluid[i]
-        p[i] = pressure(rho[i], rho0_f[f], c_f[f], gamma_f[f], p_b)
+        p[i] = pressure(rho[i], eos.rho0[f], eos.c[f], eos.gamma[f], eos.p_b)
         V[i] = m[i] / rho[i]
 
 
 @njit(cache=True)
-def eos_pass_kind(n, sel, rho, m, p, V, fluid, kind, rho0_f, c_f, gamma_f, p_b):
+def eos_pass_kind(n, sel, rho, m, p, V, fluid, kind, eos):
     """:func:`eos_pass` for the particles of kind ``sel`` only (ghost states set from
     outside between steps)."""
     for i in range(n):
         if kind[i] != sel:
             continue
         f = fluid[i]
-        p[i] = pressure(rho[i], rho0_f[f], c_f[f], gamma_f[f], p_b)
+        p[i] = pressure(rho[i], eos.rho0[f], eos.c[f], eos.gamma[f], eos.p_b)
         V[i] = m[i] / rho[i]
 
 
@@ -53,31 +70,34 @@ def _wrap(v, lo, length):
 
 
 @njit(cache=True, inline="always")
-def _finish(i, x, u, rho, m, p, V, fluid, xref, box, rho0_f, c_f, gamma_f, p_b, band_lo,
-            band_hi):
+def _finish(i, x, u, rho, m, p, V, fluid, xref, box, eos, band):
     """EOS and volume of particle ``i``; returns (displacement^2, bad flag)."""
     f = fluid[i]
     r = rho[i]
-    p[i] = pressure(r, rho0_f[f], c_f[f], gamma_f[f], p_b)
+    p[i] = pressure(r, eos.rho0[f], eos.c[f], eos.gamma[f], eos.p_b)
     V[i] = m[i] / r
     dx = min_image(x[i, 0] - xref[i, 0], box[0], 0.5 * box[0])
     dy = min_image(x[i, 1] - xref[i, 1], box[1], 0.5 * box[1])
-    q = r / rho0_f[f]
+    q = r / eos.rho0[f]
     ok = (np.isfinite(x[i, 0]) and np.isfinite(x[i, 1]) and np.isfinite(u[i, 0])
-          and np.isfinite(u[i, 1]) and np.isfinite(r) and q >= band_lo and q <= band_hi)
+          and np.isfinite(u[i, 1]) and np.isfinite(r) and q >= band[0] and q <= band[1])
     return dx * dx + dy * dy, 0 if ok else 1
 
 
 @njit(cache=True, parallel=True)
-def predict(n, kind, fluid, dt, x0, u0, rho0, du, drho, ds, x, u, rho, m, p, V, lo, period,
-            xref, box, rho0_f, c_f, gamma_f, p_b, band_lo, band_hi):
+def predict(n, kind, fluid, dt, y0, k1, x, u, rho, m, p, V, lo, period, xref, box, eos,
+            band):
     """Stage 1 (Euler predictor) ``y* = y0 + dt f(y0)``, positions moving with ``u + du``,
     then EOS and volume of the new state.
 
+    ``y0`` is a :class:`StepStart`, ``k1`` the :class:`Rates` ``f(y0)``, ``eos`` an
+    :class:`~hybrid.eos.EosTable`, ``band`` the allowed ``(lo, hi)`` of ``rho/rho0``.
     ``period`` holds the period per axis (0: not periodic), ``box`` the same with
     ``inf`` for non-periodic axes (minimum image). Returns the largest squared
     displacement from ``xref`` and the number of bad particles.
     """
+    x0, u0, rho0 = y0.x, y0.u, y0.rho
+    du, drho, ds = k1.du, k1.drho, k1.ds
     d2 = 0.0
     bad = 0
     for i in prange(n):
@@ -88,23 +108,26 @@ def predict(n, kind, fluid, dt, x0, u0, rho0, du, drho, ds, x, u, rho, m, p, V, 
         u[i, 0] = u0[i, 0] + dt * du[i, 0]
         u[i, 1] = u0[i, 1] + dt * du[i, 1]
         rho[i] = rho0[i] + dt * drho[i]
-        e, b = _finish(i, x, u, rho, m, p, V, fluid, xref, box, rho0_f, c_f, gamma_f, p_b,
-                       band_lo, band_hi)
+        e, b = _finish(i, x, u, rho, m, p, V, fluid, xref, box, eos, band)
         d2 = max(d2, e)
         bad += b
     return d2, bad
 
 
 @njit(cache=True, parallel=True)
-def correct(n, kind, fluid, dt, x0, u0, rho0, du1, drho1, ds1, du, drho, ds, x, u, rho, m, p,
-            V, lo, period, xref, box, rho0_f, c_f, gamma_f, p_b, band_lo, band_hi):
-    """Stage 2 (Heun / SSP-RK2) ``y = y0 + dt/2 (f(y0) + f(y*))``, then EOS and volume.
+def correct(n, kind, fluid, dt, y0, k1, k2, x, u, rho, m, p, V, lo, period, xref, box, eos,
+            band):
+    """Stage 2 (Heun / SSP-RK2) ``y = y0 + dt/2 (f(y0) + f(y*))``, then EOS and volume;
+    ``k1 = f(y0)``, ``k2 = f(y*)`` (:class:`Rates`), the rest as in :func:`predict`.
 
     On entry ``u`` holds the stage-1 velocity ``u*`` (transport velocity ``u* + du*``);
     it is overwritten. Returns ``(max displacement^2, bad count, max signal speed
     c_i + |u_i + du_i|, max |du_i/dt|)`` for the neighbour list, the check and the
     next step's limits.
     """
+    x0, u0, rho0 = y0.x, y0.u, y0.rho
+    du1, drho1, ds1 = k1.du, k1.drho, k1.ds
+    du, drho, ds = k2.du, k2.drho, k2.ds
     h = 0.5 * dt
     d2 = 0.0
     bad = 0
@@ -120,12 +143,11 @@ def correct(n, kind, fluid, dt, x0, u0, rho0, du1, drho1, ds1, du, drho, ds, x, 
         u[i, 0] = u0[i, 0] + h * (du1[i, 0] + du[i, 0])
         u[i, 1] = u0[i, 1] + h * (du1[i, 1] + du[i, 1])
         rho[i] = rho0[i] + h * (drho1[i] + drho[i])
-        e, b = _finish(i, x, u, rho, m, p, V, fluid, xref, box, rho0_f, c_f, gamma_f, p_b,
-                       band_lo, band_hi)
+        e, b = _finish(i, x, u, rho, m, p, V, fluid, xref, box, eos, band)
         d2 = max(d2, e)
         bad += b
         f = fluid[i]
-        c = c_f[f] * (rho[i] / rho0_f[f]) ** (0.5 * (gamma_f[f] - 1.0))
+        c = eos.c[f] * (rho[i] / eos.rho0[f]) ** (0.5 * (eos.gamma[f] - 1.0))
         wx = u[i, 0] + ds[i, 0]
         wy = u[i, 1] + ds[i, 1]
         vmax = max(vmax, c + math.sqrt(wx * wx + wy * wy))
@@ -157,7 +179,7 @@ def check(n, kind, fluid, x, u, rho, rho0_f, band_lo, band_hi):
 
 
 @njit(cache=True, parallel=True)
-def max_speed_terms(n, kind, fluid, u, ds, du, rho, rho0_f, c_f, gamma_f):
+def max_speed_terms(n, kind, fluid, u, ds, du, rho, eos):
     """``max(c(rho_i) + |u_i + du_i|)`` and ``max |a_i|`` over fluid particles."""
     vmax = 0.0
     amax = 0.0
@@ -165,7 +187,7 @@ def max_speed_terms(n, kind, fluid, u, ds, du, rho, rho0_f, c_f, gamma_f):
         if kind[i] != FLUID:
             continue
         f = fluid[i]
-        c = c_f[f] * (rho[i] / rho0_f[f]) ** (0.5 * (gamma_f[f] - 1.0))
+        c = eos.c[f] * (rho[i] / eos.rho0[f]) ** (0.5 * (eos.gamma[f] - 1.0))
         vx = u[i, 0] + ds[i, 0]
         vy = u[i, 1] + ds[i, 1]
         v = c + math.sqrt(vx * vx + vy * vy)

@@ -51,7 +51,7 @@ def make_walls(domain_lo, domain_hi, periodic, dx: float, H: float) -> np.ndarra
 
 @njit(cache=True, parallel=True)
 def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, inv_H, w_scale,
-                w_shape, gx, gy, rho0_f, c_f, gamma_f, p_b, vol):
+                w_shape, gx, gy, eos, vol):
     """Adami extrapolation for every wall particle (gather over fluid neighbours).
 
     The wall particle's volume stays the lattice volume ``vol = dx^d`` (Adami et al.
@@ -92,9 +92,9 @@ def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, in
             u[i, 0] = -sux / sw
             u[i, 1] = -suy / sw
         else:
-            pw = p_b
+            pw = eos.p_b
             u[i, 0] = 0.0
             u[i, 1] = 0.0
         p[i] = pw
-        rho[i] = density(pw, rho0_f[f], c_f[f], gamma_f[f], p_b)
+        rho[i] = density(pw, eos.rho0[f], eos.c[f], eos.gamma[f], eos.p_b)
         V[i] = vol

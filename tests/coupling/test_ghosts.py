@@ -8,6 +8,7 @@ from mpi4py import MPI
 
 from hybrid.coupling.ghosts import band_lattice, build_ghosts
 from hybrid.coupling.ghosts import ghost_fluid_density, set_ghost_rows
+from hybrid.eos import EosTable
 from hybrid.eos import density
 from hybrid.errors import ConfigError
 from hybrid.scene import Box, Disc, MeshSpec
@@ -116,6 +117,7 @@ RHO0_K = np.array([1.0, 2.0])
 C_K = np.array([10.0, 14.0])
 GAMMA_K = np.array([7.0, 7.15])
 PB_K = 0.3
+EOS_K = EosTable(RHO0_K, C_K, GAMMA_K, PB_K)
 
 
 def test_ghost_fluid_density_equals_argmax_and_eos():
@@ -126,14 +128,14 @@ def test_ghost_fluid_density_equals_argmax_and_eos():
     alpha = np.column_stack([a0, 1.0 - a0])
     alpha[4, 1] = np.nan
     p = PB_K + 0.5 * rng.normal(size=G)
-    fl, rho = ghost_fluid_density(p, alpha, RHO0_K, C_K, GAMMA_K, PB_K, np.empty(G, np.int32),
+    fl, rho = ghost_fluid_density(p, alpha, EOS_K, np.empty(G, np.int32),
                                         np.empty(G))
     fl_ref = np.argmax(alpha, axis=1).astype(np.int32)  # the stepper's _ghost_fluid
     rho_ref = np.asarray(density(p, RHO0_K[fl_ref], C_K[fl_ref], GAMMA_K[fl_ref], PB_K), float)
     assert np.array_equal(fl, fl_ref) and fl[0] == 0 and fl[4] == 1
     assert np.array_equal(rho, rho_ref)
     # one fluid
-    fl1, rho1 = ghost_fluid_density(p, np.ones((G, 1)), RHO0_K[:1], C_K[:1], GAMMA_K[:1], PB_K,
+    fl1, rho1 = ghost_fluid_density(p, np.ones((G, 1)), EosTable(RHO0_K[:1], C_K[:1], GAMMA_K[:1], PB_K),
                                           np.empty(G, np.int32), np.empty(G))
     assert not fl1.any() and np.array_equal(rho1, density(p, RHO0_K[0], C_K[0], GAMMA_K[0], PB_K))
 

@@ -10,6 +10,7 @@ from hybrid.coupling.cells import all_lists
 from hybrid.coupling.exchange import InterfaceExchange
 from hybrid.coupling.mass_flux import (boundary_exchange, cuboid, overlap, predicted_mass,
                                        prescribed_mass, segment_densities)
+from hybrid.eos import EosTable
 from hybrid.eos import density
 
 
@@ -98,6 +99,7 @@ RHO0_K = np.array([1.0, 2.0])
 C_K = np.array([10.0, 14.0])
 GAMMA_K = np.array([7.0, 7.15])
 PB_K = 0.3
+EOS_K = EosTable(RHO0_K, C_K, GAMMA_K, PB_K)
 
 
 def test_segment_densities_equal_column_stack_of_eos():
@@ -106,11 +108,12 @@ def test_segment_densities_equal_column_stack_of_eos():
     p_s = PB_K + 0.5 * rng.normal(size=S)
     for F in (1, 2):
         ref = np.column_stack([density(p_s, RHO0_K[k], C_K[k], GAMMA_K[k], PB_K) for k in range(F)])
-        out = segment_densities(p_s, RHO0_K[:F], C_K[:F], GAMMA_K[:F], PB_K, np.empty((S, F)))
+        out = segment_densities(p_s, EosTable(RHO0_K[:F], C_K[:F], GAMMA_K[:F], PB_K),
+                                np.empty((S, F)))
         assert np.array_equal(out, ref)
     # a strided column (the stepper's p_s is a column of the Shepard output)
     cols = rng.normal(size=(S, 5))
     cols[:, 0] = p_s
-    out = segment_densities(cols[:, 0], RHO0_K, C_K, GAMMA_K, PB_K, np.empty((S, 2)))
+    out = segment_densities(cols[:, 0], EOS_K, np.empty((S, 2)))
     assert np.array_equal(out, np.column_stack([density(p_s, RHO0_K[k], C_K[k], GAMMA_K[k], PB_K)
                                                 for k in range(2)]))

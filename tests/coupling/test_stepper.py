@@ -11,6 +11,7 @@ from hybrid.coupling.outer import FieldOuter, uniform_outer
 from hybrid.coupling.stepper import min_spacing
 from hybrid.coupling.stepper import refresh_fluid_rows
 from hybrid.coupling.testbed import disc_segments, field_stepper
+from hybrid.eos import EosTable
 from hybrid.eos import pressure as eos_pressure
 from hybrid.scene import Box, Disc, Domain, Fluid, Initial, Regions, Resolution, Scene, Time
 from hybrid.sph.particles import FLUID
@@ -239,6 +240,7 @@ RHO0_K = np.array([1.0, 2.0])
 C_K = np.array([10.0, 14.0])
 GAMMA_K = np.array([7.0, 7.15])
 PB_K = 0.3
+EOS_K = EosTable(RHO0_K, C_K, GAMMA_K, PB_K)
 
 
 def test_refresh_fluid_rows_equals_the_full_eos_pass():
@@ -252,7 +254,7 @@ def test_refresh_fluid_rows_equals_the_full_eos_pass():
     p[first:] = np.nan  # appended rows: no pressure yet
     V = np.full(n, np.nan)
     p_ref, V_ref = p.copy(), V.copy()
-    eos_pass_kind(n, 0, rho, m, p_ref, V_ref, fluid, kind, RHO0_K, C_K, GAMMA_K, PB_K)
-    refresh_fluid_rows(n, first, 0, rho, m, p, V, fluid, kind, RHO0_K, C_K, GAMMA_K, PB_K)
+    eos_pass_kind(n, 0, rho, m, p_ref, V_ref, fluid, kind, EOS_K)
+    refresh_fluid_rows(n, first, 0, rho, m, p, V, fluid, kind, EOS_K)
     assert np.array_equal(p, p_ref, equal_nan=True) and np.array_equal(V, V_ref, equal_nan=True)
     assert np.isfinite(p[first:][kind[first:] == 0]).all()

@@ -6,6 +6,7 @@ import pytest
 
 from hybrid.eos import pressure
 from hybrid.sph.particles import DEACTIVATED, FLUID, GHOST
+from hybrid.eos import EosTable
 from hybrid.sph.state import check, eos_pass, eos_pass_kind
 
 RHO0, C, GAMMA = np.array([1.0, 2.0]), np.array([10.0, 20.0]), np.array([7.0, 7.0])
@@ -21,14 +22,14 @@ def _rows(n=6):
 def test_eos_pass_skips_deactivated_and_eos_pass_kind_only_its_kind():
     rho, m, p, V, fluid = _rows()
     kind = np.array([FLUID, GHOST, DEACTIVATED, FLUID, GHOST, FLUID], dtype=np.int32)
-    eos_pass(6, rho, m, p, V, fluid, kind, RHO0, C, GAMMA, 0.5)
+    eos_pass(6, rho, m, p, V, fluid, kind, EosTable(RHO0, C, GAMMA, 0.5))
     want = pressure(rho, RHO0[fluid], C[fluid], GAMMA[fluid], 0.5)
     act = kind != DEACTIVATED
     np.testing.assert_allclose(p[act], want[act], rtol=1e-14)
     np.testing.assert_allclose(V[act], m[act] / rho[act], rtol=1e-15)
     assert p[2] == 0.0 and V[2] == 0.0
     p2, V2 = np.zeros(6), np.zeros(6)
-    eos_pass_kind(6, GHOST, rho, m, p2, V2, fluid, kind, RHO0, C, GAMMA, 0.5)
+    eos_pass_kind(6, GHOST, rho, m, p2, V2, fluid, kind, EosTable(RHO0, C, GAMMA, 0.5))
     assert np.all((p2 != 0.0) == (kind == GHOST))
 
 
