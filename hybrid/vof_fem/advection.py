@@ -34,11 +34,39 @@ which stops the run.
 
 from __future__ import annotations
 
+from typing import Any, NamedTuple
+
 import numpy as np
 from numba import njit
 
 from hybrid.vof_fem.plic import FULL, MIXED
 from hybrid.vof_fem.polygon import MAXV, clip, clipped_area, signed_area
+
+
+class SweptMesh(NamedTuple):
+    """The mesh arrays the swept-region fluxes read (:class:`~hybrid.vof_fem.faces.FVMesh`'s,
+    shared): per interior face its owner ``fo``, neighbour ``fn`` and end points ``fa``,
+    ``fb``; the cells around its ends, ``cand[cand_ptr[f]:cand_ptr[f + 1]]``; per cell its
+    polygon ``cvx, cvy`` (``nvert`` vertices) and centroid ``cx, cy``."""
+
+    fo: np.ndarray
+    fn: np.ndarray
+    fa: np.ndarray
+    fb: np.ndarray
+    cand_ptr: np.ndarray
+    cand: np.ndarray
+    cvx: np.ndarray
+    cvy: np.ndarray
+    nvert: np.ndarray
+    cx: np.ndarray
+    cy: np.ndarray
+
+
+def swept_mesh(fv: Any) -> SweptMesh:
+    """The :class:`SweptMesh` of an ``FVMesh``."""
+    return SweptMesh(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, fv.cvx, fv.cvy,
+                     fv.nvert, fv.cx, fv.cy)
+
 
 #: |alpha - clamp(alpha)| above this after bounding is clipped and counted ...
 CLIP_TOL = 1e-12
@@ -95,11 +123,14 @@ def _uniform_flag(plic, cand, k0, k1):
 
 
 @njit(cache=True)
-def _face_flux(f, fo, fn, fa, fb, k0, k1, cand, ax, ay, bxb, byb, mx, my, vf, alpha,
-               plic, cvx, cvy, nvert, cx, cy, px, py, bx, by, tx, ty):
+def _face_flux(f, mesh, k0, k1, ax, ay, bxb, byb, mx, my, vf, alpha, plic, work):
     """Fluid-0 volume through face ``f`` from its swept polygon (see
     :func:`face_fluxes`); ``(ax, ay)``, ``(bxb, byb)``, ``(mx, my)`` are the traced-back
-    end points and midpoint, ``vf`` the face's ``Phi dt``."""
+    end points and midpoint, ``vf`` the face's ``Phi dt``, ``work`` the scratch
+    ``(px, py, bx, by, tx, ty)`` (the pentagon, two clip buffers)."""
+    fo, fn, fa, fb, cand = mesh.fo, mesh.fn, mesh.fa, mesh.fb, mesh.cand
+    cvx, cvy, nvert, cx, cy = mesh.cvx, mesh.cvy, mesh.nvert, mesh.cx, mesh.cy
+    px, py, bx, by, tx, ty = work
     px[0] = fa[f, 0]
     py[0] = fa[f, 1]
     px[1] = fb[f, 0]
@@ -146,8 +177,7 @@ def _face_flux(f, fo, fn, fa, fb, k0, k1, cand, ax, ay, bxb, byb, mx, my, vf, al
 
 
 @njit(cache=True)
-def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, m_back, vflux, alpha,
-                plic, cvx, cvy, nvert, cx, cy, out):
+def face_fluxes(mesh, a_back, b_back, m_back, vflux, alpha, plic, out):
     """Fluid-0 volume ``out[f]`` crossing each interior face in one step.
 
     The swept polygon ``a, b, b', m', a'`` (``m'`` the traced-back face midpoint,
@@ -156,24 +186,21 @@ def face_fluxes(fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, m_back, vflux, a
     end points (``cand``) and, in mixed cells, with the PLIC half-plane; ``a_back,
     b_back`` (nf, 2) are the traced-back end points, ``vflux`` the exact ``Phi dt``.
     Faces whose candidate cells are all full (all empty) carry ``Phi dt`` (zero).
+    ``mesh`` is the :class:`SweptMesh`.
     """
-    px = np.empty(5)
-    py = np.empty(5)
-    bx = np.empty(MAXV)
-    by = np.empty(MAXV)
-    tx = np.empty(MAXV)
-    ty = np.empty(MAXV)
-    for f in range(fo.shape[0]):
+    work = (np.empty(5), np.empty(5), np.empty(MAXV), np.empty(MAXV), np.empty(MAXV),
+            np.empty(MAXV))
+    cand_ptr, cand = mesh.cand_ptr, mesh.cand
+    for f in range(mesh.fo.shape[0]):
         k0 = cand_ptr[f]
         k1 = cand_ptr[f + 1]
         fl = _uniform_flag(plic, cand, k0, k1)
         if fl >= 0:
             out[f] = vflux[f] if fl == FULL else 0.0
             continue
-        out[f] = _face_flux(f, fo, fn, fa, fb, k0, k1, cand, a_back[f, 0], a_back[f, 1],
-                            b_back[f, 0], b_back[f, 1], m_back[f, 0], m_back[f, 1],
-                            vflux[f], alpha, plic, cvx, cvy, nvert, cx, cy, px, py, bx, by,
-                            tx, ty)
+        out[f] = _face_flux(f, mesh, k0, k1, a_back[f, 0], a_back[f, 1], b_back[f, 0],
+                            b_back[f, 1], m_back[f, 0], m_back[f, 1], vflux[f], alpha, plic,
+                            work)
 
 
 @njit(cache=True)
@@ -234,25 +261,20 @@ def face_end_points(faces, end_a, end_b, slot, ends, ia, ib):
 
 
 @njit(cache=True)
-def face_fluxes_listed(faces, fo, fn, fa, fb, cand_ptr, cand, a_back, b_back, m_back,
-                       vflux, alpha, plic, cvx, cvy, nvert, cx, cy, out):
+def face_fluxes_listed(faces, mesh, a_back, b_back, m_back, vflux, alpha, plic, out):
     """:func:`face_fluxes` of the listed faces only (see :func:`split_faces`).
 
     ``a_back, b_back, m_back`` (len(faces), 2) are the traced-back end points and
     midpoint of ``faces[i]`` in row ``i``.
     """
-    px = np.empty(5)
-    py = np.empty(5)
-    bx = np.empty(MAXV)
-    by = np.empty(MAXV)
-    tx = np.empty(MAXV)
-    ty = np.empty(MAXV)
+    work = (np.empty(5), np.empty(5), np.empty(MAXV), np.empty(MAXV), np.empty(MAXV),
+            np.empty(MAXV))
+    cand_ptr = mesh.cand_ptr
     for i in range(faces.shape[0]):
         f = faces[i]
-        out[f] = _face_flux(f, fo, fn, fa, fb, cand_ptr[f], cand_ptr[f + 1], cand,
-                            a_back[i, 0], a_back[i, 1], b_back[i, 0], b_back[i, 1],
-                            m_back[i, 0], m_back[i, 1], vflux[f], alpha, plic, cvx, cvy,
-                            nvert, cx, cy, px, py, bx, by, tx, ty)
+        out[f] = _face_flux(f, mesh, cand_ptr[f], cand_ptr[f + 1], a_back[i, 0], a_back[i, 1],
+                            b_back[i, 0], b_back[i, 1], m_back[i, 0], m_back[i, 1], vflux[f],
+                            alpha, plic, work)
 
 
 @njit(cache=True)

@@ -471,9 +471,7 @@ class Flow:
             ab, bb, mb = self._va[:k], self._vb[:k], self._vm[:k]
             mo.traced_face_points(faces, fv.fva, fv.fvb, fv.fa, fv.fb, self._fm, fv.fw, fv.fo,
                                   fv.fn, S.u, fv.vol, fv.vptr, fv.vcells, dt, ab, bb, mb)
-            adv.face_fluxes_listed(faces, fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
-                                   ab, bb, mb, vflux, S.alpha, plic, fv.cvx, fv.cvy, fv.nvert,
-                                   fv.cx, fv.cy, S.flux)
+            adv.face_fluxes_listed(faces, S.swept, ab, bb, mb, vflux, S.alpha, plic, S.flux)
             pm.donor_mass_fluxes(fv.fo, fv.fn, vflux, S.flux, self.rho_k[0], self.rho_k[1],
                                  self._g[0], self._g[1])
             S.timers["reconstruction"] += t1 - t0

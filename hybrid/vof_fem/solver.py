@@ -67,6 +67,8 @@ class VoFSolver:
         self.fv: FVMesh = build_fv_mesh(mesh, facet_tags, groups, kinds, periods_of(scene),
                                         comm)
         fv = self.fv
+        #: the mesh arrays of the swept-region fluxes, in one named tuple
+        self.swept = adv.swept_mesh(fv)
         self._check_coupled_lengths(kinds)
         self.timers = {"reconstruction": 0.0, "advection": 0.0, "assembly": 0.0,
                        "solve": 0.0, "momentum": 0.0, "curvature": 0.0}
@@ -371,9 +373,8 @@ class VoFSolver:
         # one trace of the end points and the midpoints (the points are independent)
         back = trace_back(np.concatenate([self._ends[self._end_list[:ne]], self._fm[faces]]),
                           pf, self.t, dt)
-        adv.face_fluxes_listed(faces, fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
-                               back[ia], back[ib], back[ne:], vflux, self.alpha, plic, fv.cvx,
-                               fv.cvy, fv.nvert, fv.cx, fv.cy, self.flux)
+        adv.face_fluxes_listed(faces, self.swept, back[ia], back[ib], back[ne:], vflux,
+                               self.alpha, plic, self.flux)
         self._update()
         self._u_stale = True
         self.timers["reconstruction"] += t1 - t0
@@ -388,9 +389,7 @@ class VoFSolver:
         t0 = time.perf_counter()
         plic = self.recon(self.alpha)
         t1 = time.perf_counter()
-        adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, a_back, b_back,
-                        m_back, vflux, self.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy,
-                        self.flux)
+        adv.face_fluxes(self.swept, a_back, b_back, m_back, vflux, self.alpha, plic, self.flux)
         self._update()
         self.timers["reconstruction"] += t1 - t0
         self.timers["advection"] += time.perf_counter() - t1

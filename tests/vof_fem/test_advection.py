@@ -71,8 +71,7 @@ def test_face_fluxes_match_reference():
     plic = s.recon(s.alpha)
     fv = s.fv
     out = np.zeros(len(fv.fo))
-    adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, ab, bb, mb, vflux,
-                    s.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy, out)
+    adv.face_fluxes(adv.swept_mesh(fv), ab, bb, mb, vflux, s.alpha, plic, out)
     ref = vref.face_fluxes_reference(fv, ab, bb, mb, vflux, s.alpha, plic)
     assert np.count_nonzero((out != 0) & (out != vflux)) > 50  # geometry was exercised
     np.testing.assert_allclose(out, ref, rtol=0, atol=1e-15)

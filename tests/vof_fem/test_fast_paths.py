@@ -30,8 +30,7 @@ def test_split_and_listed_faces_match_face_fluxes():
         vflux, ab, bb, mb = s._prescribed_geometry(s.stable_dt())
         plic = s.recon(s.alpha)
         full = np.zeros(len(fv.fo))
-        adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, ab, bb, mb, vflux,
-                        s.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy, full)
+        adv.face_fluxes(s.swept, ab, bb, mb, vflux, s.alpha, plic, full)
         out = np.full(len(fv.fo), np.nan)
         faces = np.empty(len(fv.fo), dtype=np.int64)
         k = adv.split_faces(fv.cand_ptr, fv.cand, plic, vflux, out, faces)
@@ -45,9 +44,8 @@ def test_split_and_listed_faces_match_face_fluxes():
         np.testing.assert_array_equal(
             out[pure], [vflux[f] if flags[f] == {FULL} else 0.0 for f in pure])
         assert np.all(np.isnan(out[faces])) and 0 < k < len(fv.fo) // 2
-        adv.face_fluxes_listed(faces, fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand,
-                               ab[faces], bb[faces], mb[faces], vflux, s.alpha, plic, fv.cvx,
-                               fv.cvy, fv.nvert, fv.cx, fv.cy, out)
+        adv.face_fluxes_listed(faces, s.swept, ab[faces], bb[faces], mb[faces], vflux, s.alpha,
+                               plic, out)
         np.testing.assert_array_equal(out, full)
 
 

@@ -133,9 +133,8 @@ def test_transport_traces_only_faces_near_the_interface_with_the_same_bits():
     mo.face_interp_vector(s.u, fv.fo, fv.fn, fv.fw, vm)
     plic = s.recon(s.alpha).copy()
     ref = np.zeros(nf)
-    adv.face_fluxes(fv.fo, fv.fn, fv.fa, fv.fb, fv.cand_ptr, fv.cand, fv.fa - dt * va,
-                    fv.fb - dt * vb, np.column_stack([fv.fmx, fv.fmy]) - dt * vm,
-                    fl.phi * dt, s.alpha, plic, fv.cvx, fv.cvy, fv.nvert, fv.cx, fv.cy, ref)
+    adv.face_fluxes(adv.swept_mesh(fv), fv.fa - dt * va, fv.fb - dt * vb,
+                    np.column_stack([fv.fmx, fv.fmy]) - dt * vm, fl.phi * dt, s.alpha, plic, ref)
     fl._transport(dt)
     near = np.count_nonzero(plic[:, 0] == 1)  # mixed cells exist: the list is not empty
     assert near > 0
