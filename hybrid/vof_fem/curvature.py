@@ -35,6 +35,7 @@ circular segment of each chord.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
@@ -199,13 +200,32 @@ def model_area(vx, vy, m, area, nx, ny, d, kappa, h, qx, qy, bx, by, be):
     return area - disc_area_local(qx, qy, m, -nx, -ny, -1.0 / kappa, bx, by, be)
 
 
+class Stencil(NamedTuple):
+    """What the circle fit of one cell reads: the volume fractions, the cells'
+    areas and polygons (``nvert`` vertices ``cvx, cvy``) and each owned cell's stencil,
+    ``scells[sptr[c]:sptr[c + 1]]``."""
+
+    alpha: np.ndarray
+    vol: np.ndarray
+    nvert: np.ndarray
+    cvx: np.ndarray
+    cvy: np.ndarray
+    sptr: np.ndarray
+    scells: np.ndarray
+
+
 @njit(cache=True)
-def _residuals(c, theta, d, kappa, h, nx0, ny0, x0, y0, alpha, vol, nvert, cvx, cvy, sptr,
-               scells, px, py, qx, qy, bx, by, be, out):
+def _residuals(c, theta, d, kappa, h, frame, st, work, out):
+    """``out[k] = A_k / V_k - alpha_k`` over cell ``c`` and its stencil for the circle
+    ``(theta, d, kappa)`` in the PLIC ``frame = (nx0, ny0, x0, y0)``; ``st`` the
+    :class:`Stencil`, ``work = (px, py, qx, qy, bx, by, be)`` scratch. Returns the count."""
+    nx0, ny0, x0, y0 = frame
+    px, py, qx, qy, bx, by, be = work
+    sptr, scells, nvert, cvx, cvy = st.sptr, st.scells, st.nvert, st.cvx, st.cvy
     ct = math.cos(theta)
-    st = math.sin(theta)
-    nx = ct * nx0 - st * ny0
-    ny = st * nx0 + ct * ny0
+    sn = math.sin(theta)
+    nx = ct * nx0 - sn * ny0
+    ny = sn * nx0 + ct * ny0
     k = 0
     for q in range(sptr[c] - 1, sptr[c + 1]):
         j = c if q < sptr[c] else scells[q]
@@ -213,8 +233,8 @@ def _residuals(c, theta, d, kappa, h, nx0, ny0, x0, y0, alpha, vol, nvert, cvx, 
         for v in range(mj):
             px[v] = cvx[j, v] - x0
             py[v] = cvy[j, v] - y0
-        a = model_area(px, py, mj, vol[j], nx, ny, d, kappa, h, qx, qy, bx, by, be)
-        out[k] = a / vol[j] - alpha[j]
+        a = model_area(px, py, mj, st.vol[j], nx, ny, d, kappa, h, qx, qy, bx, by, be)
+        out[k] = a / st.vol[j] - st.alpha[j]
         k += 1
     return k
 
@@ -240,15 +260,18 @@ def _solve3(A, g, out):
 
 
 @njit(cache=True)
-def fit_cell(c, alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, px, py, qx, qy,
-             bx, by, be, r0, rp, rm, J, params):
+def fit_cell(c, st, cx, cy, plic, work, fit, params):
     """Curvature of mixed cell ``c``: the circle fit of the module docstring;
-    ``params[c] = theta, d, kappa`` of the fitted circle."""
-    h = math.sqrt(vol[c])
+    ``params[c] = theta, d, kappa`` of the fitted circle. ``st`` is the
+    :class:`Stencil`, ``work`` the scratch of :func:`_residuals`, ``fit = (r0, rp, rm,
+    J)`` the residuals and Jacobian."""
+    r0, rp, rm, J = fit
+    h = math.sqrt(st.vol[c])
     nx0 = plic[c, 1]
     ny0 = plic[c, 2]
     x0 = cx[c] + plic[c, 3] * nx0
     y0 = cy[c] + plic[c, 3] * ny0
+    frame = (nx0, ny0, x0, y0)
     # parameters in units of h: theta, d / h, kappa h
     p = np.zeros(3)
     trial = np.zeros(3)
@@ -256,8 +279,7 @@ def fit_cell(c, alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, px, py,
     A = np.zeros((3, 3))
     g = np.zeros(3)
     eps = np.array([1e-6, 1e-6, 1e-6])
-    nr = _residuals(c, 0.0, 0.0, 0.0, h, nx0, ny0, x0, y0, alpha, vol, nvert, cvx, cvy,
-                    sptr, scells, px, py, qx, qy, bx, by, be, r0)
+    nr = _residuals(c, 0.0, 0.0, 0.0, h, frame, st, work, r0)
     cost = 0.0
     for k in range(nr):
         cost += r0[k] * r0[k]
@@ -267,11 +289,9 @@ def fit_cell(c, alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, px, py,
             for b in range(3):
                 trial[b] = p[b]
             trial[a] = p[a] + eps[a]
-            _residuals(c, trial[0], trial[1] * h, trial[2] / h, h, nx0, ny0, x0, y0, alpha,
-                       vol, nvert, cvx, cvy, sptr, scells, px, py, qx, qy, bx, by, be, rp)
+            _residuals(c, trial[0], trial[1] * h, trial[2] / h, h, frame, st, work, rp)
             trial[a] = p[a] - eps[a]
-            _residuals(c, trial[0], trial[1] * h, trial[2] / h, h, nx0, ny0, x0, y0, alpha,
-                       vol, nvert, cvx, cvy, sptr, scells, px, py, qx, qy, bx, by, be, rm)
+            _residuals(c, trial[0], trial[1] * h, trial[2] / h, h, frame, st, work, rm)
             for k in range(nr):
                 J[k, a] = (rp[k] - rm[k]) / (2.0 * eps[a])
         for a in range(3):
@@ -296,8 +316,7 @@ def fit_cell(c, alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, px, py,
                 trial[a] = p[a] + step[a]
             if abs(trial[2]) > KAPPA_MAX:
                 trial[2] = KAPPA_MAX if trial[2] > 0 else -KAPPA_MAX
-            _residuals(c, trial[0], trial[1] * h, trial[2] / h, h, nx0, ny0, x0, y0, alpha,
-                       vol, nvert, cvx, cvy, sptr, scells, px, py, qx, qy, bx, by, be, rp)
+            _residuals(c, trial[0], trial[1] * h, trial[2] / h, h, frame, st, work, rp)
             new = 0.0
             for k in range(nr):
                 new += rp[k] * rp[k]
@@ -329,6 +348,7 @@ def fit_curvatures(alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, n_ow
     """``kappa[c]`` of every owned mixed cell (0 elsewhere) and the fitted circle's
     ``params[c] = theta, d, kappa`` ((n_own, 3)); ``plic`` as
     :class:`~hybrid.vof_fem.reconstruction.Reconstruction` gives it."""
+    st = Stencil(alpha, vol, nvert, cvx, cvy, sptr, scells)
     nmax = 1
     for c in range(n_own):
         nmax = max(nmax, sptr[c + 1] - sptr[c] + 1)
@@ -348,8 +368,8 @@ def fit_curvatures(alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, n_ow
         bx = np.empty(3 * MAXV)
         by = np.empty(3 * MAXV)
         be = np.empty(3 * MAXV, dtype=np.bool_)
-        kappa[c] = fit_cell(c, alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, px,
-                            py, qx, qy, bx, by, be, r0, rp, rm, J, params)
+        kappa[c] = fit_cell(c, st, cx, cy, plic, (px, py, qx, qy, bx, by, be),
+                            (r0, rp, rm, J), params)
 
 
 @njit(cache=True)
