@@ -35,12 +35,11 @@ circular segment of each chord.
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
 
 import numpy as np
 from numba import njit, prange
 
-from hybrid.vof_fem.plic import MIXED
+from hybrid.vof_fem.plic import MIXED, Stencil
 from hybrid.vof_fem.polygon import MAXV, clipped_area
 
 #: largest ``|kappa| h`` (``h`` the square root of the cell's area)
@@ -200,25 +199,11 @@ def model_area(vx, vy, m, area, nx, ny, d, kappa, h, qx, qy, bx, by, be):
     return area - disc_area_local(qx, qy, m, -nx, -ny, -1.0 / kappa, bx, by, be)
 
 
-class Stencil(NamedTuple):
-    """What the circle fit of one cell reads: the volume fractions, the cells'
-    areas and polygons (``nvert`` vertices ``cvx, cvy``) and each owned cell's stencil,
-    ``scells[sptr[c]:sptr[c + 1]]``."""
-
-    alpha: np.ndarray
-    vol: np.ndarray
-    nvert: np.ndarray
-    cvx: np.ndarray
-    cvy: np.ndarray
-    sptr: np.ndarray
-    scells: np.ndarray
-
-
 @njit(cache=True)
 def _residuals(c, theta, d, kappa, h, frame, st, work, out):
     """``out[k] = A_k / V_k - alpha_k`` over cell ``c`` and its stencil for the circle
     ``(theta, d, kappa)`` in the PLIC ``frame = (nx0, ny0, x0, y0)``; ``st`` the
-    :class:`Stencil`, ``work = (px, py, qx, qy, bx, by, be)`` scratch. Returns the count."""
+    :class:`~hybrid.vof_fem.plic.Stencil`, ``work = (px, py, qx, qy, bx, by, be)`` scratch. Returns the count."""
     nx0, ny0, x0, y0 = frame
     px, py, qx, qy, bx, by, be = work
     sptr, scells, nvert, cvx, cvy = st.sptr, st.scells, st.nvert, st.cvx, st.cvy
@@ -260,17 +245,17 @@ def _solve3(A, g, out):
 
 
 @njit(cache=True)
-def fit_cell(c, st, cx, cy, plic, work, fit, params):
+def fit_cell(c, st, plic, work, fit, params):
     """Curvature of mixed cell ``c``: the circle fit of the module docstring;
     ``params[c] = theta, d, kappa`` of the fitted circle. ``st`` is the
-    :class:`Stencil`, ``work`` the scratch of :func:`_residuals`, ``fit = (r0, rp, rm,
+    :class:`~hybrid.vof_fem.plic.Stencil`, ``work`` the scratch of :func:`_residuals`, ``fit = (r0, rp, rm,
     J)`` the residuals and Jacobian."""
     r0, rp, rm, J = fit
     h = math.sqrt(st.vol[c])
     nx0 = plic[c, 1]
     ny0 = plic[c, 2]
-    x0 = cx[c] + plic[c, 3] * nx0
-    y0 = cy[c] + plic[c, 3] * ny0
+    x0 = st.cx[c] + plic[c, 3] * nx0
+    y0 = st.cy[c] + plic[c, 3] * ny0
     frame = (nx0, ny0, x0, y0)
     # parameters in units of h: theta, d / h, kappa h
     p = np.zeros(3)
@@ -348,7 +333,7 @@ def fit_curvatures(alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, n_ow
     """``kappa[c]`` of every owned mixed cell (0 elsewhere) and the fitted circle's
     ``params[c] = theta, d, kappa`` ((n_own, 3)); ``plic`` as
     :class:`~hybrid.vof_fem.reconstruction.Reconstruction` gives it."""
-    st = Stencil(alpha, vol, nvert, cvx, cvy, sptr, scells)
+    st = Stencil(alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells)
     nmax = 1
     for c in range(n_own):
         nmax = max(nmax, sptr[c + 1] - sptr[c] + 1)
@@ -368,7 +353,7 @@ def fit_curvatures(alpha, vol, nvert, cvx, cvy, cx, cy, plic, sptr, scells, n_ow
         bx = np.empty(3 * MAXV)
         by = np.empty(3 * MAXV)
         be = np.empty(3 * MAXV, dtype=np.bool_)
-        kappa[c] = fit_cell(c, st, cx, cy, plic, (px, py, qx, qy, bx, by, be),
+        kappa[c] = fit_cell(c, st, plic, (px, py, qx, qy, bx, by, be),
                             (r0, rp, rm, J), params)
 
 

@@ -19,10 +19,29 @@ bisection/Newton on the clipped area (derivative = chord length).
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
 from hybrid.vof_fem.polygon import MAXV, clipped_area
+
+
+class Stencil(NamedTuple):
+    """What a fit of one cell's interface to its neighbours reads (LVIRA here, the
+    circle of :mod:`hybrid.vof_fem.curvature`): the volume fractions, the cells' areas,
+    polygons (``nvert`` vertices ``cvx, cvy``) and centroids ``cx, cy``, and each owned
+    cell's stencil ``scells[sptr[c]:sptr[c + 1]]``."""
+
+    alpha: np.ndarray
+    vol: np.ndarray
+    nvert: np.ndarray
+    cvx: np.ndarray
+    cvy: np.ndarray
+    cx: np.ndarray
+    cy: np.ndarray
+    sptr: np.ndarray
+    scells: np.ndarray
 
 EMPTY, MIXED, FULL = 0, 1, 2
 
@@ -196,9 +215,12 @@ def plane_constants(alpha, vol, nvert, cvx, cvy, cx, cy, flag, n_own, nrm, s_out
 
 
 @njit(cache=True)
-def _lvira_cost(theta, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx, vy, qx,
-                qy, px, py):
-    """Squared misfit of the line of cell ``c`` with angle ``theta`` over its stencil."""
+def _lvira_cost(theta, c, st, work):
+    """Squared misfit of the line of cell ``c`` with angle ``theta`` over its stencil
+    (``st`` the :class:`Stencil`; ``work = (vx, vy, qx, qy, px, py)``: the cell's
+    vertices about its centroid, then scratch)."""
+    alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells = st
+    vx, vy, qx, qy, px, py = work
     nx = np.cos(theta)
     ny = np.sin(theta)
     m = nvert[c]
@@ -218,15 +240,13 @@ def _lvira_cost(theta, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx,
 
 
 @njit(cache=True)
-def _brent_lvira(a, b, x, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx, vy,
-                 qx, qy, px, py, xtol):
+def _brent_lvira(a, b, x, c, st, work, xtol):
     """Brent's minimisation (golden section + parabolic steps) of the LVIRA misfit of
     cell ``c`` on ``[a, b]`` from ``x``; returns (angle, misfit)."""
     gold = 0.3819660112501051
     w = x
     v = x
-    fx = _lvira_cost(x, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx, vy,
-                     qx, qy, px, py)
+    fx = _lvira_cost(x, c, st, work)
     fw = fx
     fv = fx
     d = 0.0
@@ -261,8 +281,7 @@ def _brent_lvira(a, b, x, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, 
             u = x + d
         else:
             u = x + (tol1 if d >= 0.0 else -tol1)
-        fu = _lvira_cost(u, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, vx, vy,
-                         qx, qy, px, py)
+        fu = _lvira_cost(u, c, st, work)
         if fu <= fx:
             if u >= x:
                 a = x
@@ -307,6 +326,8 @@ def lvira_normals(alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, flag, n_own
     py = np.empty(MAXV)
     vx = np.empty(cvx.shape[1])
     vy = np.empty(cvx.shape[1])
+    st = Stencil(alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells)
+    work = (vx, vy, qx, qy, px, py)
     for c in range(n_own):
         if flag[c] != MIXED:
             continue
@@ -319,8 +340,7 @@ def lvira_normals(alpha, vol, nvert, cvx, cvy, cx, cy, sptr, scells, flag, n_own
         for _ in range(5):
             a = t0 - width
             b = t0 + width
-            x, fx = _brent_lvira(a, b, t0, c, alpha, vol, nvert, cvx, cvy, cx, cy, sptr,
-                                 scells, vx, vy, qx, qy, px, py, xtol)
+            x, fx = _brent_lvira(a, b, t0, c, st, work, xtol)
             if x - a > 4.0 * xtol and b - x > 4.0 * xtol:
                 break
             t0 = x

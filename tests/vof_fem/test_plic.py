@@ -55,10 +55,11 @@ def test_youngs_and_lvira_cost_match_references():
                                    atol=1e-13)
         stencil = rec.scells[rec.sptr[c]:rec.sptr[c + 1]]
         for th in (0.1, 1.7, -2.2):
-            fast = plic._lvira_cost(th, c, alpha, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx,
-                                    fv.cy, rec.sptr, rec.scells, fv.cvx[c] - fv.cx[c],
-                                    fv.cvy[c] - fv.cy[c], np.empty(MAXV), np.empty(MAXV),
-                                    np.empty(MAXV), np.empty(MAXV))
+            st = plic.Stencil(alpha, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx, fv.cy, rec.sptr,
+                              rec.scells)
+            work = (fv.cvx[c] - fv.cx[c], fv.cvy[c] - fv.cy[c], np.empty(MAXV), np.empty(MAXV),
+                    np.empty(MAXV), np.empty(MAXV))
+            fast = plic._lvira_cost(th, c, st, work)
             ref = vref.lvira_cost_reference(th, c, alpha, fv, stencil)
             assert fast == pytest.approx(ref, rel=1e-9, abs=1e-14)
         checked += 1
