@@ -583,8 +583,8 @@ class SPHSolver:
         return {"n_particles": n, "n_cells": 0}
 
     def write_fields(self, directory: Path, index: int) -> None:
-        """All live particles as ``directory/particles_{index:05d}.vtu`` (meshio), with
-        their global ``id``; on several ranks the owned particles are gathered to rank 0
+        """All live particles as ``directory/particles_{index:05d}.vtu`` (meshio): ``u,
+        rho, p, m, fluid, kind`` and their global ``id``; on several ranks the owned particles are gathered to rank 0
         and written there in id order, one file as serially (collective)."""
         from hybrid.io.vtu import write_particles
 
@@ -592,19 +592,19 @@ class SPHSolver:
         self.refresh()
         n = P.n_own
         if self.halo is None:
-            x, u, rho, p, fluid, kind, gid = (P.x[:n], P.u[:n], P.rho[:n], P.p[:n],
-                                              P.fluid[:n], P.kind[:n], P.gid[:n])
+            x, u, rho, p, m, fluid, kind, gid = (P.x[:n], P.u[:n], P.rho[:n], P.p[:n],
+                                                 P.m[:n], P.fluid[:n], P.kind[:n], P.gid[:n])
         else:
             rows = np.column_stack([P.x[:n], P.u[:n], P.rho[:n], P.p[:n], P.fluid[:n],
-                                    P.kind[:n], P.gid[:n]])
+                                    P.kind[:n], P.gid[:n], P.m[:n]])
             rows = gather_rows(self.comm, rows, root=0)
             if rows is None:
                 return
             rows = rows[np.argsort(rows[:, 8], kind="stable")]
-            x, u, rho, p = rows[:, 0:2], rows[:, 2:4], rows[:, 4], rows[:, 5]
+            x, u, rho, p, m = rows[:, 0:2], rows[:, 2:4], rows[:, 4], rows[:, 5], rows[:, 9]
             fluid, kind, gid = (np.rint(rows[:, k]).astype(np.int64) for k in (6, 7, 8))
         write_particles(Path(directory) / f"particles_{index:05d}.vtu", x,
-                        {"u": u, "rho": rho, "p": p, "fluid": fluid.astype(np.int32),
+                        {"u": u, "rho": rho, "p": p, "m": m, "fluid": fluid.astype(np.int32),
                          "kind": kind.astype(np.int32), "id": gid.astype(np.int64)})
 
     def describe(self) -> dict[str, Any]:

@@ -168,7 +168,7 @@ def test_write_fields_gathers_one_file_in_id_order(tmp_path):
         b = meshio.read(d / "ser" / "particles_00000.vtu")
         assert np.array_equal(a.point_data["id"], np.arange(len(b.points)))
         assert np.array_equal(a.points, b.points)
-        for k in ("u", "rho", "p", "fluid", "kind"):
+        for k in ("u", "rho", "p", "m", "fluid", "kind"):
             assert np.array_equal(a.point_data[k], b.point_data[k]), k
     COMM.barrier()
 
