@@ -15,6 +15,8 @@ Usage::
 
     python workflows/kelvin_helmholtz.py --out results/kh --resolution 120 --t-end 4
     python workflows/kelvin_helmholtz.py --modes sph vof --resolution 600   # paper's dx
+    python workflows/kelvin_helmholtz.py --out results/kh240 \
+        --from-runs sph=results/runs/sph240 coupled=results/runs/coupled240  # no new run
 """
 
 from __future__ import annotations
@@ -54,6 +56,10 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--quiet", action="store_true")
     p.add_argument("--page", action="store_true",
                    help="write docs/validation/kelvin_helmholtz.md from these runs")
+    p.add_argument("--from-runs", nargs="+", default=None, metavar="MODE=DIR",
+                   help="draw the figures and the report from finished runs' results "
+                        "folders (e.g. sph=results/kh/sph) instead of running; their "
+                        "scene parameters replace the ones above")
     return p.parse_args(argv)
 
 
@@ -73,6 +79,39 @@ def run_modes(args: argparse.Namespace) -> dict[str, object]:
         s = results[mode].summary
         print(f"[kh] {mode}: {s['steps']} steps, {s['wall_s']:.1f} s, stable={s['stable']}",
               flush=True)
+    return results
+
+
+def load_runs(args: argparse.Namespace) -> dict[str, object]:
+    """``--from-runs``: each ``MODE=DIR`` read back (:func:`hybrid.io.fields.finished_run`);
+    the runs must be of the Kelvin–Helmholtz scene, of the mode named, at one resolution,
+    and ``args`` takes their parameters."""
+    from hybrid.io.fields import finished_run
+
+    results = {}
+    for spec in args.from_runs:
+        mode, sep, folder = spec.partition("=")
+        if not sep or mode not in ALL_MODES:
+            raise ConfigError(f"--from-runs {spec!r}: expected MODE=DIR with MODE one of "
+                              f"{ALL_MODES}")
+        r = finished_run(folder)
+        s = r.summary
+        if s.get("scene") != "kelvin_helmholtz" or s.get("mode") != mode:
+            raise ConfigError(f"--from-runs {spec!r}: a {s.get('scene')} run in mode "
+                              f"{s.get('mode')}, not kelvin_helmholtz in mode {mode}")
+        results[mode] = r
+    first = next(iter(results.values())).summary["params"]
+    for mode, r in results.items():
+        p = r.summary["params"]
+        for key in ("resolution", "density_ratio", "initial", "t_end"):
+            if p.get(key) != first.get(key):
+                raise ConfigError(f"--from-runs: {key} = {p.get(key)!r} in the {mode} run, "
+                                  f"{first.get(key)!r} in another")
+    args.resolution, args.density_ratio = first["resolution"], first["density_ratio"]
+    args.initial, args.t_end = first["initial"], first["t_end"]
+    if "coupled" in results:
+        cp = results["coupled"].summary["params"]
+        args.band_half_width, args.cell_over_dx = cp["band_half_width"], cp["cell_over_dx"]
     return results
 
 
@@ -101,6 +140,12 @@ def reference_for(results: dict):
 
 def _pct(v) -> str:
     return "—" if v is None else f"{100 * v:.2f} %"
+
+
+def _g(v) -> str:
+    """``v`` to 4 digits; a dash for no value (``None`` as a summary read back holds it,
+    or NaN)."""
+    return "—" if v is None or v != v else f"{v:.4g}"
 
 
 def figures_and_report(args: argparse.Namespace, results: dict) -> None:
@@ -155,8 +200,8 @@ def figures_and_report(args: argparse.Namespace, results: dict) -> None:
         s = results[mode].summary
         drift = max(s["mass"]["relative_error"].values())
         ms = [s.get(k) for k in ("M0", "M_t1", "M_t2", "M_t3", "M_t4")]
-        fmt = " | ".join("—" if v is None else f"{v:.4g}" for v in ms)
-        lines.append(f"| {mode} | {s['stable']} | {s['growth_rate']:.4g} | {fmt} | "
+        fmt = " | ".join(_g(v) for v in ms)
+        lines.append(f"| {mode} | {s['stable']} | {_g(s['growth_rate'])} | {fmt} | "
                      f"{drift:.2e} | {s['steps']} | {s['wall_s']:.1f} |")
     lines += [""]
     if ref is not None:
@@ -256,7 +301,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
     Path(args.out).mkdir(parents=True, exist_ok=True)
     try:
-        results = run_modes(args)
+        results = load_runs(args) if args.from_runs else run_modes(args)
     except ConfigError as exc:
         print(f"kelvin_helmholtz: error: {exc}", file=sys.stderr)
         return 2

@@ -110,3 +110,32 @@ def read_sample(fields: Path | str, index: int | None = None, n_fluids: int = 2)
     if xdmf.exists():
         parts.append(read_vof(xdmf, n_fluids))
     return Sample.concatenate(parts)
+
+
+class WrittenState:
+    """The last written state of a finished run, standing in for its solver where only
+    ``t`` and ``sample()`` are read (figures)."""
+
+    def __init__(self, folder: Path, t: float, n_fluids: int) -> None:
+        self.folder, self.t, self.n_fluids = folder, t, n_fluids
+
+    def sample(self) -> Sample:
+        return read_sample(self.folder / "fields", None, self.n_fluids)
+
+
+def finished_run(folder: Path | str):
+    """A finished run's :class:`hybrid.run.Result` from its results folder: the summary,
+    the series and, as ``solver``, its last written state (:class:`WrittenState`)."""
+    import json
+
+    from hybrid.io.series import read_series
+    from hybrid.run import Result
+
+    folder = Path(folder)
+    for name in ("summary.json", "series.csv"):
+        if not (folder / name).exists():
+            raise ConfigError(f"{folder}: no {name} (not a finished run's results folder)")
+    summary = json.loads((folder / "summary.json").read_text())
+    n_fluids = len(summary["mass"]["final"])
+    return Result(summary=summary, series=read_series(folder / "series.csv"), out=folder,
+                  solver=WrittenState(folder, float(summary["t_end"]), n_fluids))

@@ -31,6 +31,28 @@ def test_kelvin_helmholtz_smoke(tmp_path):
     assert rows[0] == ["t", "M_sph"] and len(rows) > 2
 
 
+def test_kelvin_helmholtz_figures_from_finished_runs(tmp_path):
+    """``--from-runs``: the figures and report of runs made earlier, with the same
+    numbers as when they ran; runs that do not belong together are refused."""
+    kh = load("kelvin_helmholtz")
+    live = tmp_path / "live"
+    assert kh.main(["--out", str(live), "--modes", "sph", "vof", "--resolution", "15",
+                    "--t-end", "0.1", "--quiet", "--cell-over-dx", "1"]) == 0
+    again = tmp_path / "again"
+    assert kh.main(["--out", str(again), "--from-runs", f"sph={live / 'sph'}",
+                    f"vof={live / 'vof'}"]) == 0
+    assert (again / "M.csv").read_text() == (live / "M.csv").read_text()
+    assert (again / "report.md").read_text() == (live / "report.md").read_text()
+    assert (again / "fig2_fluid_distribution.png").stat().st_size > 0
+    other = tmp_path / "other"
+    assert kh.main(["--out", str(other), "--modes", "vof", "--resolution", "30", "--t-end",
+                    "0.05", "--quiet", "--cell-over-dx", "1"]) == 0
+    assert kh.main(["--out", str(tmp_path / "x"), "--from-runs", f"sph={live / 'sph'}",
+                    f"vof={other / 'vof'}"]) == 2          # different resolutions
+    assert kh.main(["--out", str(tmp_path / "x"), "--from-runs",
+                    f"coupled={live / 'sph'}"]) == 2       # not a coupled run
+
+
 def test_kh_band_smoke(tmp_path):
     """One SPH-only and two coupled runs with different bands: figure, table, and the
     wider band holding more particles."""
