@@ -134,12 +134,12 @@ def _pairs_within_H(s: Any) -> float:
 
 
 def _rates_args(s: Any) -> tuple:
+    from hybrid.sph.state import Rates
+
     P, nl, it = s.particles, s.nl, s.integrator
-    return (P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start, nl.end, nl.nbr,
-            nl.box,
-            s.H2, s.inv_H, s.kernel.f_scale, s.mu_f, s.diff_f,
+    return (P.n, P.arrays(), nl.pairs(), s.H2, s.inv_H, s.kernel.f_scale, s.mu_f, s.diff_f,
             s.epsilon * s.kernel.h_sigma**2 / 1e-4, s.eps_rif, 1.0, s.gx, s.gy,
-            it.drho, it.du, it.ds)
+            Rates(it.drho, it.du, it.ds))
 
 
 def _rates_time(s: Any, rates: Any, repeat: int) -> float:

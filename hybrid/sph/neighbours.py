@@ -19,6 +19,8 @@ with ``L = inf`` on non-periodic axes.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit, prange
 
@@ -95,6 +97,17 @@ def max_displacement(x, xref, n, box):
         dy = min_image(x[i, 1] - xref[i, 1], ly, hy)
         m = max(m, dx * dx + dy * dy)
     return np.sqrt(m)
+
+
+class Pairs(NamedTuple):
+    """A neighbour list as the pair loops read it: the neighbours of row ``i`` are
+    ``nbr[start[i]:end[i]]``; ``box`` holds the period per axis (``inf`` when not
+    periodic) for the minimum image."""
+
+    start: np.ndarray
+    end: np.ndarray
+    nbr: np.ndarray
+    box: np.ndarray
 
 
 class NeighbourList:
@@ -194,6 +207,11 @@ class NeighbourList:
             self.build(x, kind, n)
             return True
         return False
+
+    def pairs(self) -> Pairs:
+        """The list's current arrays as one :class:`Pairs` (make it afresh after a build:
+        the arrays may be reallocated)."""
+        return Pairs(self.start, self.end, self.nbr, self.box)
 
     def neighbours(self, i: int) -> np.ndarray:
         """Listed neighbours of particle ``i`` (within ``H + skin``)."""

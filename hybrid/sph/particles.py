@@ -28,6 +28,8 @@ Callers that change ``x``, ``kind`` or ``n`` must call the solver's
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 FLUID = np.int32(0)
@@ -43,6 +45,20 @@ VECTORS = ("x", "u")
 INTS = ("fluid", "kind")
 #: per-particle int64 arrays of shape (capacity,)
 IDS = ("gid",)
+
+
+class ParticleArrays(NamedTuple):
+    """The per-particle arrays the compiled pair loops read, by name (the arrays of a
+    :class:`Particles`, shared; make it afresh after :meth:`Particles.reserve`)."""
+
+    x: np.ndarray
+    u: np.ndarray
+    rho: np.ndarray
+    p: np.ndarray
+    V: np.ndarray
+    m: np.ndarray
+    fluid: np.ndarray
+    kind: np.ndarray
 
 
 class Particles:
@@ -74,6 +90,11 @@ class Particles:
         for name in IDS:
             setattr(self, name, np.zeros(0, dtype=np.int64))
         self.reserve(capacity)
+
+    def arrays(self) -> ParticleArrays:
+        """The current arrays as one :class:`ParticleArrays`."""
+        return ParticleArrays(self.x, self.u, self.rho, self.p, self.V, self.m, self.fluid,
+                              self.kind)
 
     @property
     def n_own(self) -> int:

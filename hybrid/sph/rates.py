@@ -90,13 +90,14 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
 
     Signature::
 
-        rates(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, inv_H, f_scale,
-              mu_f, diff_f, shift_coef, eps_rif, shift_umax, gx, gy,
-              drho, du, ds)
+        rates(n, parts, pairs, H2, inv_H, f_scale, mu_f, diff_f, shift_coef, eps_rif,
+              shift_umax, gx, gy, out)
 
-    ``mu_f`` and ``diff_f`` (``delta h_sigma c``) are per-fluid arrays. Outputs
-    ``drho``, ``du``, ``ds`` (shifting velocity) are written for fluid particles and set
-    to zero for every other kind.
+    ``parts`` is the :class:`~hybrid.sph.particles.ParticleArrays`, ``pairs`` the
+    :class:`~hybrid.sph.neighbours.Pairs`; ``mu_f`` and ``diff_f`` (``delta h_sigma c``)
+    are per-fluid arrays. The outputs ``out`` (:class:`~hybrid.sph.state.Rates`:
+    ``drho``, ``du``, ``ds`` the shifting velocity) are written for fluid particles and
+    set to zero for every other kind.
     """
     if terms in _CACHE:
         return _CACHE[terms]
@@ -109,8 +110,26 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
     fk = f_shape
 
     @njit(parallel=True, fastmath=FASTMATH)
-    def rates(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, inv_H, f_scale,
-              mu_f, diff_f, shift_coef, eps_rif, shift_umax, gx, gy, drho, du, ds):
+    def rates(n, parts, pairs, H2, inv_H, f_scale, mu_f, diff_f, shift_coef, eps_rif,
+              shift_umax, gx, gy, out):
+        # one field per statement: in a parallel kernel Numba 0.56 drops the prange
+        # writes into arrays bound by a tuple assignment (``a, b = t`` or
+        # ``a, b = t.a, t.b``; docs/method/README.md)
+        x = parts.x
+        u = parts.u
+        rho = parts.rho
+        p = parts.p
+        V = parts.V
+        m = parts.m
+        fluid = parts.fluid
+        kind = parts.kind
+        start = pairs.start
+        end = pairs.end
+        nbr = pairs.nbr
+        box = pairs.box
+        drho = out.drho
+        du = out.du
+        ds = out.ds
         lx = box[0]
         ly = box[1]
         hx = 0.5 * lx

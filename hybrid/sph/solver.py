@@ -38,7 +38,7 @@ from hybrid.sph.neighbours import NeighbourList, max_displacement
 from hybrid.sph.particles import DEACTIVATED, FLUID, GHOST, KIND_NAMES, Particles
 from hybrid.sph.rates import TermSet
 from hybrid.sph.shifting import SHIFT_CAP
-from hybrid.sph.state import check, eos_pass, eos_pass_kind, max_speed_terms
+from hybrid.sph.state import Rates, check, eos_pass, eos_pass_kind, max_speed_terms
 from hybrid.sph.walls import wall_states
 
 _QUANTITY = {1: "position", 2: "velocity", 3: "density", 4: "density ratio rho/rho0"}
@@ -183,9 +183,9 @@ class SPHSolver:
         t2 = _time.perf_counter()
         if self.has_walls:
             nl = self.nl
-            wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
-                        nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
-                        self.kernel.w, self.gx, self.gy, self.eos, self.dx**2)
+            wall_states(P.n, P.arrays(), nl.pairs(), self.H2, self.inv_H,
+                        self.kernel.w_scale, self.kernel.w, self.gx, self.gy, self.eos,
+                        self.dx**2)
         t3 = _time.perf_counter()
         tm = self.timers
         tm["neighbours"] += t1 - t0
@@ -208,15 +208,14 @@ class SPHSolver:
             nl.build(P.x, P.kind, P.n)
         t1 = _time.perf_counter()
         if self.has_walls:
-            wall_states(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
-                        nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
-                        self.kernel.w, self.gx, self.gy, self.eos, self.dx**2)
+            wall_states(P.n, P.arrays(), nl.pairs(), self.H2, self.inv_H,
+                        self.kernel.w_scale, self.kernel.w, self.gx, self.gy, self.eos,
+                        self.dx**2)
         t2 = _time.perf_counter()
         with parallel_chunksize(RATES_CHUNK):
-            self.rates(P.n, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
-                       nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale,
+            self.rates(P.n, P.arrays(), nl.pairs(), self.H2, self.inv_H, self.kernel.f_scale,
                        self.mu_f, self.diff_f, self.shift_coef(dt), self.eps_rif,
-                       SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
+                       SHIFT_CAP * self.dx / dt, self.gx, self.gy, Rates(drho, du, ds))
         t3 = _time.perf_counter()
         tm = self.timers
         tm["neighbours"] += t1 - t0
@@ -317,8 +316,7 @@ class SPHSolver:
         P = self.particles
         nl = self.nl
         t0 = _time.perf_counter()
-        wall_states(P.n_own, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
-                    nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.w_scale,
+        wall_states(P.n_own, P.arrays(), nl.pairs(), self.H2, self.inv_H, self.kernel.w_scale,
                     self.kernel.w, self.gx, self.gy, self.eos, self.dx**2)
         self.timers["walls"] += _time.perf_counter() - t0
         self._halo_update()
@@ -369,10 +367,10 @@ class SPHSolver:
         self._walls_distributed()
         t0 = _time.perf_counter()
         with parallel_chunksize(RATES_CHUNK):
-            self.rates(P.n_own, P.x, P.u, P.rho, P.p, P.V, P.m, P.fluid, P.kind, nl.start,
-                       nl.end, nl.nbr, nl.box, self.H2, self.inv_H, self.kernel.f_scale,
-                       self.mu_f, self.diff_f, self.shift_coef(dt),
-                       self.eps_rif, SHIFT_CAP * self.dx / dt, self.gx, self.gy, drho, du, ds)
+            self.rates(P.n_own, P.arrays(), nl.pairs(), self.H2, self.inv_H,
+                       self.kernel.f_scale, self.mu_f, self.diff_f, self.shift_coef(dt),
+                       self.eps_rif, SHIFT_CAP * self.dx / dt, self.gx, self.gy,
+                       Rates(drho, du, ds))
         t1 = _time.perf_counter()
         self.timers["rates"] += t1 - t0
         st = self.surface_tension

@@ -96,8 +96,12 @@ def predict(n, kind, fluid, dt, y0, k1, x, u, rho, m, p, V, lo, period, xref, bo
     ``inf`` for non-periodic axes (minimum image). Returns the largest squared
     displacement from ``xref`` and the number of bad particles.
     """
-    x0, u0, rho0 = y0.x, y0.u, y0.rho
-    du, drho, ds = k1.du, k1.drho, k1.ds
+    x0 = y0.x
+    u0 = y0.u
+    rho0 = y0.rho
+    du = k1.du
+    drho = k1.drho
+    ds = k1.ds
     d2 = 0.0
     bad = 0
     for i in prange(n):
@@ -125,9 +129,15 @@ def correct(n, kind, fluid, dt, y0, k1, k2, x, u, rho, m, p, V, lo, period, xref
     c_i + |u_i + du_i|, max |du_i/dt|)`` for the neighbour list, the check and the
     next step's limits.
     """
-    x0, u0, rho0 = y0.x, y0.u, y0.rho
-    du1, drho1, ds1 = k1.du, k1.drho, k1.ds
-    du, drho, ds = k2.du, k2.drho, k2.ds
+    x0 = y0.x
+    u0 = y0.u
+    rho0 = y0.rho
+    du1 = k1.du
+    drho1 = k1.drho
+    ds1 = k1.ds
+    du = k2.du
+    drho = k2.drho
+    ds = k2.ds
     h = 0.5 * dt
     d2 = 0.0
     bad = 0

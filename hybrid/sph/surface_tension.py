@@ -128,10 +128,13 @@ def make_surface_tension(name: str, f_shape: Callable,
 
     Signatures::
 
-        colour_normals(n, x, rho, V, fluid, kind, start, end, nbr, box, H2, inv_H,
-                       f_scale, colour_f, thresh2, grad_c, n_hat, ok)
-        curvature_force(n, x, V, kind, start, end, nbr, box, H2, inv_H, f_scale, rho,
-                        sigma, grad_c, n_hat, ok, kappa, du)
+        colour_normals(n, parts, pairs, H2, inv_H, f_scale, colour_f, thresh2, grad_c,
+                       n_hat, ok)
+        curvature_force(n, parts, pairs, H2, inv_H, f_scale, sigma, grad_c, n_hat, ok,
+                        kappa, du)
+
+    (``parts`` the :class:`~hybrid.sph.particles.ParticleArrays`, ``pairs`` the
+    :class:`~hybrid.sph.neighbours.Pairs`.)
 
     Rows ``[0, n)`` are written (``n_hat``, ``ok``, ``grad_c`` zero for every kind but
     ``FLUID``; ``kappa`` zero where ``ok = 0``); ``du`` is incremented for fluid rows
@@ -146,8 +149,17 @@ def make_surface_tension(name: str, f_shape: Callable,
     CORR = curvature == "corrected"
 
     @njit(parallel=True, fastmath=FASTMATH)
-    def colour_normals(n, x, rho, V, fluid, kind, start, end, nbr, box, H2, inv_H, f_scale,
-                       colour_f, thresh2, grad_c, n_hat, ok):
+    def colour_normals(n, parts, pairs, H2, inv_H, f_scale, colour_f, thresh2, grad_c, n_hat,
+                       ok):
+        x = parts.x
+        rho = parts.rho
+        V = parts.V
+        fluid = parts.fluid
+        kind = parts.kind
+        start = pairs.start
+        end = pairs.end
+        nbr = pairs.nbr
+        box = pairs.box
         lx = box[0]
         ly = box[1]
         hx = 0.5 * lx
@@ -197,8 +209,16 @@ def make_surface_tension(name: str, f_shape: Callable,
                 ok[i] = 1.0
 
     @njit(parallel=True, fastmath=FASTMATH)
-    def curvature_force(n, x, V, kind, start, end, nbr, box, H2, inv_H, f_scale, rho, sigma,
-                        grad_c, n_hat, ok, kappa, du):
+    def curvature_force(n, parts, pairs, H2, inv_H, f_scale, sigma, grad_c, n_hat, ok, kappa,
+                        du):
+        x = parts.x
+        V = parts.V
+        kind = parts.kind
+        rho = parts.rho
+        start = pairs.start
+        end = pairs.end
+        nbr = pairs.nbr
+        box = pairs.box
         lx = box[0]
         ly = box[1]
         hx = 0.5 * lx
@@ -301,14 +321,12 @@ class SurfaceTension:
         """Pass 1 over rows ``[0, rows)``."""
         self.resize(P.capacity)
         k = self.kernel
-        self.normals(rows, P.x, P.rho, P.V, P.fluid, P.kind, nl.start, nl.end, nl.nbr,
-                     nl.box, k.H**2, 1.0 / k.H, k.f_scale, self.colour_f, self.thresh2,
-                     self.grad_c, self.n_hat, self.ok)
+        self.normals(rows, P.arrays(), nl.pairs(), k.H**2, 1.0 / k.H, k.f_scale, self.colour_f,
+                     self.thresh2, self.grad_c, self.n_hat, self.ok)
 
     def add_force(self, P, nl, rows: int, du: np.ndarray) -> None:
         """Pass 2 over rows ``[0, rows)``: curvature, and the acceleration added to
         ``du``. The normals of every neighbour (halo rows included) must be current."""
         k = self.kernel
-        self.force(rows, P.x, P.V, P.kind, nl.start, nl.end, nl.nbr, nl.box, k.H**2,
-                   1.0 / k.H, k.f_scale, P.rho, self.sigma, self.grad_c, self.n_hat,
-                   self.ok, self.kappa, du)
+        self.force(rows, P.arrays(), nl.pairs(), k.H**2, 1.0 / k.H, k.f_scale, self.sigma,
+                   self.grad_c, self.n_hat, self.ok, self.kappa, du)

@@ -50,15 +50,30 @@ def make_walls(domain_lo, domain_hi, periodic, dx: float, H: float) -> np.ndarra
 
 
 @njit(cache=True, parallel=True)
-def wall_states(n, x, u, rho, p, V, m, fluid, kind, start, end, nbr, box, H2, inv_H, w_scale,
-                w_shape, gx, gy, eos, vol):
-    """Adami extrapolation for every wall particle (gather over fluid neighbours).
+def wall_states(n, parts, pairs, H2, inv_H, w_scale, w_shape, gx, gy, eos, vol):
+    """Adami extrapolation for every wall particle (gather over fluid neighbours):
+    ``parts`` the :class:`~hybrid.sph.particles.ParticleArrays` (the walls' ``u, rho,
+    p, V`` written), ``pairs`` the :class:`~hybrid.sph.neighbours.Pairs`, ``eos`` the
+    :class:`~hybrid.eos.EosTable`.
 
     The wall particle's volume stays the lattice volume ``vol = dx^d`` (Adami et al.
     use the wall particles' number density); only its density and pressure follow the
     fluid. A volume ``m_w/rho_w`` would make the compressed wall look less dense than
     the fluid and the shifting would pull particles into it.
     """
+    # one field per statement (hybrid.sph.rates: no tuple assignment in a parallel kernel)
+    x = parts.x
+    u = parts.u
+    rho = parts.rho
+    p = parts.p
+    V = parts.V
+    m = parts.m
+    fluid = parts.fluid
+    kind = parts.kind
+    start = pairs.start
+    end = pairs.end
+    nbr = pairs.nbr
+    box = pairs.box
     lx = box[0]
     ly = box[1]
     hx = 0.5 * lx
