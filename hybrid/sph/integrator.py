@@ -91,22 +91,25 @@ class Heun:
         self.P.u[:n] = self.u0[:n]
         self.P.rho[:n] = self.rho0[:n]
 
+    def _start(self) -> StepStart:
+        return StepStart(self.x0, self.u0, self.rho0)
+
+    def _rates1(self) -> Rates:
+        return Rates(self.drho1, self.du1, self.ds1)
+
     def step(self, dt: float) -> None:
         """One full step of size ``dt`` (state checked by the caller via ``bad``)."""
         P = self.P
         nl = self.nl
         self.save()
         self.evaluate(dt, self.drho1, self.du1, self.ds1, self.moved2)
-        # owned particles only (on several ranks the halo follows its owners); read after
-        # each evaluation, which may have migrated particles
-        n = P.n_own
-        y0 = StepStart(self.x0, self.u0, self.rho0)
-        k1 = Rates(self.drho1, self.du1, self.ds1)
-        d2, bad = predict(n, P.kind, P.fluid, dt, y0, k1, P.x, P.u, P.rho, P.m, P.p, P.V,
-                          self.lo, self.period, nl.xref, nl.box, self.eos, self.band)
+        # owned particles only (on several ranks the halo follows its owners); the arrays
+        # are read after each evaluation, which may have migrated particles (and grown
+        # every buffer): the named tuples are made afresh for each stage
+        d2, bad = predict(P.n_own, dt, self._start(), self._rates1(), P.arrays(), self.lo,
+                          self.period, nl.xref, nl.box, self.eos, self.band)
         self.evaluate(dt, self.drho, self.du, self.ds, d2)
-        n = P.n_own
-        d2, bad2, vmax, amax = correct(
-            n, P.kind, P.fluid, dt, y0, k1, Rates(self.drho, self.du, self.ds), P.x, P.u,
-            P.rho, P.m, P.p, P.V, self.lo, self.period, nl.xref, nl.box, self.eos, self.band)
+        d2, bad2, vmax, amax = correct(P.n_own, dt, self._start(), self._rates1(),
+                                       Rates(self.drho, self.du, self.ds), P.arrays(), self.lo,
+                                       self.period, nl.xref, nl.box, self.eos, self.band)
         self.moved2, self.bad, self.vmax, self.amax = d2, bad2, vmax, amax

@@ -85,17 +85,25 @@ def _finish(i, x, u, rho, m, p, V, fluid, xref, box, eos, band):
 
 
 @njit(cache=True, parallel=True)
-def predict(n, kind, fluid, dt, y0, k1, x, u, rho, m, p, V, lo, period, xref, box, eos,
-            band):
+def predict(n, dt, y0, k1, parts, lo, period, xref, box, eos, band):
     """Stage 1 (Euler predictor) ``y* = y0 + dt f(y0)``, positions moving with ``u + du``,
     then EOS and volume of the new state.
 
-    ``y0`` is a :class:`StepStart`, ``k1`` the :class:`Rates` ``f(y0)``, ``eos`` an
+    ``y0`` is a :class:`StepStart`, ``k1`` the :class:`Rates` ``f(y0)``, ``parts`` the
+    :class:`~hybrid.sph.particles.ParticleArrays` written (``x, u, rho, p, V``), ``eos`` an
     :class:`~hybrid.eos.EosTable`, ``band`` the allowed ``(lo, hi)`` of ``rho/rho0``.
     ``period`` holds the period per axis (0: not periodic), ``box`` the same with
     ``inf`` for non-periodic axes (minimum image). Returns the largest squared
     displacement from ``xref`` and the number of bad particles.
     """
+    kind = parts.kind
+    fluid = parts.fluid
+    x = parts.x
+    u = parts.u
+    rho = parts.rho
+    m = parts.m
+    p = parts.p
+    V = parts.V
     x0 = y0.x
     u0 = y0.u
     rho0 = y0.rho
@@ -119,8 +127,7 @@ def predict(n, kind, fluid, dt, y0, k1, x, u, rho, m, p, V, lo, period, xref, bo
 
 
 @njit(cache=True, parallel=True)
-def correct(n, kind, fluid, dt, y0, k1, k2, x, u, rho, m, p, V, lo, period, xref, box, eos,
-            band):
+def correct(n, dt, y0, k1, k2, parts, lo, period, xref, box, eos, band):
     """Stage 2 (Heun / SSP-RK2) ``y = y0 + dt/2 (f(y0) + f(y*))``, then EOS and volume;
     ``k1 = f(y0)``, ``k2 = f(y*)`` (:class:`Rates`), the rest as in :func:`predict`.
 
@@ -129,6 +136,14 @@ def correct(n, kind, fluid, dt, y0, k1, k2, x, u, rho, m, p, V, lo, period, xref
     c_i + |u_i + du_i|, max |du_i/dt|)`` for the neighbour list, the check and the
     next step's limits.
     """
+    kind = parts.kind
+    fluid = parts.fluid
+    x = parts.x
+    u = parts.u
+    rho = parts.rho
+    m = parts.m
+    p = parts.p
+    V = parts.V
     x0 = y0.x
     u0 = y0.u
     rho0 = y0.rho
