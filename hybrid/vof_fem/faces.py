@@ -28,7 +28,7 @@ The design decisions and their measured reasons: ``docs/method/vof.md``.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Mapping, NamedTuple
 
 import numpy as np
 from mpi4py import MPI
@@ -37,6 +37,18 @@ from hybrid.errors import ConfigError
 from hybrid.vof_fem.halo import Halo
 
 MAXNV = 4
+
+
+class BoundaryFaces(NamedTuple):
+    """The boundary faces as the compiled boundary loops read them: each face's owned
+    cell ``bc``, length ``blen``, outward normal ``bnx, bny`` and centroid distance
+    ``bdelta`` (the :class:`FVMesh` arrays, shared)."""
+
+    bc: np.ndarray
+    blen: np.ndarray
+    bnx: np.ndarray
+    bny: np.ndarray
+    bdelta: np.ndarray
 
 
 @dataclass
@@ -90,6 +102,10 @@ class FVMesh:
     cand: np.ndarray
     halo: Halo
     groups: dict[str, int] = field(default_factory=dict)
+
+    def boundary(self) -> BoundaryFaces:
+        """The boundary-face arrays as one :class:`BoundaryFaces`."""
+        return BoundaryFaces(self.bc, self.blen, self.bnx, self.bny, self.bdelta)
 
     def boundary_faces(self, name: str) -> np.ndarray:
         """Indices (into the boundary-face arrays) of the faces tagged ``name``."""

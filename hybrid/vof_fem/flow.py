@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from hybrid import eos
+from hybrid.eos import EosTable
 from hybrid.vof_fem import advection as adv
 from hybrid.vof_fem import curvature as cu
 from hybrid.vof_fem import flow_kernels as fk
@@ -171,6 +172,7 @@ class Flow:
         #: EOS constants per fluid, for the fused kernels
         self._eos_k = tuple(np.array([float(getattr(f, a)) for f in self.fluids])
                             for a in ("rho0", "c", "gamma"))
+        self._eos_table = EosTable(*self._eos_k, self.pb)
         #: densities at which an absent phase adds nothing to the compressibility
         self._zero_term = pr.zero_term_range(*self._eos_k)
         self._g = np.zeros((nk, nf))
@@ -335,8 +337,8 @@ class Flow:
         if mu_f is not None:
             if bmu is None:
                 bmu = self._mu()[fv.bc] if len(fv.bc) else np.zeros(0)
-            mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n, fv.bc,
-                         bmu, fv.blen, fv.bdelta, buv, bd.viscous, H)
+            mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n,
+                         (fv.bc, bmu, fv.blen, fv.bdelta, buv, bd.viscous), H)
             if self._transpose:
                 mo.viscosity_transpose(self._grad, mu_f, rho, fv.fo, fv.fn, fv.fw, fv.fnx,
                                        fv.fny, fv.flen, fv.vol, n, H)
@@ -374,9 +376,8 @@ class Flow:
         # boundary faces
         nb = len(fv.bc)
         bphis, bcoef, dirp = np.empty(nb), np.empty(nb), np.empty(nb, dtype=np.bool_)
-        pr.predicted_boundary(bd.kind, DIRICHLET, bd.has_p, bd.has_u, bd.u, ut, fv.bc, fv.blen,
-                              fv.bnx, fv.bny, self.bgn, self.rho, fv.bdelta, dt, bphis, bcoef,
-                              dirp)
+        pr.predicted_boundary(bd.kind, DIRICHLET, bd.has_p, bd.has_u, bd.u, ut, fv.boundary(),
+                              self.bgn, self.rho, dt, bphis, bcoef, dirp)
         if self.open.transmissive:
             self.open.transmit(dt, ut, self.rho, bcoef)
         mo.pressure_convection(self.p, self.phi, fv.fo, fv.fn, n, fv.vol, self._pconv)
@@ -404,9 +405,8 @@ class Flow:
         pr.corrected_fluxes(self.p, self._rho_f, fv.fo, fv.fn, fv.fdelta, body, self._phis,
                             fv.flen, dt, self._af, self.phi)
         bacc = np.empty(nb)
-        pr.corrected_boundary(bd.kind, DIRICHLET, dirp, ut, fv.bc, fv.blen, fv.bnx, fv.bny,
-                              self.bgn, bd.p, self.p, self.rho, fv.bdelta, dt, bphis, bacc,
-                              self.bphi)
+        pr.corrected_boundary(bd.kind, DIRICHLET, dirp, ut, fv.boundary(), self.bgn, bd.p,
+                              self.p, self.rho, dt, bphis, bacc, self.bphi)
         mo.reconstruct(self._af, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
                        fv.blen, bacc, self.r_minv, n, self.acc)
         unew = ut
@@ -495,7 +495,7 @@ class Flow:
         given = self.has_bmass
         out = fk.boundary_masses(self.bphi, dt, fv.bc, S.alpha, bd.alpha, self.p, bd.p,
                                  bd.has_p, given, self.bmass, len(self.fluids) == 2,
-                                 *self._eos_k, self.pb, self.mk,
+                                 self._eos_table, self.mk,
                                  np.empty((nb, len(self.fluids))))
         if given.all():
             self.outflow_given += out.sum(axis=0)

@@ -141,15 +141,16 @@ def alpha_ok(a, n, tol):
 
 
 @njit(cache=True)
-def boundary_masses(bphi, dt, bc, alpha, b_alpha, p, b_p, b_has_p, given, b_mass, two,
-                    rho0, c, gamma, pb, mk, out):
+def boundary_masses(bphi, dt, bc, alpha, b_alpha, p, b_p, b_has_p, given, b_mass, two, eos,
+                    mk, out):
     r"""Mass per phase through the boundary faces in one step (outward positive),
     ``out[j, k]``, subtracted from the cells' phase masses ``mk[k]`` in face order:
 
     .. math:: \Delta m_{j,k} = \alpha_{k,j}\, \rho_k(p_j)\, \Phi_j\, \delta t
 
     with inflow (``Phi < 0``) taking the face's ``alpha`` and, where ``b_has_p``, its
-    ``p``; outflow the cell's (``rho_k`` by :func:`hybrid.eos.density`). Faces with
+    ``p``; outflow the cell's (``rho_k`` by :func:`hybrid.eos.density` with the
+    :class:`~hybrid.eos.EosTable` ``eos``). Faces with
     ``given[j]`` take ``b_mass[j]`` instead."""
     K = mk.shape[0]
     for j in range(bc.shape[0]):
@@ -166,7 +167,7 @@ def boundary_masses(bphi, dt, bc, alpha, b_alpha, p, b_p, b_has_p, given, b_mass
                     fr = a if k == 0 else 1.0 - a
                 else:
                     fr = 1.0
-                out[j, k] = fr * density(pj, rho0[k], c[k], gamma[k], pb) * bv
+                out[j, k] = fr * density(pj, eos.rho0[k], eos.c[k], eos.gamma[k], eos.p_b) * bv
     for k in range(K):
         for j in range(bc.shape[0]):
             mk[k, bc[j]] -= out[j, k]

@@ -133,12 +133,14 @@ def convection(u, grad, phi, fo, fn, fmx, fmy, cx, cy, vol, n_own, bc, bphi, bu,
 
 
 @njit(cache=True)
-def viscosity(u, mu_f, rho, fo, fn, flen, fdelta, vol, n_own, bc, bmu, blen, bdelta, bu,
-              bvisc, out):
+def viscosity(u, mu_f, rho, fo, fn, flen, fdelta, vol, n_own, bnd, out):
     """``out[c] += (1/(rho V)) sum_f mu_f L (u_N - u_P)/delta`` (adds to ``out``).
 
-    Boundary faces with ``bvisc[j]`` take the wall/Dirichlet velocity ``bu[j]``.
+    ``bnd = (bc, bmu, blen, bdelta, bu, bvisc)``, the boundary faces' cells, viscosities,
+    lengths, distances, velocities and flags: the faces with ``bvisc[j]`` take the
+    wall/Dirichlet velocity ``bu[j]``.
     """
+    bc, bmu, blen, bdelta, bu, bvisc = bnd
     for f in range(fo.shape[0]):  # both components per face, each sum in face order
         o = fo[f]
         q = fn[f]

@@ -60,12 +60,14 @@ def face_coefficients(fo, fn, flen, fdelta, rho_f, dt, out):
 
 
 @njit(cache=True)
-def predicted_boundary(kind, dirichlet, has_p, has_u, b_u, ut, bc, blen, bnx, bny, bgn, rho,
-                       bdelta, dt, bphis, bcoef, dirp):
+def predicted_boundary(kind, dirichlet, has_p, has_u, b_u, ut, faces, bgn, rho, dt, bphis,
+                       bcoef, dirp):
     r"""Boundary faces of the pressure equation. Dirichlet faces: the predicted flux
     ``L n . u_b`` (the face's ``u`` where given, else the cell's); with a pressure,
     plus ``dt L g.e`` and the coefficient ``dt L / (rho_P delta_b)`` (``dirp``);
-    walls: nothing."""
+    walls: nothing. ``faces`` is the mesh's
+    :class:`~hybrid.vof_fem.faces.BoundaryFaces`."""
+    bc, blen, bnx, bny, bdelta = faces
     for j in range(bc.shape[0]):
         c = bc[j]
         dirich = kind[j] == dirichlet
@@ -185,12 +187,13 @@ def corrected_fluxes(p, rho_f, fo, fn, fdelta, gn, phis, flen, dt, af, phi):
 
 
 @njit(cache=True)
-def corrected_boundary(kind, dirichlet, dirp, ut, bc, blen, bnx, bny, bgn, b_p, p, rho, bdelta,
-                       dt, bphis, bacc, bphi):
+def corrected_boundary(kind, dirichlet, dirp, ut, faces, bgn, b_p, p, rho, dt, bphis, bacc,
+                       bphi):
     r"""Boundary accelerations and corrected fluxes: walls stop the normal flux
     (``a = -n . u~ / dt``, no flux); Dirichlet faces with a pressure take
     ``a = g.e - (p_b - p_P) / (rho_P delta_b)`` and the flux ``Phi~ + dt L (a - g.e)``;
-    those without keep the predicted flux."""
+    those without keep the predicted flux. ``faces`` as in :func:`predicted_boundary`."""
+    bc, blen, bnx, bny, bdelta = faces
     for j in range(bc.shape[0]):
         c = bc[j]
         bacc[j] = 0.0

@@ -3,6 +3,7 @@
 import numpy as np
 
 from hybrid import eos
+from hybrid.eos import EosTable
 from hybrid.vof_fem import flow_kernels as fk
 
 
@@ -110,7 +111,7 @@ def test_boundary_masses_equal_numpy():
         mk = rng.uniform(1, 2, (nk, n_ext))
         mk_ref = mk.copy()
         out = fk.boundary_masses(bphi, 0.01, bc, alpha, b_alpha, p, b_p, b_has_p, given,
-                                 b_mass, nk == 2, *const, 3.0, mk, np.empty((nb, nk)))
+                                 b_mass, nk == 2, EosTable(*const, 3.0), mk, np.empty((nb, nk)))
         ref = _boundary_reference(bphi, 0.01, bc, alpha, b_alpha, p, b_p, b_has_p, given,
                                   b_mass, fluids, 3.0, mk_ref)
         assert np.array_equal(out, ref)

@@ -7,6 +7,7 @@ from mpi4py import MPI
 from hybrid import eos
 from hybrid.vof_fem import momentum as mo
 from hybrid.vof_fem import pressure as pr
+from hybrid.vof_fem.faces import BoundaryFaces
 from vof_meshes import kh_solver
 
 
@@ -120,11 +121,12 @@ def test_boundary_fluxes_equal_numpy():
         bphi[dirp] = bphis[dirp] + dt * blen[dirp] * (bacc[dirp] - bgn[dirp])
         # kernels
         o_bphis, o_bcoef, o_dirp = np.empty(nb), np.empty(nb), np.empty(nb, dtype=np.bool_)
-        pr.predicted_boundary(kind, D, q["has_p"], q["has_u"], q["b_u"], ut, bc, blen, bnx, bny,
-                              bgn, rho, bdelta, dt, o_bphis, o_bcoef, o_dirp)
+        faces = BoundaryFaces(bc, blen, bnx, bny, bdelta)
+        pr.predicted_boundary(kind, D, q["has_p"], q["has_u"], q["b_u"], ut, faces, bgn, rho, dt,
+                              o_bphis, o_bcoef, o_dirp)
         o_bacc, o_bphi = np.empty(nb), np.full(nb, np.nan)
-        pr.corrected_boundary(kind, D, o_dirp, ut, bc, blen, bnx, bny, bgn, q["b_p"], q["p"],
-                              rho, bdelta, dt, o_bphis, o_bacc, o_bphi)
+        pr.corrected_boundary(kind, D, o_dirp, ut, faces, bgn, q["b_p"], q["p"], rho, dt,
+                              o_bphis, o_bacc, o_bphi)
         assert np.array_equal(o_dirp, dirp) and dirp.any() and (dirich & ~dirp).any()
         for a, b in ((o_bphis, bphis), (o_bcoef, bcoef), (o_bacc, bacc), (o_bphi, bphi)):
             assert np.array_equal(a, b)
