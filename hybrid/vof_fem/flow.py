@@ -263,8 +263,12 @@ class Flow:
         """``C = sum_k alpha_k psi_k / rho_k`` per extended cell (one fused pass,
         :func:`~hybrid.vof_fem.pressure.mixture_compressibility`)."""
         a = self.S.alpha
-        return pr.mixture_compressibility(a, self.rho_k, *self._eos_k, len(self.fluids) == 2,
-                                          *self._zero_term, np.empty_like(a))
+        return pr.mixture_compressibility(self._mixture_eos(), np.empty_like(a))
+
+    def _mixture_eos(self) -> pr.Mixture:
+        """The current volume fractions and phase densities with the fluids' constants."""
+        return pr.Mixture(self.S.alpha, self.rho_k, *self._eos_k, len(self.fluids) == 2,
+                          *self._zero_term)
 
     # --------------------------------------------------------------- stepping
     def _fixed_limits(self) -> float:
@@ -383,8 +387,7 @@ class Flow:
         mo.pressure_convection(self.p, self.phi, fv.fo, fv.fn, n, fv.vol, self._pconv)
         mo.divergence(self._phis, fv.fo, fv.fn, n, fv.bc, bphis, self._div)
         cdiag, rhs = self._cdiag, self._rhs
-        pr.pressure_rhs(S.alpha, self.rho_k, *self._eos_k, len(self.fluids) == 2,
-                        *self._zero_term, fv.vol, dt, self.p, self._pconv, self._div, fv.bc,
+        pr.pressure_rhs(self._mixture_eos(), fv.vol, dt, self.p, self._pconv, self._div, fv.bc,
                         dirp, bcoef, bd.p, n, cdiag, rhs)
         self.pressure.assemble(self._coef, cdiag, fv.bc[dirp], bcoef[dirp])
         t1 = time.perf_counter()

@@ -45,6 +45,8 @@ The design decisions and their measured reasons: ``docs/method/vof.md``.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
 
@@ -117,32 +119,48 @@ def _phase_term(fr, r, rho0, c, gamma, zlo, zhi):
     return fr * compressibility(r, rho0, c, gamma) / r
 
 
+class Mixture(NamedTuple):
+    """What the mixture compressibility of a cell reads: fluid 0's fraction ``alpha``,
+    the phase densities ``rho_k`` (fluids x cells), the fluids' ``rho0, c, gamma``, whether
+    there are ``two`` fluids, and :func:`zero_term_range`'s ``zlo, zhi``."""
+
+    alpha: np.ndarray
+    rho_k: np.ndarray
+    rho0: np.ndarray
+    c: np.ndarray
+    gamma: np.ndarray
+    two: bool
+    zlo: np.ndarray
+    zhi: np.ndarray
+
+
 @njit(cache=True)
-def _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i):
+def _compressibility_at(mix, i):
     """``sum_k alpha_k psi_k(rho_k) / rho_k`` of cell ``i`` (see
     :func:`mixture_compressibility`)."""
-    a = alpha[i]
-    if two:
+    a = mix.alpha[i]
+    rho_k, rho0, c, gamma, zlo, zhi = mix.rho_k, mix.rho0, mix.c, mix.gamma, mix.zlo, mix.zhi
+    if mix.two:
         return (0.0 + _phase_term(a, rho_k[0, i], rho0[0], c[0], gamma[0], zlo[0], zhi[0])
                 + _phase_term(1.0 - a, rho_k[1, i], rho0[1], c[1], gamma[1], zlo[1], zhi[1]))
     return 0.0 + _phase_term(1.0, rho_k[0, i], rho0[0], c[0], gamma[0], zlo[0], zhi[0])
 
 
 @njit(cache=True)
-def mixture_compressibility(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, out):
+def mixture_compressibility(mix, out):
     r"""``out = sum_k alpha_k psi_k(rho_k) / rho_k`` per cell (``alpha_1 = 1 - alpha``;
-    one fluid: ``alpha_0 = 1``), ``psi`` of :func:`hybrid.eos.compressibility`;
-    ``zlo, zhi`` of :func:`zero_term_range` (absent phases there cost no power)."""
+    one fluid: ``alpha_0 = 1``), ``psi`` of :func:`hybrid.eos.compressibility`, for the
+    :class:`Mixture` ``mix`` (absent phases inside its zero-term range cost no power)."""
     for i in range(out.shape[0]):
-        out[i] = _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i)
+        out[i] = _compressibility_at(mix, i)
     return out
 
 
 @njit(cache=True)
-def pressure_rhs(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, vol, dt, p, pconv, div, bc,
-                 dirp, bcoef, b_p, n, cdiag, rhs):
+def pressure_rhs(mix, vol, dt, p, pconv, div, bc, dirp, bcoef, b_p, n, cdiag, rhs):
     r"""Diagonal and right-hand side of the pressure equation on owned cells
-    ``i < n``, with ``C_i`` of :func:`mixture_compressibility`:
+    ``i < n``, with ``C_i`` of :func:`mixture_compressibility` (``mix`` a
+    :class:`Mixture`):
 
     .. math:: d_i = C_i V_i / \delta t, \qquad
               b_i = d_i p_i - C_i V_i (u\cdot\nabla p)_i - (\nabla\cdot\Phi)_i
@@ -150,7 +168,7 @@ def pressure_rhs(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, vol, dt, p, pconv,
     plus, in face order, ``bcoef_j p_b,j`` on the cells of the Dirichlet-pressure
     boundary faces (``dirp``), as ``np.add.at`` added them."""
     for i in range(n):
-        C = _compressibility_at(alpha, rho_k, rho0, c, gamma, two, zlo, zhi, i)
+        C = _compressibility_at(mix, i)
         cdiag[i] = C * vol[i] / dt
         rhs[i] = cdiag[i] * p[i] - C * vol[i] * pconv[i] - div[i]
     for j in range(bc.shape[0]):

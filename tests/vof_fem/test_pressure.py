@@ -30,8 +30,8 @@ def test_mixture_compressibility_equals_numpy():
         const = [np.array([f[a] for f in fluids]) for a in range(3)]
         zero = pr.zero_term_range(*const)
         assert np.all(zero[0] == 0.5 * const[0]) and np.all(zero[1] == 2.0 * const[0])
-        out = pr.mixture_compressibility(alpha, rho_k, *const, len(fluids) == 2, *zero,
-                                         np.empty(n))
+        out = pr.mixture_compressibility(pr.Mixture(alpha, rho_k, *const, len(fluids) == 2,
+                                                    *zero), np.empty(n))
         assert np.array_equal(out, _compressibility_reference(alpha, rho_k, fluids))
 
 
@@ -48,7 +48,8 @@ def test_absent_phase_skip_keeps_the_bits():
         rho_k[:, :20] = np.nan
         rho_k[0, 20:40] = 1e-3
         zero = pr.zero_term_range(*const)
-        out = pr.mixture_compressibility(alpha, rho_k, *const, True, *zero, np.empty(n))
+        out = pr.mixture_compressibility(pr.Mixture(alpha, rho_k, *const, True, *zero),
+                                         np.empty(n))
         with np.errstate(all="ignore"):
             ref = _compressibility_reference(alpha, rho_k, fluids)
         assert np.array_equal(out, ref, equal_nan=True)
@@ -77,8 +78,8 @@ def test_pressure_rhs_equals_numpy():
         rhs = cdiag * p[:n] - C * vol[:n] * pconv - div
         np.add.at(rhs, bc[dirp], bcoef[dirp] * b_p[dirp])
         o_cdiag, o_rhs = np.empty(n), np.empty(n)
-        pr.pressure_rhs(alpha, rho_k, *const, two, *pr.zero_term_range(*const), vol, dt, p,
-                        pconv, div, bc, dirp, bcoef, b_p, n, o_cdiag, o_rhs)
+        mix = pr.Mixture(alpha, rho_k, *const, two, *pr.zero_term_range(*const))
+        pr.pressure_rhs(mix, vol, dt, p, pconv, div, bc, dirp, bcoef, b_p, n, o_cdiag, o_rhs)
         assert np.array_equal(o_cdiag, cdiag) and np.array_equal(o_rhs, rhs)
 
 
