@@ -78,15 +78,15 @@ class CellSubset:
 
 
 @njit(cache=True)
-def linear_states(u, p, alpha, fo, fn, cx, cy, minv, cells, faces, slot, c, row, r, work,
-                  out_p, out_u, out_a):
+def linear_states(u, p, alpha, fo, fn, cx, cy, minv, subset, c, row, r, work, out):
     r"""Linear reconstruction of ``u, p, alpha`` at points ``g`` in cells ``c[g]``:
 
     .. math:: q_g = q_{c_g} + \nabla q_{c_g} \cdot \vec r_g ,
 
-    ``alpha`` clipped to ``[0, 1]``, with the least-squares gradients of
-    :func:`ls_gradient_cells` over the subset (``cells``, ``faces``, ``slot``; ``row[g]``
-    the subset row of ``c[g]``, ``work`` a (cells, 4, 2) buffer): one gradient pass over
+    into ``out = (out_p, out_u, out_a)``, ``alpha`` clipped to ``[0, 1]``, with the
+    least-squares gradients of :func:`ls_gradient_cells` over the subset
+    (``subset = (cells, faces, slot)`` of a :class:`CellSubset`; ``row[g]`` the subset row
+    of ``c[g]``, ``work`` a (cells, 4, 2) buffer): one gradient pass over
     ``(u, p, alpha)`` side by side instead of two calls and three ``einsum``, the same
     arithmetic per column (tested against the NumPy formula, bit for bit).
     """
@@ -97,6 +97,8 @@ def linear_states(u, p, alpha, fo, fn, cx, cy, minv, cells, faces, slot, c, row,
         q[i, 1] = u[i, 1]
         q[i, 2] = p[i]
         q[i, 3] = alpha[i]
+    cells, faces, slot = subset
+    out_p, out_u, out_a = out
     ls_gradient_cells(q, fo, fn, cx, cy, minv, cells, faces, slot, work)
     for g in range(c.shape[0]):
         cg = c[g]

@@ -226,9 +226,9 @@ class InterfaceExchange:
         q_min = float(np.min(rho[cand] / self.rho0[fluid[cand]])) if len(cand) else 1.0
         a_max = self.area[0] * q_min ** ((1.0 - self.d) / self.d)
         seg_ptr, seg_idx = self._segment_lists(x_old[cand], np.full(len(cand), 0.5 * a_max))
-        boundary_exchange(cand, x_old, ut, rho, vol, fluid, self.rho0, self.r, self.n,
-                          self.t, self.area, dt, float(self.d), self.reach, seg_ptr, seg_idx,
-                          dm_star, share)
+        boundary_exchange(cand, x_old, ut, rho, vol, fluid, self.rho0,
+                          (self.r, self.n, self.t, self.area), dt, float(self.d), self.reach,
+                          seg_ptr, seg_idx, (dm_star, share))
         return dm_star, share
 
     def _radii(self) -> tuple[float, float, float, float]:

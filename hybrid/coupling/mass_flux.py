@@ -86,8 +86,8 @@ def overlap(x_i, a_i, r_s, t_s, area_s):
 
 
 @njit(cache=True)
-def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s, dt, d,
-                      reach, seg_ptr, seg_idx, dm_star, share):
+def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, segments, dt, d, reach, seg_ptr,
+                      seg_idx, out):
     r"""Predicted advected mass of the first particle row, split over segments.
 
     A candidate ``i`` belongs to the first row of segment ``s`` when its base overlaps
@@ -103,13 +103,16 @@ def boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r_s, n_s, t_s, area_s,
     x, ut : (N, 2) positions (before the step) and transport velocities.
     rho, vol : (N,) density and volume ``m / rho``; fluid : (N,) fluid index.
     rho0 : (F,) nominal densities.
-    r_s, n_s, t_s : (S, 2) segment midpoints, outward normals, tangents; area_s : (S,).
+    segments : ``(r_s, n_s, t_s, area_s)``: (S, 2) segment midpoints, outward normals,
+        tangents; (S,) areas.
     reach : largest depth of a boundary particle.
     seg_ptr, seg_idx : the segments candidate ``c`` may touch,
         ``seg_idx[seg_ptr[c]:seg_ptr[c+1]]`` in ascending order (a superset of those it
         overlaps within ``reach``; :func:`hybrid.coupling.cells.all_lists` for all).
-    dm_star : (C,) out; share : (S, F) out (accumulated).
+    out : ``(dm_star, share)``, (C,) and (S, F), accumulated.
     """
+    r_s, n_s, t_s, area_s = segments
+    dm_star, share = out
     S = r_s.shape[0]
     C = cand.shape[0]
     a_c = np.empty(C)

@@ -124,8 +124,8 @@ class VoFOuter:
         r, work = self._ghost_cache[6], self._ghost_cache[7]
         G = len(mine)
         p, u, a0 = np.empty(G), np.empty((G, 2)), np.empty(G)
-        linear_states(np.ascontiguousarray(vof.u), vof.p, vof.alpha, fv.fo, fv.fn, fv.cx, fv.cy, self._minv,
-                      sub.cells, sub.faces, sub.slot, c, row, r, work, p, u, a0)
+        linear_states(np.ascontiguousarray(vof.u), vof.p, vof.alpha, fv.fo, fv.fn, fv.cx, fv.cy,
+                      self._minv, (sub.cells, sub.faces, sub.slot), c, row, r, work, (p, u, a0))
         if self.comm.size > 1:
             p, u, a0 = self._gather_rows(len(x), mine, (p, u, a0))
         if self.n_fluids == 2:

@@ -473,7 +473,7 @@ class Flow:
             faces = self._near[:k]
             ab, bb, mb = self._va[:k], self._vb[:k], self._vm[:k]
             mo.traced_face_points(faces, fv.fva, fv.fvb, fv.fa, fv.fb, self._fm, fv.fw, fv.fo,
-                                  fv.fn, S.u, fv.vol, fv.vptr, fv.vcells, dt, ab, bb, mb)
+                                  fv.fn, S.u, fv.vol, (fv.vptr, fv.vcells), dt, (ab, bb, mb))
             adv.face_fluxes_listed(faces, S.swept, ab, bb, mb, vflux, S.alpha, plic, S.flux)
             pm.donor_mass_fluxes(fv.fo, fv.fn, vflux, S.flux, self.rho_k[0], self.rho_k[1],
                                  self._g[0], self._g[1])

@@ -341,11 +341,13 @@ def vertex_velocity(u, vol, vptr, vcells, keys, out):
 
 
 @njit(cache=True)
-def traced_face_points(faces, fva, fvb, fa, fb, fm, fw, fo, fn, u, vol, vptr, vcells, dt,
-                       ab, bb, mb):
+def traced_face_points(faces, fva, fvb, fa, fb, fm, fw, fo, fn, u, vol, rings, dt, out):
     r"""End points and midpoint of the listed faces traced back over ``dt``:
-    ``a - dt u_a``, ``b - dt u_b`` with the vertex velocities (:func:`vertex_mean`) and
-    ``m - dt (w u_o + (1 - w) u_n)`` (rows ``i`` of ``ab, bb, mb`` for ``faces[i]``)."""
+    ``a - dt u_a``, ``b - dt u_b`` with the vertex velocities (:func:`vertex_mean` over
+    ``rings = (vptr, vcells)``) and ``m - dt (w u_o + (1 - w) u_n)``, into rows ``i`` of
+    ``out = (ab, bb, mb)`` for ``faces[i]``."""
+    vptr, vcells = rings
+    ab, bb, mb = out
     for i in range(faces.shape[0]):
         f = faces[i]
         vx, vy = vertex_mean(u, vol, vptr, vcells, fva[f])

@@ -48,8 +48,8 @@ def test_linear_states_kernel_equals_numpy_formula(coupled):
     ref_p = p[c] + np.einsum("gj,gj->g", gpa[row, 0], r)
     ref_a = np.clip(a[c] + np.einsum("gj,gj->g", gpa[row, 1], r), 0.0, 1.0)
     out_p, out_u, out_a = np.empty(len(c)), np.empty((len(c), 2)), np.empty(len(c))
-    linear_states(u, p, a, *args, c, row, r, np.zeros((len(sub.cells), 4, 2)),
-                  out_p, out_u, out_a)
+    linear_states(u, p, a, *args[:5], args[5:], c, row, r, np.zeros((len(sub.cells), 4, 2)),
+                  (out_p, out_u, out_a))
     assert np.array_equal(out_u, ref_u)
     assert np.array_equal(out_p, ref_p)
     assert np.array_equal(out_a, ref_a, equal_nan=True)

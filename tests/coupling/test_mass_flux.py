@@ -87,8 +87,8 @@ def test_boundary_exchange_near_equals_all(curved):
     out = []
     for ptr, idx in (near, every):
         dm_star, share = np.zeros(N), np.zeros((len(r), 2))
-        boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, r, n, t, area, 1e-3, 2.0,
-                          ex.reach, ptr, idx, dm_star, share)
+        boundary_exchange(cand, x, ut, rho, vol, fluid, rho0, (r, n, t, area), 1e-3, 2.0,
+                          ex.reach, ptr, idx, (dm_star, share))
         out.append((dm_star, share))
     assert np.array_equal(out[0][0], out[1][0]) and np.array_equal(out[0][1], out[1][1])
     assert np.count_nonzero(out[0][0]) > 50

@@ -89,7 +89,7 @@ def test_traced_face_points_equal_numpy():
     ref = (fv.fa[faces] - dt * va, fv.fb[faces] - dt * vb, fm[faces] - dt * vm)
     out = tuple(np.empty((40, 2)) for _ in range(3))
     mo.traced_face_points(faces, fv.fva, fv.fvb, fv.fa, fv.fb, fm, fv.fw, fv.fo, fv.fn, u,
-                          fv.vol, fv.vptr, fv.vcells, dt, *out)
+                          fv.vol, (fv.vptr, fv.vcells), dt, out)
     for a, b in zip(out, ref):
         assert np.array_equal(a, b)
 
