@@ -116,6 +116,8 @@ class SPHSolver:
         nu = [m / r for m, r in zip(mu_f, rho0_f) if m > 0]
         self.nu_max = max(nu) if (nu and terms.viscous) else 0.0
         self.last_step: dict[str, Any] = {}
+        #: the step limits of the step being taken (from stable_dt), None for a given dt
+        self._limits: dict[str, float] | None = None
         self.timers = {"neighbours": 0.0, "eos": 0.0, "walls": 0.0, "rates": 0.0,
                        "update": 0.0, "check": 0.0, "comm": 0.0}
         #: ``comm`` split: halo updates (``halo``), reductions (``reduce``; the
@@ -461,7 +463,7 @@ class SPHSolver:
                 self._fail(int(i), int(code), dt)
         self.t += dt
         self.step_index += 1
-        lim = getattr(self, "_limits", None) or {}
+        lim = self._limits or {}
         self.last_step = {"step": self.step_index, "t": self.t, "dt": dt, **lim,
                           "limit": min(lim, key=lim.get) if lim else "fixed"}
         self._limits = None

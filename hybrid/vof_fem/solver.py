@@ -119,6 +119,8 @@ class VoFSolver:
             self._end_list = np.empty(len(self._ends), dtype=np.int64)
             # |Phi| summed per owned cell at g = g_max (convective Courant number)
             self._co_sum = _abs_flux_sum(fv, np.abs(self._dpsi) * pf.g_max)
+            co = self._co_sum / fv.vol[: fv.n_own]
+            self._co_max = comm.allreduce(float(np.max(co)) if len(co) else 0.0, op=_max())
             self.u = pf.velocity(x) * pf.g(0.0)
             self.flow = None
             self.p = np.zeros(fv.n_ext)
@@ -313,10 +315,6 @@ class VoFSolver:
         ``Co = 0.5 sum_f |Phi_f| dt / V`` (OpenFOAM's definition) with ``|g| = g_max``.
         (An adjustable step following ``|g(t)|`` was tried: fewer steps, larger E1.)
         """
-        if not hasattr(self, "_co_max"):
-            co = self._co_sum / self.fv.vol[: self.fv.n_own]
-            local = float(np.max(co)) if len(co) else 0.0
-            self._co_max = self.comm.allreduce(local, op=_max())
         tm = self.scene.time
         return float(tm.courant / (0.5 * self._co_max)) if self._co_max > 0 else tm.t_end
 
