@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export PYTHONDONTWRITEBYTECODE := 1
 
-.PHONY: deps venv demo test test-serial test-mpi validate bench clean reference reference-env
+.PHONY: deps venv demo test test-serial test-mpi validate bench figures clean reference reference-env
 
 # Debian packages: install only those that dpkg does not report as installed.
 deps:
@@ -52,6 +52,18 @@ validate: venv
 	$(PY) workflows/kelvin_helmholtz.py --out results/validate/kelvin_helmholtz --resolution 120 \
 	    --initial solenoidal --band-half-width 0.3 --page || rc=1; \
 	$(PY) -m pytest -q -m slow tests || rc=1; exit $$rc
+
+# the method pages' figures: the Kelvin–Helmholtz run-time ladder (hours on 2 cores; every
+# run cached and checkpointed, so a rerun resumes) and the seed's Fig. 2, 3 at dx = L/240
+# drawn from its runs, into docs/figures
+TVE := results/time_vs_error
+figures: venv
+	$(PY) workflows/time_vs_error.py --out $(TVE) --figures-at 240
+	cp $(TVE)/time_vs_error.png $(TVE)/time_vs_error.csv $(TVE)/time_vs_error.md docs/figures/
+	for b in "" _band_0.25; do \
+	    cp $(TVE)/fig_L240$$b/fig2_fluid_distribution.png docs/figures/kh_l240$${b}_fig2.png; \
+	    cp $(TVE)/fig_L240$$b/fig3_mode_amplitude.png docs/figures/kh_l240$${b}_fig3.png; \
+	    cp $(TVE)/fig_L240$$b/report.md docs/figures/kh_l240$${b}_report.md; done
 
 # hybrid bench sph|vof|coupled in fresh processes, written to docs/benchmarks.md
 # (THREADS=N sets NUMBA_NUM_THREADS and OMP_NUM_THREADS of every run; default all cores)

@@ -20,6 +20,12 @@ Usage::
     python workflows/time_vs_error.py --out results/time_vs_error    # full ladder, hours
     python workflows/time_vs_error.py --quick                        # small ladder (a test)
     python workflows/time_vs_error.py --ma 0.05   # where the discretisation error shows
+    python workflows/time_vs_error.py --figures-at 240   # and the seed's Fig. 2, 3 there
+
+With ``--figures-at N`` the seed's Fig. 2 and Fig. 3 (``workflows/kelvin_helmholtz.py``)
+are drawn from the ladder's own runs at ``L/N`` (SPH, each coupled band) and a VoF-only
+run on the coupled run's cells (``3 dx``, run and cached here), into ``fig_L<N>/`` (the
+widest band) and ``fig_L<N>_band_<W>/`` (each other band).
 """
 
 from __future__ import annotations
@@ -76,6 +82,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--cached-only", action="store_true",
                    help="report the runs of the ladder already in the cache, run nothing "
                         "(the figure of a ladder cut short)")
+    p.add_argument("--figures-at", type=int, default=None, metavar="N",
+                   help="also draw Fig. 2 and 3 from the ladder's runs at L/N")
     p.add_argument("--checkpoint-every", type=int, default=None, metavar="STEPS",
                    help="checkpoint each run every STEPS steps; a killed ladder resumes "
                         "its unfinished run (default: 2000 for the full ladder)")
@@ -83,6 +91,18 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
 
 
 # ---------------------------------------------------------------- runs
+def ladder_scene(args: argparse.Namespace, method: str, res: int, band: float,
+                 cell_over_dx: int | None = None):
+    """The scene of one rung: ``L/res``, the band ``band`` (coupled), VoF cells of
+    ``cell_over_dx`` (default: the coupled runs' ``--cell-over-dx``, 1 for VoF-only)."""
+    size = "quick" if args.quick else "full"
+    k = cell_over_dx or (args.cell_over_dx if method == "coupled" else 1)
+    return make("kelvin_helmholtz", {"mode": method, "resolution": res, "ma": args.ma,
+                                     "t_end": T_END[size], "output_dt": 0.0,
+                                     "initial": args.initial, "cell_over_dx": k,
+                                     "band_half_width": band})
+
+
 def ladder(args: argparse.Namespace) -> list[dict]:
     size = "quick" if args.quick else "full"
     cache = Path(args.out) / "runs"
@@ -96,12 +116,8 @@ def ladder(args: argparse.Namespace) -> list[dict]:
                     if args.max_resolution is None or res <= args.max_resolution),
                    key=lambda r: r[0])
     for _, method, w, res in rungs:
-            k = args.cell_over_dx if method == "coupled" else 1
             label = method if w == SEED_BAND else f"{method} ±{w:g} L"
-            sc = make("kelvin_helmholtz", {"mode": method, "resolution": res, "ma": args.ma,
-                                           "t_end": T_END[size], "output_dt": 0.0,
-                                           "initial": args.initial, "cell_over_dx": k,
-                                           "band_half_width": w})
+            sc = ladder_scene(args, method, res, w)
             if args.cached_only and not (cache_folder(sc, cache) / "summary.json").exists():
                 print(f"[time_vs_error] {label} L/{res}: not in the cache, left out")
                 continue
@@ -230,6 +246,38 @@ def write_outputs(args: argparse.Namespace, rows: list[dict]) -> None:
     print("\n".join(md))
 
 
+# ---------------------------------------------------------------- Fig. 2 and 3
+def figures_at(args: argparse.Namespace, res: int) -> list[Path]:
+    """Fig. 2, Fig. 3 and the report at ``L/res`` from the ladder's cached runs (SPH, each
+    coupled band) and a VoF-only run on the coupled cells, one folder per band."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import kelvin_helmholtz as kh
+
+    size = "quick" if args.quick else "full"
+    for method in ("sph", "coupled"):
+        if res not in LADDERS[size][method]:
+            raise SystemExit(f"time_vs_error: --figures-at {res}: not a {method} rung of the "
+                             f"{size} ladder {LADDERS[size][method]}")
+    cache = Path(args.out) / "runs"
+    vof = ladder_scene(args, "vof", res, SEED_BAND, cell_over_dx=args.cell_over_dx)
+    run_cached(vof, cache)
+    sph = cache_folder(ladder_scene(args, "sph", res, SEED_BAND), cache)
+    bands = args.band_half_width or BANDS[size]
+    made = []
+    for w in bands:
+        coupled = cache_folder(ladder_scene(args, "coupled", res, w), cache)
+        missing = [f for f in (sph, coupled) if not (f / "summary.json").exists()]
+        if missing:
+            print(f"[time_vs_error] Fig. 2/3 at L/{res}, band ±{w:g} L: {missing[0]} has not "
+                  "run (run the ladder first)")
+            continue
+        out = Path(args.out) / (f"fig_L{res}" if w == max(bands) else f"fig_L{res}_band_{w:g}")
+        kh.main(["--out", str(out), "--from-runs", f"vof={cache_folder(vof, cache)}",
+                 f"sph={sph}", f"coupled={coupled}"])
+        made.append(out)
+    return made
+
+
 # ---------------------------------------------------------------- main
 def main(argv: list[str] | None = None) -> int:
     args = parse(argv)
@@ -239,6 +287,8 @@ def main(argv: list[str] | None = None) -> int:
         print("[time_vs_error] no run of the ladder is in the cache: nothing to report")
         return 1
     write_outputs(args, rows)
+    if args.figures_at is not None:
+        figures_at(args, args.figures_at)
     return 0
 
 

@@ -109,6 +109,26 @@ def test_time_vs_error_caps_the_ladder_and_ladders_each_band(tmp_path, capsys):
     assert "L/36" not in out and "L/16" in out
 
 
+def test_time_vs_error_draws_fig_2_and_3_from_its_runs(tmp_path):
+    """``--figures-at``: the seed's figures from the ladder's cached SPH and coupled runs
+    (nothing of those rerun) and a VoF-only run on the coupled cells."""
+    tve = load("time_vs_error")
+    args = ["--out", str(tmp_path), "--quick", "--methods", "sph", "coupled",
+            "--max-resolution", "24"]
+    assert tve.main(args) == 0
+    runs = sorted(p.name for p in (tmp_path / "runs").iterdir())
+    assert tve.main(args + ["--figures-at", "24"]) == 0
+    new = sorted(set(p.name for p in (tmp_path / "runs").iterdir()) - set(runs))
+    assert len(new) == 1                                   # the VoF-only run only
+    fig = tmp_path / "fig_L24"
+    for f in ("fig2_fluid_distribution.png", "fig3_mode_amplitude.png", "report.md"):
+        assert (fig / f).stat().st_size > 0
+    report = (fig / "report.md").read_text()
+    assert "| vof |" in report and "| sph |" in report and "| coupled |" in report
+    with pytest.raises(SystemExit):
+        tve.main(args + ["--figures-at", "30"])          # not a rung
+
+
 def test_time_vs_error_answer_interpolates_along_the_ladder():
     tve = load("time_vs_error")
     rows = [{"method": "a", "resolution": n, "wall_s": w, "error_upper": e, "error_lower": e}
