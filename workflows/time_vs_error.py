@@ -153,6 +153,25 @@ def observed_order(rows: list[dict]) -> float:
     return float(-np.polyfit(n, e, 1)[0])
 
 
+def richardson(rows: list[dict]) -> tuple[float, float] | None:
+    """``(p, a)`` of ``e = a + b N^-p`` through the three finest rungs of a ladder whose
+    resolution doubles (``N``: L/dx): the order of convergence towards the limit ``a``,
+    the part of the error no resolution removes (at ``Ma > 0`` the compressible problem's
+    distance from the incompressible reference). None with fewer than three rungs, a
+    ratio that is not 2, or errors that do not fall monotonically."""
+    pts = sorted((r["resolution"], run_error(r)) for r in rows if np.isfinite(run_error(r)))
+    if len(pts) < 3:
+        return None
+    (n1, e1), (n2, e2), (n3, e3) = pts[-3:]
+    if n2 != 2 * n1 or n3 != 2 * n2 or not (e1 > e2 > e3):
+        return None
+    q = (e1 - e2) / (e2 - e3)
+    if q <= 1.0:
+        return None
+    order = float(np.log2(q))
+    return order, float(e3 - (e2 - e3) / (q - 1.0))
+
+
 def time_for(rows: list[dict], target: float) -> float | None:
     """Wall time at ``target`` error, log-log interpolated between the two runs of the
     ladder that bracket it; None when no run of the ladder reaches it."""
@@ -241,6 +260,11 @@ def write_outputs(args: argparse.Namespace, rows: list[dict]) -> None:
     md += ["", f"Reference growth rate: {ref_rate:.4f}.", "",
            "Observed orders (slope of -log error against log resolution):", ""]
     md += [f"- {m}: {orders[m]:.2f}" for m in methods]
+    fits = {m: richardson([r for r in rows if r["method"] == m]) for m in methods}
+    if any(fits.values()):
+        md += ["", "Through the three finest rungs, `e = a + b N^-p` (the order towards the "
+               "limit `a` no resolution removes):", ""]
+        md += [f"- {m}: p = {f[0]:.2f}, a = {100 * f[1]:.2f} %" for m, f in fits.items() if f]
     md += ["", "Run time for the target error:", ""] + answer(rows, args.target)
     (out / "time_vs_error.md").write_text("\n".join(md) + "\n")
     print("\n".join(md))

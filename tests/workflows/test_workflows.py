@@ -137,6 +137,13 @@ def test_time_vs_error_answer_interpolates_along_the_ladder():
     assert tve.time_for(rows, 0.02) == pytest.approx(10.0 * 8 ** 0.5)
     assert tve.time_for(rows, 0.005) is None
     assert tve.observed_order(rows) == pytest.approx(2.0)
+    # e = 0.012 + 1.2 / N: first order towards a floor of 1.2 %
+    ladder3 = [{"resolution": n, "error_upper": 0.012 + 1.2 / n, "error_lower": 0.0}
+               for n in (60, 120, 240)]
+    order, floor = tve.richardson(ladder3)
+    assert order == pytest.approx(1.0) and floor == pytest.approx(0.012)
+    assert tve.richardson(ladder3[:2]) is None
+    assert tve.richardson([dict(r, error_upper=0.02) for r in ladder3]) is None  # flat
     text = "\n".join(tve.answer(rows + [dict(r, method="b", wall_s=2 * r["wall_s"])
                                         for r in rows], 0.02))
     assert "cheapest for 2 % error: **a** (2.0x cheaper than b)" in text
