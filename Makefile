@@ -54,16 +54,17 @@ validate: venv
 	$(PY) -m pytest -q -m slow tests || rc=1; exit $$rc
 
 # the method pages' figures: the Kelvin–Helmholtz run-time ladder (hours on 2 cores; every
-# run cached and checkpointed, so a rerun resumes) and the seed's Fig. 2, 3 at dx = L/240
+# run cached and checkpointed, so a rerun resumes) and the seed's Fig. 2, 3 at L/120, L/240
 # drawn from its runs, into docs/figures
 TVE := results/time_vs_error
 figures: venv
-	$(PY) workflows/time_vs_error.py --out $(TVE) --figures-at 240
+	$(PY) workflows/time_vs_error.py --out $(TVE) --figures-at 120 240
 	cp $(TVE)/time_vs_error.png $(TVE)/time_vs_error.csv $(TVE)/time_vs_error.md docs/figures/
-	for b in "" _band_0.25; do \
-	    cp $(TVE)/fig_L240$$b/fig2_fluid_distribution.png docs/figures/kh_l240$${b}_fig2.png; \
-	    cp $(TVE)/fig_L240$$b/fig3_mode_amplitude.png docs/figures/kh_l240$${b}_fig3.png; \
-	    cp $(TVE)/fig_L240$$b/report.md docs/figures/kh_l240$${b}_report.md; done
+	for f in fig_L240 fig_L240_band_0.25 fig_L120 fig_L120_band_0.25; do \
+	    n=$$(echo $$f | tr L l | sed 's/^fig_/kh_/'); \
+	    cp $(TVE)/$$f/fig2_fluid_distribution.png docs/figures/$${n}_fig2.png; \
+	    cp $(TVE)/$$f/fig3_mode_amplitude.png docs/figures/$${n}_fig3.png; \
+	    cp $(TVE)/$$f/report.md docs/figures/$${n}_report.md; done
 
 # hybrid bench sph|vof|coupled in fresh processes, written to docs/benchmarks.md
 # (THREADS=N sets NUMBA_NUM_THREADS and OMP_NUM_THREADS of every run; default all cores)

@@ -20,7 +20,7 @@ Usage::
     python workflows/time_vs_error.py --out results/time_vs_error    # full ladder, hours
     python workflows/time_vs_error.py --quick                        # small ladder (a test)
     python workflows/time_vs_error.py --ma 0.05   # where the discretisation error shows
-    python workflows/time_vs_error.py --figures-at 240   # and the seed's Fig. 2, 3 there
+    python workflows/time_vs_error.py --figures-at 120 240   # and the seed's Fig. 2, 3
 
 With ``--figures-at N`` the seed's Fig. 2 and Fig. 3 (``workflows/kelvin_helmholtz.py``)
 are drawn from the ladder's own runs at ``L/N`` (SPH, each coupled band) and a VoF-only
@@ -82,8 +82,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--cached-only", action="store_true",
                    help="report the runs of the ladder already in the cache, run nothing "
                         "(the figure of a ladder cut short)")
-    p.add_argument("--figures-at", type=int, default=None, metavar="N",
-                   help="also draw Fig. 2 and 3 from the ladder's runs at L/N")
+    p.add_argument("--figures-at", type=int, nargs="+", default=None, metavar="N",
+                   help="also draw Fig. 2 and 3 from the ladder's runs at L/N (each N)")
     p.add_argument("--checkpoint-every", type=int, default=None, metavar="STEPS",
                    help="checkpoint each run every STEPS steps; a killed ladder resumes "
                         "its unfinished run (default: 2000 for the full ladder)")
@@ -311,8 +311,8 @@ def main(argv: list[str] | None = None) -> int:
         print("[time_vs_error] no run of the ladder is in the cache: nothing to report")
         return 1
     write_outputs(args, rows)
-    if args.figures_at is not None:
-        figures_at(args, args.figures_at)
+    for res in args.figures_at or []:
+        figures_at(args, res)
     return 0
 
 
