@@ -9,6 +9,7 @@ free of the pattern."""
 import ast
 from pathlib import Path
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -39,7 +40,7 @@ def _tuple_binds(fn: ast.FunctionDef) -> list[int]:
     return lines
 
 
-def test_numba_drops_writes_through_a_tuple_assignment():
+def test_writes_survive_one_bind_per_statement_and_not_a_tuple_bind():
     @njit(parallel=True)
     def through_tuple(n, arrays):
         src, dst = arrays[0], arrays[1]
@@ -58,8 +59,8 @@ def test_numba_drops_writes_through_a_tuple_assignment():
     assert np.array_equal(a[1], 2.0 * a[0])
     b = (np.arange(5.0), np.zeros(5))
     through_tuple(5, b)
-    # if a newer Numba keeps the writes, the rule below is merely cautious
-    assert np.array_equal(b[1], np.zeros(5)) or np.array_equal(b[1], 2.0 * b[0])
+    if tuple(int(v) for v in numba.__version__.split(".")[:2]) <= (0, 56):
+        assert np.array_equal(b[1], np.zeros(5))   # the fault the rule below avoids
 
 
 def test_no_parallel_kernel_binds_by_tuple_assignment():
