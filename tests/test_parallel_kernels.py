@@ -1,8 +1,9 @@
 """Every ``parallel=True`` kernel binds one name per statement.
 
 Numba 0.56 (Debian 12's) silently drops the ``prange`` writes into arrays bound by a
-tuple assignment in a parallel kernel, ``x, p = parts`` as well as
-``x, p = parts.x, parts.p`` (docs/method/README.md); serial kernels are not affected.
+tuple assignment in a parallel kernel: ``x, p = parts`` always, and the five-name
+``x, u, rho, p, V = parts.x, ...`` of the wall kernel (docs/method/README.md); serial
+kernels are not affected.
 The first test shows the fault on this machine's Numba, the second keeps the package
 free of the pattern."""
 
@@ -11,6 +12,7 @@ from pathlib import Path
 
 import numba
 import numpy as np
+import pytest
 from numba import njit, prange
 
 ROOT = Path(__file__).resolve().parents[1] / "hybrid"
@@ -40,10 +42,11 @@ def _tuple_binds(fn: ast.FunctionDef) -> list[int]:
     return lines
 
 
+@pytest.mark.filterwarnings("ignore::numba.NumbaPerformanceWarning")
 def test_writes_survive_one_bind_per_statement_and_not_a_tuple_bind():
     @njit(parallel=True)
     def through_tuple(n, arrays):
-        src, dst = arrays[0], arrays[1]
+        src, dst = arrays
         for i in prange(n):
             dst[i] = 2.0 * src[i]
 

@@ -112,9 +112,8 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
     @njit(parallel=True, fastmath=FASTMATH)
     def rates(n, parts, pairs, H2, inv_H, f_scale, mu_f, diff_f, shift_coef, eps_rif,
               shift_umax, gx, gy, out):
-        # one field per statement: in a parallel kernel Numba 0.56 drops the prange
-        # writes into arrays bound by a tuple assignment (``a, b = t`` or
-        # ``a, b = t.a, t.b``; docs/method/README.md)
+        # one field per statement: in a parallel kernel Numba 0.56 can drop the prange
+        # writes into arrays bound by a tuple assignment (docs/method/README.md)
         x = parts.x
         u = parts.u
         rho = parts.rho
