@@ -21,6 +21,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import csv
 import sys
 from pathlib import Path
 
@@ -135,10 +136,11 @@ def write_outputs(args: argparse.Namespace, rows: list[dict]) -> None:
     plt.close(fig)
     keys = ["resolution", "scheme", "wall_s", "vof_steps", "sph_steps", "diff_upper",
             "diff_lower", "error_upper", "error_lower", "drift", "speedup", "stable"]
-    with open(out / "multirate.csv", "w") as fh:
-        fh.write(",".join(keys) + "\n")
+    with open(out / "multirate.csv", "w", newline="") as fh:
+        w = csv.writer(fh)  # quoted: the schemes' labels hold commas
+        w.writerow(keys)
         for r in rows:
-            fh.write(",".join(str(r[k]) for k in keys) + "\n")
+            w.writerow([r[k] for k in keys])
     md = [f"Coupled Kelvin–Helmholtz to t = {args.t_end:g}.", "",
           "| L/dx | scheme | wall s | VoF steps | SPH steps | RMS diff. from single-rate "
           "upper / lower | error vs reference upper / lower | mass drift | speed-up | "
