@@ -17,8 +17,8 @@ increments"):
    segment with ``alpha_chi < 0.5`` would create a particle of ``chi`` on the wrong side
    of the discrete interface, so it is moved to the closest segment, in the direction
    of the interface normal pointing into ``chi`` (the direction along the boundary in
-   which ``alpha_chi`` grows), with ``alpha_chi >= 0.5``. Without any such segment it
-   stays.
+   which ``alpha_chi`` grows), with ``alpha_chi >= 0.5``, within the neighbourhood
+   (``3 A_s``). Without any such segment there it stays.
 2. *Target* (:func:`place_increments`): the seed's "nearest eligible particle". Inflow
    fills the particles of the segment's column (:mod:`hybrid.coupling.columns`) up to
    the nominal mass ``m_max = m_0 = rho_0 dx^d`` in depth order (the front first, then
@@ -58,9 +58,14 @@ def redistribute(imbalance, alpha_s, r_s, t_s, neighbours_radius):
 
     The interface direction along the boundary is the least-squares tangential gradient
     of ``alpha_chi`` over segments within ``neighbours_radius``; the imbalance moves to the
-    closest segment with ``alpha_chi >= 0.5`` that lies on the side the gradient points
-    to (falling back to the closest such segment on either side). In place.
+    closest segment within ``neighbours_radius`` with ``alpha_chi >= 0.5`` that lies on
+    the side the gradient points to (falling back to the closest such segment on either
+    side). With no such segment that near, the interface does not cross the boundary
+    there (it lies along it, or ``chi`` arrives as a thin layer) and the increment stays:
+    sent farther, it would pile ``chi`` up in columns far from where it crossed
+    (``docs/method/coupling.md``). In place.
     """
+    r2 = neighbours_radius * neighbours_radius
     S, F = imbalance.shape
     moved = imbalance.copy()
     for k in range(F):
@@ -73,7 +78,7 @@ def redistribute(imbalance, alpha_s, r_s, t_s, neighbours_radius):
             for j in range(S):
                 dxj = r_s[j, 0] - r_s[s, 0]
                 dyj = r_s[j, 1] - r_s[s, 1]
-                if dxj * dxj + dyj * dyj > neighbours_radius * neighbours_radius:
+                if dxj * dxj + dyj * dyj > r2:
                     continue
                 xi = dxj * t_s[s, 0] + dyj * t_s[s, 1]
                 num += xi * (alpha_s[j, k] - alpha_s[s, k])
@@ -89,6 +94,8 @@ def redistribute(imbalance, alpha_s, r_s, t_s, neighbours_radius):
                 dxj = r_s[j, 0] - r_s[s, 0]
                 dyj = r_s[j, 1] - r_s[s, 1]
                 dist = dxj * dxj + dyj * dyj
+                if dist > r2:
+                    continue
                 if dist < best_any_d:
                     best_any_d = dist
                     best_any = j

@@ -148,3 +148,23 @@ def test_redistribute_moves_increment_to_the_fluid_side():
     assert imb[4, 1] == 0 and imb[5, 1] == pytest.approx(0.3)  # nearest with alpha_1 >= .5
     assert imb[5, 0] == 0 and imb[4, 0] == pytest.approx(0.1)
     assert np.allclose(imb.sum(axis=0), before, rtol=0, atol=1e-15)
+
+
+def test_redistribute_moves_no_farther_than_the_neighbourhood():
+    """A thin layer of fluid 1 (``alpha_1 = 0.3``) along the boundary, fluid 1's majority
+    only far away: its increments stay where they arrive instead of piling up on the
+    distant segment (the Kelvin–Helmholtz band-edge loss)."""
+    S = 12
+    r = np.column_stack([np.arange(S) * 1.0, np.zeros(S)])
+    t = np.tile([1.0, 0.0], (S, 1))
+    a1 = np.full(S, 0.3)
+    a1[-1] = 0.9
+    alpha = np.column_stack([1 - a1, a1])
+    imb = np.zeros((S, 2))
+    imb[:6, 1] = 0.1
+    redistribute(imb, alpha, r, t, 3.0)
+    np.testing.assert_array_equal(imb[:6, 1], 0.1)          # 5 or more segments away
+    imb2 = np.zeros((S, 2))
+    imb2[9, 1] = 0.1                                         # 2 segments from the majority
+    redistribute(imb2, alpha, r, t, 3.0)
+    assert imb2[9, 1] == 0.0 and imb2[11, 1] == pytest.approx(0.1)
