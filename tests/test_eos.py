@@ -42,3 +42,14 @@ def test_callable_from_njit():
 
     rho = np.linspace(0.9, 1.1, 11)
     assert np.allclose(kernel(rho), eos.pressure(rho, 1.0, 10.0, 7.0, 0.0), rtol=1e-15, atol=0)
+
+
+def test_eos_table_of_fluids_holds_their_constants_in_order():
+    from types import SimpleNamespace
+
+    from hybrid.eos import EosTable
+
+    fl = [SimpleNamespace(rho0=1000.0, c=40.0, gamma=7.0), SimpleNamespace(rho0=1, c=1260, gamma=1.4)]
+    t = EosTable.of(fl, 0.5)
+    assert t.rho0.tolist() == [1000.0, 1.0] and t.c.tolist() == [40.0, 1260.0]
+    assert t.gamma.tolist() == [7.0, 1.4] and t.p_b == 0.5 and t.rho0.dtype == float

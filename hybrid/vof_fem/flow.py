@@ -170,9 +170,8 @@ class Flow:
         pair = list(self.fluids) * (3 - nk)
         self._eq = tuple(np.array([getattr(f, a) for f in pair]) for a in ("rho0", "c", "gamma"))
         #: EOS constants per fluid, for the fused kernels
-        self._eos_k = tuple(np.array([float(getattr(f, a)) for f in self.fluids])
-                            for a in ("rho0", "c", "gamma"))
-        self._eos_table = EosTable(*self._eos_k, self.pb)
+        self._eos_table = EosTable.of(self.fluids, self.pb)
+        self._eos_k = self._eos_table[:3]  # (rho0, c, gamma), the same arrays
         #: densities at which an absent phase adds nothing to the compressibility
         self._zero_term = pr.zero_term_range(*self._eos_k)
         self._g = np.zeros((nk, nf))
