@@ -27,7 +27,10 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hybrid.kernel_tuple import kernel_tuple
 
+
+@kernel_tuple
 class EosTable(NamedTuple):
     """The Tait constants of every fluid, as the compiled kernels take them: fluid ``f``
     has ``p(rho) = rho0[f] c[f]^2 / gamma[f] ((rho / rho0[f])^gamma[f] - 1) + p_b``.

@@ -18,7 +18,10 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hybrid.kernel_tuple import kernel_tuple
 
+
+@kernel_tuple
 class Candidates(NamedTuple):
     """The candidates of an exchange step as the placement kernels see them.
 
@@ -54,6 +57,7 @@ class Candidates(NamedTuple):
     grid: tuple
 
 
+@kernel_tuple
 class Rules(NamedTuple):
     """Mass limits per fluid and lengths of the placement and particle-count rules.
 
@@ -80,6 +84,7 @@ class Rules(NamedTuple):
     radius: float
 
 
+@kernel_tuple
 class Births(NamedTuple):
     """Buffers for the births of a step, birth ``b`` of mass ``mass[b]`` and fluid
     ``fluid[b]`` on segment ``seg[b]`` (at most one per segment and fluid and call:

@@ -24,6 +24,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit, prange
 
+from hybrid.kernel_tuple import kernel_tuple
 from hybrid.sph.particles import DEACTIVATED
 
 
@@ -99,6 +100,7 @@ def max_displacement(x, xref, n, box):
     return np.sqrt(m)
 
 
+@kernel_tuple
 class Pairs(NamedTuple):
     """A neighbour list as the pair loops read it: the neighbours of row ``i`` are
     ``nbr[start[i]:end[i]]``; ``box`` holds the period per axis (``inf`` when not

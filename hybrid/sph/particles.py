@@ -32,6 +32,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hybrid.kernel_tuple import kernel_tuple
+
 FLUID = np.int32(0)
 GHOST = np.int32(1)
 WALL = np.int32(2)
@@ -47,6 +49,7 @@ INTS = ("fluid", "kind")
 IDS = ("gid",)
 
 
+@kernel_tuple
 class ParticleArrays(NamedTuple):
     """The per-particle arrays the compiled pair loops read, by name (the arrays of a
     :class:`Particles`, shared; make it afresh after :meth:`Particles.reserve`)."""

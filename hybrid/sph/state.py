@@ -15,10 +15,12 @@ import numpy as np
 from numba import njit, prange
 
 from hybrid.eos import pressure
+from hybrid.kernel_tuple import kernel_tuple
 from hybrid.sph.neighbours import min_image
 from hybrid.sph.particles import DEACTIVATED, FLUID
 
 
+@kernel_tuple
 class StepStart(NamedTuple):
     """The state ``y^n`` a step starts from (per particle)."""
 
@@ -27,6 +29,7 @@ class StepStart(NamedTuple):
     rho: np.ndarray
 
 
+@kernel_tuple
 class Rates(NamedTuple):
     """``f(y)`` of one stage: ``drho/dt``, ``du/dt`` and the shifting velocity ``du``."""
 

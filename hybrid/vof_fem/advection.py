@@ -39,10 +39,12 @@ from typing import Any, NamedTuple
 import numpy as np
 from numba import njit
 
+from hybrid.kernel_tuple import kernel_tuple
 from hybrid.vof_fem.plic import FULL, MIXED
 from hybrid.vof_fem.polygon import MAXV, clip, clipped_area, signed_area
 
 
+@kernel_tuple
 class SweptMesh(NamedTuple):
     """The mesh arrays the swept-region fluxes read (:class:`~hybrid.vof_fem.faces.FVMesh`'s,
     shared): per interior face its owner ``fo``, neighbour ``fn`` and end points ``fa``,

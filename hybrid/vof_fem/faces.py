@@ -34,11 +34,13 @@ import numpy as np
 from mpi4py import MPI
 
 from hybrid.errors import ConfigError
+from hybrid.kernel_tuple import kernel_tuple
 from hybrid.vof_fem.halo import Halo
 
 MAXNV = 4
 
 
+@kernel_tuple
 class BoundaryFaces(NamedTuple):
     """The boundary faces as the compiled boundary loops read them: each face's owned
     cell ``bc``, length ``blen``, outward normal ``bnx, bny`` and centroid distance

@@ -341,7 +341,7 @@ class Flow:
             if bmu is None:
                 bmu = self._mu()[fv.bc] if len(fv.bc) else np.zeros(0)
             mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n,
-                         (fv.bc, bmu, fv.blen, fv.bdelta, buv, bd.viscous), H)
+                         mo.ViscousFaces(fv.bc, bmu, fv.blen, fv.bdelta, buv, bd.viscous), H)
             if self._transpose:
                 mo.viscosity_transpose(self._grad, mu_f, rho, fv.fo, fv.fn, fv.fw, fv.fnx,
                                        fv.fny, fv.flen, fv.vol, n, H)

@@ -24,8 +24,12 @@ discretised as
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 from numba import njit
+
+from hybrid.kernel_tuple import kernel_tuple
 
 
 @njit(cache=True)
@@ -132,15 +136,33 @@ def convection(u, grad, phi, fo, fn, fmx, fmy, cx, cy, vol, n_own, bc, bphi, bu,
                 out[c, k] -= bphi[j] * (bu[j, k] - u[c, k]) / vol[c]
 
 
+@kernel_tuple
+class ViscousFaces(NamedTuple):
+    """The boundary faces as :func:`viscosity` reads them: their cells ``bc``,
+    viscosities ``bmu``, lengths ``blen``, centre distances ``bdelta``, velocities ``bu``
+    (faces x 2) and flags ``bvisc`` (the faces that take the wall/Dirichlet velocity)."""
+
+    bc: np.ndarray
+    bmu: np.ndarray
+    blen: np.ndarray
+    bdelta: np.ndarray
+    bu: np.ndarray
+    bvisc: np.ndarray
+
+
 @njit(cache=True)
 def viscosity(u, mu_f, rho, fo, fn, flen, fdelta, vol, n_own, bnd, out):
     """``out[c] += (1/(rho V)) sum_f mu_f L (u_N - u_P)/delta`` (adds to ``out``).
 
-    ``bnd = (bc, bmu, blen, bdelta, bu, bvisc)``, the boundary faces' cells, viscosities,
-    lengths, distances, velocities and flags: the faces with ``bvisc[j]`` take the
-    wall/Dirichlet velocity ``bu[j]``.
+    ``bnd`` (:class:`ViscousFaces`): the faces with ``bnd.bvisc[j]`` take the
+    wall/Dirichlet velocity ``bnd.bu[j]``.
     """
-    bc, bmu, blen, bdelta, bu, bvisc = bnd
+    bc = bnd.bc
+    bmu = bnd.bmu
+    blen = bnd.blen
+    bdelta = bnd.bdelta
+    bu = bnd.bu
+    bvisc = bnd.bvisc
     for f in range(fo.shape[0]):  # both components per face, each sum in face order
         o = fo[f]
         q = fn[f]

@@ -24,9 +24,11 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from hybrid.kernel_tuple import kernel_tuple
 from hybrid.vof_fem.polygon import MAXV, clipped_area
 
 
+@kernel_tuple
 class Stencil(NamedTuple):
     """What a fit of one cell's interface to its neighbours reads (LVIRA here, the
     circle of :mod:`hybrid.vof_fem.curvature`): the volume fractions, the cells' areas,

@@ -52,6 +52,7 @@ from numba import njit
 
 from hybrid.eos import compressibility
 from hybrid.errors import SolverFailure
+from hybrid.kernel_tuple import kernel_tuple
 
 
 @njit(cache=True)
@@ -119,6 +120,7 @@ def _phase_term(fr, r, rho0, c, gamma, zlo, zhi):
     return fr * compressibility(r, rho0, c, gamma) / r
 
 
+@kernel_tuple
 class Mixture(NamedTuple):
     """What the mixture compressibility of a cell reads: fluid 0's fraction ``alpha``,
     the phase densities ``rho_k`` (fluids x cells), the fluids' ``rho0, c, gamma``, whether

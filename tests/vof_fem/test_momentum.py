@@ -44,8 +44,8 @@ def test_momentum_kernels_match_references():
     rho = 1.0 + np.arange(fv.n_ext) % 3
     vis = np.zeros((n, 2))
     mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n,
-                 (fv.bc, np.zeros(0), np.zeros(0), np.zeros(0), np.zeros((0, 2)),
-                  np.zeros(0, dtype=bool)), vis)
+                 mo.ViscousFaces(fv.bc, np.zeros(0), np.zeros(0), np.zeros(0),
+                                 np.zeros((0, 2)), np.zeros(0, dtype=bool)), vis)
     vref = np.zeros((n, 2))
     for f in range(len(fv.fo)):
         o, q = fv.fo[f], fv.fn[f]
@@ -152,7 +152,7 @@ def test_convection_and_viscosity_equal_the_face_loops():
     mo.convection(u, grad, phi, fv.fo, fv.fn, fv.fmx, fv.fmy, fv.cx, fv.cy, fv.vol, n, bc,
                   bphi, bu, conv)
     mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n,
-                 (bc, bmu, blen, bdelta, bu, bvisc), visc)
+                 mo.ViscousFaces(bc, bmu, blen, bdelta, bu, bvisc), visc)
     rc, rv = start.copy(), start.copy()
     for f in range(nf):
         o, q, ph = int(fv.fo[f]), int(fv.fn[f]), phi[f]
@@ -220,8 +220,8 @@ def test_viscosity_transpose_of_a_rigid_rotation_balances_the_laplacian_part():
     lap = np.zeros((n, 2))
     nb = len(fv.bc)
     mo.viscosity(u, mu_f, rho, fv.fo, fv.fn, fv.flen, fv.fdelta, fv.vol, n,
-                 (fv.bc, np.zeros(nb), fv.blen, fv.bdelta, np.zeros((nb, 2)), np.zeros(nb, bool)),
-                 lap)
+                 mo.ViscousFaces(fv.bc, np.zeros(nb), fv.blen, fv.bdelta, np.zeros((nb, 2)),
+                                 np.zeros(nb, bool)), lap)
     tr = np.zeros((n, 2))
     mo.viscosity_transpose(grad, mu_f, rho, fv.fo, fv.fn, fv.fw, fv.fnx, fv.fny, fv.flen,
                            fv.vol, n, tr)
