@@ -46,7 +46,7 @@ from pathlib import Path
 from typing import Any, Iterator, NamedTuple
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from hybrid.coupling.cells import PointGrid, periodic_images
 from hybrid.coupling.decomposition import band_layout
@@ -84,11 +84,11 @@ def coupled_width(facet_len: np.ndarray, cell_width: np.ndarray | None) -> float
 _SHEPARD_KINDS = np.array([FLUID, GHOST], dtype=np.int32)
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def transport_velocity(x, x_old, n, period, dt, out):
     """``out[i] = (x_i - x_old_i) / dt`` for ``i < n``, the displacement taken as its
     minimum image ``d - L rint(d / L)`` on axes of period ``L > 0``."""
-    for i in range(n):
+    for i in prange(n):
         for a in range(2):
             d = x[i, a] - x_old[i, a]
             L = period[a]
@@ -98,14 +98,14 @@ def transport_velocity(x, x_old, n, period, dt, out):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, parallel=True)
 def refresh_fluid_rows(n, first, sel, rho, m, p, V, fluid, kind, eos):
     """After the exchange: ``V_i = m_i / rho_i`` for every particle ``i < n`` of kind
     ``sel``, and ``p_i = p(rho_i)`` for those at ``i >= first`` only (rows appended by
     the exchange; below ``first`` no density changed since the SPH's own final EOS
     pass, so their ``p`` is already that value). ``first = 0`` is the full pass
     (:func:`hybrid.sph.state.eos_pass_kind`)."""
-    for i in range(n):
+    for i in prange(n):
         if kind[i] != sel:
             continue
         f = fluid[i]
