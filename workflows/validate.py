@@ -689,9 +689,11 @@ SQ_T_END, SQ_T_END_QUICK = 3.0, 1.0
            "across the side). Surface tension pulls it into a circle in about one capillary "
            "time `sqrt(rho D^3 / sigma) = 0.25`; the oscillations decay in about 0.4. "
            "Measured: the circularity (the analysis `bubble`: the perimeter of the circle of "
-           "the liquid's area over the liquid's perimeter, the VoF's from the fitted circles "
-           "in the mixed cells, the SPH's from the level 1/2 of the smoothed colour), every "
-           "0.02, to t = 3."),
+           "the liquid's area over the liquid's perimeter), every 0.02, to t = 3, with the "
+           "perimeter of the level 1/2 of the smoothed colour for both methods (the VoF's "
+           "cell fractions in the particles' place; 1.0012 on a disc's exact fractions at "
+           "D = 32 cells) and, for the VoF, also the length of the circles fitted in the "
+           "mixed cells, which falls short where the fits fail (dashed)."),
     command="python workflows/validate.py square_droplet",
     reference=("The circle: circularity 1 (the square's own is `sqrt(pi) / 2 = 0.886`; each "
                "perimeter estimate rounds its corners at t = 0)."),
@@ -707,23 +709,28 @@ def square_droplet(args: argparse.Namespace):
                                       "t_end": t_end, "series_dt": 0.02})
         s = res.summary
         results[(mode, n, ratio)] = res
-        c = np.asarray(res.series["circularity"])
+        c = np.asarray(res.series["circularity_contour"])
         t = np.asarray(res.series["t"])
         rows.append({"mode": mode, "N": n, "density ratio": ratio, "steps": s["steps"],
                      "circularity t=0": float(c[0]),
                      "circularity t=1": float(np.interp(1.0, t, c)),
-                     "circularity final": s["circularity_final"],
+                     "circularity final": s["circularity_contour_final"],
+                     "fitted circles' final": (s["circularity_final"] if mode == "vof"
+                                               else ""),
                      "mass drift": max(abs(v) for v in s["mass_drift"].values()),
                      "stable": s["stable"], "wall s": s["wall_s"]})
         checks.append(Check(f"final circularity, {mode}, N = {n}, ratio {ratio:g}",
-                            s["circularity_final"], "within", 0.01, reference=1.0))
+                            s["circularity_contour_final"], "within", 0.01, reference=1.0))
     plt = _plt()
     fig, axes = plt.subplots(1, 1 + len(results), figsize=(4.6 + 3.2 * len(results), 3.6),
                              gridspec_kw={"width_ratios": [1.6] + [1] * len(results)})
     for (mode, n, ratio), res in results.items():
         ser = res.series
-        axes[0].plot(ser["t"], ser["circularity"], lw=1.3,
-                     label=f"{mode} N = {n}, ratio {ratio:g}")
+        line, = axes[0].plot(ser["t"], ser["circularity_contour"], lw=1.3,
+                             label=f"{mode} N = {n}, ratio {ratio:g}")
+        if mode == "vof":
+            axes[0].plot(ser["t"], ser["circularity"], lw=0.9, ls="--", color=line.get_color(),
+                         label=f"{mode} N = {n}, ratio {ratio:g}, fitted circles")
     axes[0].axhline(1.0, color="k", lw=0.8, ls=":")
     axes[0].set(xlabel="t", ylabel="circularity", title="circularity", ylim=(0.85, 1.05))
     axes[0].legend(fontsize=7)

@@ -20,6 +20,13 @@ kernel of radius ``3 dx`` (the SPH kernel's support) on a uniform grid of spacin
 ``dx / 2`` (contourpy's lines, the library behind matplotlib's contours); only the
 largest closed line counts (a bubble that broke up is the circularity of its main
 part).
+
+``circularity_contour`` is that smoothed level-1/2 line for both methods (for a VoF the
+cell centres and fractions take the particles' place, ``h`` the cell size): it does not
+read the curvature fits, which fail where a grid-scale wiggle sits on the interface
+(the square droplet's diagonals, ``docs/method/vof.md``), and there the fitted circles'
+length falls short: a circularity above 1. On the exact fractions of a disc it reads
+1.0051, 1.0012, 1.0002 at D = 16, 32, 64 cells (second order).
 """
 
 from __future__ import annotations
@@ -58,7 +65,7 @@ def _indicator_grid(x: np.ndarray, chi: np.ndarray, h: float, lo: np.ndarray,
 
 def particle_perimeter(x: np.ndarray, chi: np.ndarray, h: float) -> float:
     """Length of the largest closed level-1/2 line of the smoothed colour ``chi`` of
-    particles at ``x`` (spacing ``h``)."""
+    particles (or cell centres) at ``x`` (spacing ``h``)."""
     import contourpy
 
     inside = chi > 0.5
@@ -101,20 +108,21 @@ class Bubble:
         if parallel:
             loc = self.comm.allreduce(loc)
         area = loc[0]
-        if not self.particles:
+        x, c = s.x, chi
+        if parallel:
+            xs, cs = self.comm.gather(x, root=0), self.comm.gather(c, root=0)
+            if self.comm.rank == 0:
+                x, c = np.concatenate(xs), np.concatenate(cs)
+        p_c = particle_perimeter(x, c, self.h) if not parallel or self.comm.rank == 0 else None
+        p_c = self.comm.bcast(p_c, root=0) if parallel else p_c
+        if self.particles:
+            p = p_c
+        else:
             p = solver.interface_length()
             p = self.comm.allreduce(p) if parallel else p
-        else:
-            x, c = s.x, chi
-            if parallel:
-                xs, cs = self.comm.gather(x, root=0), self.comm.gather(c, root=0)
-                if self.comm.rank == 0:
-                    x, c = np.concatenate(xs), np.concatenate(cs)
-            p = particle_perimeter(x, c, self.h) if not parallel or self.comm.rank == 0 else None
-            p = self.comm.bcast(p, root=0) if parallel else p
-        circ = 2.0 * np.sqrt(np.pi * area) / p if p > 0 else 0.0
-        return {"circularity": float(circ), "centroid_y": float(loc[1] / area),
-                "rise_velocity": float(loc[2] / area)}
+        def circ(q): return float(2.0 * np.sqrt(np.pi * area) / q) if q > 0 else 0.0
+        return {"circularity": circ(p), "circularity_contour": circ(p_c),
+                "centroid_y": float(loc[1] / area), "rise_velocity": float(loc[2] / area)}
 
     def finish(self, solver: Any, series: dict[str, list[float]]) -> dict[str, Any]:
         last = self.record(solver)
@@ -122,6 +130,7 @@ class Bubble:
         circ = list(series.get("circularity", []))
         vel = list(series.get("rise_velocity", []))
         out: dict[str, Any] = {"circularity_final": last["circularity"],
+                               "circularity_contour_final": last["circularity_contour"],
                                "centroid_y_final": last["centroid_y"],
                                "rise_velocity_final": last["rise_velocity"]}
         if circ and len(t) == len(circ):

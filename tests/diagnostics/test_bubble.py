@@ -19,6 +19,22 @@ def test_a_vof_circle_has_circularity_one():
     assert rec["rise_velocity"] == 0.0
 
 
+def test_the_contour_circularity_of_vof_disc_fractions_converges_at_second_order():
+    """The smoothed level-1/2 line of the exact fractions of a disc (the static droplet
+    at t = 0): circularity 1.0051 and 1.0012 at D = 16 and 32 cells measured, the
+    excess falling about four times per halving."""
+    from hybrid.run import build_solver
+
+    excess = []
+    for d in (16, 32):
+        sc = make("static_droplet", {"mode": "vof", "resolution": d}).validate()
+        rec = Bubble(sc, None).record(build_solver(sc, None))
+        assert rec["circularity"] == pytest.approx(1.0, abs=1e-6)  # the fitted circles
+        excess.append(rec["circularity_contour"] - 1.0)
+    assert 0.0 < excess[1] < 0.002 and excess[0] < 0.006
+    assert excess[0] / excess[1] > 3.0
+
+
 @pytest.mark.parametrize("n", [40, 80])
 def test_the_particle_perimeter_of_a_lattice_disc(n):
     """Particles on the lattice ``(i + 1/2) dx`` inside r = 0.25: the smoothed colour's

@@ -15,7 +15,7 @@ def test_square_droplet_becomes_a_circle(mode, n):
     r = run(sc, out=None, quiet=True)
     s = r.summary
     assert s["stable"]
-    c = r.series["circularity"]
-    assert c[0] < 0.985                      # it starts as a square
-    assert s["circularity_final"] == pytest.approx(1.0, abs=0.01)
+    for key in ("circularity", "circularity_contour"):
+        assert r.series[key][0] < 0.985  # it starts as a square
+        assert s[f"{key}_final"] == pytest.approx(1.0, abs=0.01)
     assert max(abs(v) for v in s["mass_drift"].values()) < 1e-12
