@@ -290,6 +290,8 @@ GHOST_TIMES = ("extrapolate", "lag")
 
 #: the choices of ``Physics.shifting_step``
 SHIFTING_STEPS = ("acoustic", "adaptive")
+#: the choices of ``Physics.sph_pressure``
+SPH_PRESSURE_FORMS = ("auto", "symmetric", "hu_adams")
 
 
 @dataclass(frozen=True)
@@ -311,6 +313,13 @@ class Physics:
     between the scene's two fluids; 0 builds no capillary term. The capillary time step
     ``sqrt(rho_mean h^3 / (2 pi sigma))`` (Brackbill et al. 1992) then bounds every mode's
     step, ``h`` the particle spacing or the VoF cell.
+
+    ``sph_pressure`` is the SPH pressure term (``docs/method/sph.md``): ``"symmetric"``
+    the seed's ``-(1/rho_i) sum_j V_j (p_i + p_j) grad W``; ``"hu_adams"`` the
+    inter-particle-averaged form of Hu & Adams (2006), the one the surface-tension
+    force of Adami et al. (2010) balances at any density ratio, without ``tic`` (the
+    switch is Sun et al.'s for the symmetric form); ``"auto"`` (default) ``"hu_adams"``
+    with surface tension, else ``"symmetric"``.
     """
 
     gravity: tuple[float, float] = (0.0, 0.0)
@@ -325,6 +334,7 @@ class Physics:
     shifting_step: str = "acoustic"
     density_band: tuple[float, float] = (0.5, 2.0)
     surface_tension: float = 0.0
+    sph_pressure: str = "auto"
 
 
 @dataclass(frozen=True)
@@ -592,6 +602,8 @@ def _validate(s: Scene, check_mesh: bool) -> None:
     _check_surface_tension(s)
     if s.physics.shifting_step not in SHIFTING_STEPS:
         _fail("physics.shifting_step", s.physics.shifting_step, f"one of {SHIFTING_STEPS}")
+    if s.physics.sph_pressure not in SPH_PRESSURE_FORMS:
+        _fail("physics.sph_pressure", s.physics.sph_pressure, f"one of {SPH_PRESSURE_FORMS}")
     # regions
     reg = s.regions
     if reg.sph is None and reg.mesh is None:

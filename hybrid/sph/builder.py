@@ -70,14 +70,19 @@ def terms_for(scene: Scene) -> TermSet:
     """Only the terms the scene needs: a term it does not ask for is not compiled
     (docs/method/sph.md)."""
     ph = scene.physics
+    # the Hu-Adams pressure term has no tensile-instability switch: Sun et al.'s |p_i|
+    # for p_i < 0 would break its balance with the interface force (docs/method/sph.md)
+    hu_adams = ph.sph_pressure == "hu_adams" or (ph.sph_pressure == "auto"
+                                                 and ph.surface_tension > 0)
     return TermSet(
         multi=len(scene.fluids) > 1,
         viscous=bool(ph.viscosity) and any(f.mu > 0 for f in scene.fluids),
         shifting=bool(ph.shifting),
         diffusion=bool(ph.density_diffusion) and ph.delta > 0,
-        tic=bool(ph.tic),
+        tic=bool(ph.tic) and not hu_adams,
         gravity=tuple(ph.gravity) != (0.0, 0.0),
         kernel=scene.resolution.kernel,
+        hu_adams=hu_adams,
     )
 
 

@@ -46,6 +46,8 @@ class TermSet:
     tic : Sun et al. tensile-instability control.
     gravity : body force.
     kernel : kernel name.
+    hu_adams : the pressure term in the inter-particle-averaged form of Hu & Adams
+        (2006) instead of the seed's symmetric one (``docs/method/sph.md``).
     """
 
     multi: bool
@@ -55,6 +57,7 @@ class TermSet:
     tic: bool
     gravity: bool
     kernel: str
+    hu_adams: bool = False
 
     def names(self) -> tuple[str, ...]:
         """The terms built, in the seed's order."""
@@ -65,7 +68,8 @@ class TermSet:
             out += ["density_diffusion"]
         if self.shifting:
             out += ["ale_momentum"]
-        out += ["pressure_tic" if self.tic else "pressure"]
+        out += [("pressure_tic" if self.tic else "pressure")
+                + ("_hu_adams" if self.hu_adams else "")]
         if self.viscous:
             out += ["viscous"]
         if self.gravity:
@@ -107,6 +111,7 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
     DIFF = terms.diffusion
     TIC = terms.tic
     GRAV = terms.gravity
+    HU = terms.hu_adams
     fk = f_shape
 
     @njit(parallel=True, fastmath=FASTMATH)
@@ -155,9 +160,10 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
                 spi = tic_sign(p[i]) * p[i]
             else:
                 spi = p[i]
+            if VISC or HU:
+                Vi2 = Vi * Vi
             if VISC:
                 mui = mu_f[fi]
-                Vi2 = Vi * Vi
             t00 = 0.0
             t01 = 0.0
             t10 = 0.0
@@ -189,9 +195,15 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
                 dvj = u[j, 1] - vi
                 t00 += duj * wx
                 t11 += dvj * wy
-                pij = p[j] + spi
-                pgx += pij * wx
-                pgy += pij * wy
+                if HU:
+                    rhoj = rho[j]
+                    pij = (Vi2 + Vj * Vj) * F * (rhoj * p[i] + rhoi * p[j]) / (rhoi + rhoj)
+                    pgx += pij * dx
+                    pgy += pij * dy
+                else:
+                    pij = p[j] + spi
+                    pgx += pij * wx
+                    pgy += pij * wy
                 if SHIFT:
                     t01 += duj * wy
                     t10 += dvj * wx
@@ -224,6 +236,9 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
                     cv = muij * (Vi2 + Vj * Vj) * F
                     vsx -= cv * duj
                     vsy -= cv * dvj
+            if HU:  # pg = (1/V_i) sum_j (V_i^2 + V_j^2) p~_ij grad W: -pg/rho_i = -(1/m_i) sum
+                pgx = pgx / Vi
+                pgy = pgy / Vi
             if SHIFT:
                 sx, sy = shift_velocity(gcx, gcy, rfx, rfy, shift_coef, eps_rif, shift_umax)
             else:

@@ -17,8 +17,9 @@ two fluids. Two gather passes over the Verlet rows after the rate kernel of
            + \frac{\rho_i}{\rho_i + \rho_j} C_j ,
 
    the volume-weighted gradient with the density-weighted inter-particle colour, and
-   the unit normal :math:`\hat n_i = \nabla C_i / |\nabla C_i|` where the normal is
-   well defined, :math:`|\nabla C_i| > \varepsilon / h` with :math:`\varepsilon =`
+   the unit normal :math:`\hat n_i = \nabla \bar C_i / |\nabla \bar C_i|` (the same
+   sum with the mean colour :math:`(C_i + C_j)/2` for :math:`\tilde C_{ij}`, see below)
+   where the normal is well defined, :math:`|\nabla \bar C_i| > \varepsilon / h` with :math:`\varepsilon =`
    :data:`NORMAL_EPS` = 0.01 and ``h`` the particle spacing ``dx`` ([A10] sec. 3.2:
    their quintic spline's ``h``, support ``3h``, is our ``H/3 = dx``); elsewhere
    :math:`\hat n_i = 0` and the flag ``ok_i = 0``.
@@ -69,9 +70,15 @@ Swapping the fluids' roles flips both, so the force does not depend on which flu
 called 0.
 
 At large density ratios the density weighting of ``C~`` puts the force on the heavy
-phase: a light particle facing heavy ones sees ``C~ ~ rho_light/rho_heavy``, its
-gradient falls below the threshold, and it gets no force (otherwise its acceleration
-``sigma kappa |grad C| / rho`` would be ``rho_heavy/rho_light`` times the heavy one's).
+phase: a light particle facing heavy ones sees ``C~ ~ rho_light/rho_heavy``, so its
+acceleration ``sigma kappa |grad C| / rho`` is of the heavy one's order (not
+``rho_heavy/rho_light`` times it), and it balances the same share of the pressure jump
+in the Hu-Adams pressure term (:mod:`hybrid.sph.rates`, ``docs/method/sph.md``). The
+*normal* (and its threshold) comes from the gradient of the mean colour
+``(C_i + C_j)/2`` instead, the same sums with that colour: the geometry does not depend
+on the densities, and with ``C~`` only the heavy phase would pass the threshold, the
+band of normals would be one-sided and the curvature biased (``kappa R = 1.056`` at
+``R = 20 dx``, ratio 1000).
 
 Other kinds. **Walls** (Adami wall particles, ``WALL``) take the colour of the particle
 that sees them, ``C_j = C_i`` (so ``C~_ij = C_i``): a wall adds exactly what a
@@ -180,6 +187,8 @@ def make_surface_tension(name: str, f_shape: Callable,
             ci = colour_f[fluid[i]]
             gx = 0.0
             gy = 0.0
+            ex = 0.0
+            ey = 0.0
             for k in range(start[i], end[i]):
                 j = nbr[k]
                 dx = min_image(xi - x[j, 0], lx, hx)
@@ -191,16 +200,23 @@ def make_surface_tension(name: str, f_shape: Callable,
                 Vj = V[j]
                 if kind[j] == WALL:
                     cij = ci
+                    cj = ci
                 else:
                     rhoj = rho[j]
-                    cij = (rhoj * ci + rhoi * colour_f[fluid[j]]) / (rhoi + rhoj)
-                c = (Vi2 + Vj * Vj) * cij * F
-                gx += c * dx
-                gy += c * dy
+                    cj = colour_f[fluid[j]]
+                    cij = (rhoj * ci + rhoi * cj) / (rhoi + rhoj)
+                w = (Vi2 + Vj * Vj) * F
+                gx += w * cij * dx
+                gy += w * cij * dy
+                # the geometric gradient: the mean colour, the same for both phases
+                ex += w * 0.5 * (ci + cj) * dx
+                ey += w * 0.5 * (ci + cj) * dy
             gx /= Vi
             gy /= Vi
             grad_c[i, 0] = gx
             grad_c[i, 1] = gy
+            gx = ex / Vi
+            gy = ey / Vi
             g2 = gx * gx + gy * gy
             if g2 > thresh2:
                 inv = 1.0 / math.sqrt(g2)

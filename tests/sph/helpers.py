@@ -10,7 +10,8 @@ from hybrid.scene import Box, Domain, Fluid, Initial, Physics, Regions, Resoluti
 def box_scene(n: int = 16, fluids: int = 1, mu: float = 0.0, gravity=(0.0, 0.0),
               periodic=(True, True), kernel: str = "quintic", shifting: bool = True,
               tic: bool = True, p_b: float = 0.0, velocity=None, pressure=None,
-              rho2: float = 2.0, c: float = 10.0, band=(0.5, 2.0)) -> Scene:
+              rho2: float = 2.0, c: float = 10.0, band=(0.5, 2.0),
+              sph_pressure: str = "auto") -> Scene:
     """Unit box, ``n x n`` particles; two fluids split at ``|y - 1/2| < 1/4``."""
     fl = [Fluid("a", 1.0, c, 7.0, mu)]
     if fluids > 1:
@@ -34,7 +35,8 @@ def box_scene(n: int = 16, fluids: int = 1, mu: float = 0.0, gravity=(0.0, 0.0),
         resolution=Resolution(dx=1.0 / n, kernel=kernel),
         time=Time(t_end=1.0),
         physics=Physics(gravity=tuple(gravity), shifting=shifting, tic=tic,
-                        background_pressure=p_b, density_band=band),
+                        background_pressure=p_b, density_band=band,
+                        sph_pressure=sph_pressure),
     )
 
 

@@ -80,7 +80,8 @@ def wall_reference(x, u, rho, p, kind, fluid, box, kernel, H, g, rho0_f, c_f, ga
 def rates_reference(x, u, rho, p, V, m, fluid, kind, box, kernel, H, h_sigma, mu_f, c_f,
                     delta, eps, eps_rif, dt, shift_cap_len, g, terms, shift_dt=None):
     """Eqs. (1)-(3) by dense sums. ``terms``: dict of booleans (viscous, shifting,
-    diffusion, tic, gravity); ``shift_dt`` the ``delta t`` of eq. (3) (None: ``dt``).
+    diffusion, tic, gravity, optionally hu_adams); ``shift_dt`` the ``delta t`` of eq.
+    (3) (None: ``dt``).
     Returns ``drho, du, ds`` (zero for non-fluid)."""
     n = len(x)
     d, r = pair_geometry(x, box)
@@ -115,11 +116,16 @@ def rates_reference(x, u, rho, p, V, m, fluid, kind, box, kernel, H, h_sigma, mu
                                             / rs[i] ** 2)
             out += delta * h_sigma * D
         drho[i] = out
-        if terms["tic"] and p[i] < 0:
-            Fp = p - p[i]
+        if terms.get("hu_adams"):
+            # Hu & Adams (2006): -(1/m_i) sum_j (V_i^2 + V_j^2) p~_ij grad W_ij
+            pt = (rho * p[i] + rho[i] * p) / (rho[i] + rho)
+            a = T @ s - (((V[i] ** 2 + V**2) * pt)[:, None] * gradW[i]).sum(axis=0) / m[i]
         else:
-            Fp = p + p[i]
-        a = T @ s - (Fp[:, None] * VgW[i]).sum(axis=0) / rho[i]
+            if terms["tic"] and p[i] < 0:
+                Fp = p - p[i]
+            else:
+                Fp = p + p[i]
+            a = T @ s - (Fp[:, None] * VgW[i]).sum(axis=0) / rho[i]
         if terms["viscous"]:
             mi, mj = mu_f[fluid[i]], mu_f[fluid]
             muij = np.where(mi + mj > 0, 2 * mi * mj / np.where(mi + mj > 0, mi + mj, 1), 0)
@@ -155,8 +161,9 @@ def surface_tension_reference(x, rho, V, fluid, kind, box, kernel, H, dx, sigma,
                               curvature="corrected", eps=0.01, dim=2, det_floor=1e-3):
     """Adami, Hu & Adams (2010) CSF by dense sums, as ``hybrid.sph.surface_tension``
     states it: colour 1 for fluid 0 and 0 for fluid 1, walls seen with the colour of
-    the particle that sees them, ghosts with their fluid's; normals for fluid particles
-    with ``|grad C| > eps/dx``; curvature over neighbours with a normal, ``"adami"``
+    the particle that sees them, ghosts with their fluid's; ``grad_c`` with the
+    density-weighted colour, normals from the mean colour's gradient where it exceeds
+    ``eps/dx``; curvature over neighbours with a normal, ``"adami"``
     ``-d sum (n_i - n_j).gradW V / sum r_ij.gradW V``, ``"corrected"`` ``-tr(grad n)``
     with ``grad n = [sum V (n_j - n_i) (x) gradW] [sum V (x_j - x_i) (x) gradW]^-1``
     (eq. (20) where that matrix is near singular). Returns
@@ -175,9 +182,12 @@ def surface_tension_reference(x, rho, V, fluid, kind, box, kernel, H, dx, sigma,
         Cj = np.where(kind == WALL, C[i], C)
         Ct = (rho * C[i] + rho[i] * Cj) / (rho[i] + rho)
         grad_c[i] = np.sum(((V[i] ** 2 + V**2) * Ct)[:, None] * gradW[i], axis=0) / V[i]
-        g = np.linalg.norm(grad_c[i])
+        # the normal from the mean colour (C_i + C_j) / 2, the same for both phases
+        geo = np.sum(((V[i] ** 2 + V**2) * 0.5 * (C[i] + Cj))[:, None] * gradW[i],
+                     axis=0) / V[i]
+        g = np.linalg.norm(geo)
         if g > eps / dx:
-            n_hat[i] = grad_c[i] / g
+            n_hat[i] = geo / g
             ok[i] = 1.0
     kappa = np.zeros(n)
     acc = np.zeros((n, 2))

@@ -141,3 +141,25 @@ def test_ghost_density_set_from_outside_enters_the_next_step():
     from hybrid.eos import pressure
 
     assert P.p[n0] == pressure(1.05, 1.0, 10.0, 7.0)
+
+
+def test_the_pressure_form_follows_surface_tension_unless_chosen():
+    """``sph_pressure="auto"``: Hu & Adams with surface tension (without TIC), the
+    symmetric form with TIC otherwise; a chosen form is built as chosen; an unknown one
+    is refused."""
+    import dataclasses
+
+    from hybrid.sph.builder import terms_for
+
+    def with_(sc, **kw):
+        return sc.replace(physics=dataclasses.replace(sc.physics, **kw))
+
+    plain = box_scene(n=12, fluids=2, mu=0.01)
+    assert not terms_for(plain).hu_adams and terms_for(plain).tic
+    st = with_(plain, surface_tension=0.1)
+    assert terms_for(st).hu_adams and not terms_for(st).tic
+    assert "pressure_hu_adams" in build(st).describe()["terms"]
+    assert not terms_for(with_(st, sph_pressure="symmetric")).hu_adams
+    assert terms_for(with_(plain, sph_pressure="hu_adams")).hu_adams
+    with pytest.raises(ConfigError, match="sph_pressure"):
+        with_(plain, sph_pressure="balanced").validate()

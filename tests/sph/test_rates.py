@@ -20,6 +20,10 @@ CASES = {
                                  periodic=(False, False)),
     "two_fluid_walls_x_periodic_y": dict(fluids=2, mu=0.01, gravity=(0.3, -1.0),
                                          periodic=(True, False)),
+    "two_fluid_hu_adams_ratio_100": dict(fluids=2, mu=0.01, rho2=100.0,
+                                         sph_pressure="hu_adams"),
+    "two_fluid_hu_adams_walls": dict(fluids=2, mu=0.01, gravity=(0.0, -1.0), rho2=5.0,
+                                     periodic=(True, False), sph_pressure="hu_adams"),
 }
 
 
@@ -44,7 +48,9 @@ def test_rates_match_reference(case):
     st = _state(s)
     ph = sc.physics
     terms = dict(viscous=s.terms.viscous, shifting=s.terms.shifting,
-                 diffusion=s.terms.diffusion, tic=s.terms.tic, gravity=s.terms.gravity)
+                 diffusion=s.terms.diffusion, tic=s.terms.tic, gravity=s.terms.gravity,
+                 hu_adams=s.terms.hu_adams)
+    assert s.terms.hu_adams == (CASES[case].get("sph_pressure") == "hu_adams")
     box = tuple(s.nl.box)
     r_drho, r_du, r_ds = ref.rates_reference(
         st["x"], st["u"], st["rho"], st["p"], st["V"], st["m"], st["fluid"], st["kind"], box,

@@ -35,7 +35,9 @@ def test_surface_tension_matches_reference(periodic, rho2, curvature):
     """Random two-fluid particles (jittered lattice, densities perturbed), with and
     without walls: colour gradient, normals, curvature and the acceleration added to
     ``du`` equal the dense reference to round-off."""
-    sc = box_scene(n=14, fluids=2, mu=0.01, periodic=periodic, rho2=rho2)
+    # one pressure term in both scenes, so that du differs by the capillary term only
+    sc = box_scene(n=14, fluids=2, mu=0.01, periodic=periodic, rho2=rho2,
+                   sph_pressure="symmetric")
     s = build(_with_sigma(sc))
     s.surface_tension = SurfaceTension(SIGMA, s.kernel, s.dx, s.particles.capacity, curvature)
     jitter(s, 0.2, seed=3, drho=0.01)
@@ -119,6 +121,17 @@ def test_disc_curvature():
     assert np.abs(ka - 1.0).max() <= 0.11
 
 
+def test_disc_curvature_at_density_ratio_1000_is_that_of_ratio_1():
+    """The normals come from the mean colour, the same for both phases: at density ratio
+    1000 the band of particles with a normal is two-sided and the curvature is the one
+    of ratio 1 to round-off (before, only the heavy phase had normals and the corrected
+    estimate read kappa R = 1.056 at R = 20 dx, docs/method/sph.md)."""
+    k1 = _disc_curvature(20, "corrected")
+    k1000 = _disc_curvature(20, "corrected", ratio=1000.0)
+    assert len(k1000) == len(k1)
+    assert np.abs(k1000 - k1).max() <= 1e-12
+
+
 def _droplet(resolution: int, tmp_path, **params) -> dict:
     from hybrid.run import run
     from hybrid.scenes import make
@@ -133,6 +146,27 @@ def _series(tmp_path, t_from: float) -> np.ndarray:
 
     rows = list(csv.DictReader(open(tmp_path / "series.csv")))
     return np.array([float(r["dp_error"]) for r in rows if float(r["t"]) >= t_from])
+
+
+@pytest.mark.parametrize("form, gas_ca", [("auto", (0.0, 1e-3)), ("symmetric", (1e-2, 1.0))])
+def test_the_hu_adams_pressure_term_balances_the_force_at_density_ratio_1000(form, gas_ca):
+    """The droplet at density ratio 1000 (D = 20 dx) starts at the Laplace pressure:
+    with the Hu-Adams pressure term (the default with surface tension) the gas next to
+    it stays at rest to the capillary number 1.9e-4 after 20 steps; with the symmetric
+    term the jump and the force do not balance at the gas particles: 3.4e-2 (measured)."""
+    from hybrid.run import build_solver
+    from hybrid.scenes import make
+
+    sc = make("static_droplet", {"mode": "sph", "resolution": 20, "density_ratio": 1000.0})
+    sc = sc.replace(physics=dataclasses.replace(sc.physics, sph_pressure=form))
+    s = build_solver(sc)
+    for _ in range(20):
+        s.advance(s.stable_dt())
+    P = s.particles
+    n = P.n
+    gas = (P.kind[:n] == 0) & (P.fluid[:n] == 1)
+    ca = np.hypot(P.u[:n, 0], P.u[:n, 1])[gas].max() * sc.fluids[0].mu / sc.physics.surface_tension
+    assert gas_ca[0] < ca < gas_ca[1]
 
 
 def test_static_droplet_20(tmp_path):
