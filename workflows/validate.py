@@ -623,8 +623,9 @@ SD_SPH_FULL, SD_SPH_QUICK = (20, 40), (20,)
            "resolution=D/dx --set density_ratio=R`). Measured: the pressure jump (mean "
            "pressure inside `r < R - 2h` minus outside `r > R + 2h`) against `sigma / R`, `R` "
            "from the liquid's volume, and the capillary number `max|u| mu / sigma` of the "
-           "spurious currents, largest over the run. VoF to t = 0.5 (two capillary times "
-           "`sqrt(rho D^3 / sigma)`), SPH to t = 1; one VoF run at D = 16 cells to t = 2 "
+           "spurious currents, largest over the run and at the end. VoF to t = 0.5 (two "
+           "capillary times `sqrt(rho D^3 / sigma)`), SPH to t = 1 (density ratio 1) and "
+           "0.5 (1000, D = 20 dx: 70 000 steps); one VoF run at D = 16 cells to t = 2 "
            "shows the growing mode described on the method page."),
     command="python workflows/validate.py static_droplet",
     reference="Laplace's law: `p_in - p_out = sigma / R`; at equilibrium the fluid is at rest.",
@@ -637,6 +638,8 @@ def static_droplet(args: argparse.Namespace):
     runs = [("vof", d, r, 0.5) for d in _sizes(args, SD_VOF_FULL, SD_VOF_QUICK)
             for r in (1.0, 1000.0)]
     runs += [("sph", d, 1.0, 1.0) for d in _sizes(args, SD_SPH_FULL, SD_SPH_QUICK)]
+    if not args.quick:  # density ratio 1000 in SPH: two capillary times at D = 20 dx
+        runs += [("sph", 20, 1000.0, 0.5)]
     runs += [("vof", 16, 1.0, 2.0)]
     for mode, d, ratio, t_end in runs:
         res = _run("static_droplet", {"mode": mode, "resolution": d, "density_ratio": ratio,
@@ -645,6 +648,7 @@ def static_droplet(args: argparse.Namespace):
         series[(mode, d, ratio, t_end)] = res.series
         rows.append({"mode": mode, "D / h": d, "density ratio": ratio, "t_end": t_end,
                      "steps": s["steps"], "jump error": s["dp_error"], "Ca max": s["ca_max"],
+                     "Ca final": s["ca_final"],
                      "mass drift": max(abs(v) for v in s["mass_drift"].values()),
                      "stable": s["stable"], "wall s": s["wall_s"]})
     for r in rows:

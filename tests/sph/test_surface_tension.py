@@ -171,8 +171,9 @@ def test_the_hu_adams_pressure_term_balances_the_force_at_density_ratio_1000(for
 
 def test_static_droplet_20(tmp_path):
     """Laplace's law, D = 20 dx, density ratio 1, to t = 1 (4 capillary times
-    sqrt(rho D^3/sigma)): measured dp error 0.9 % at the end, at most 1.9 % over
-    t >= 0.5; capillary number 1.7e-3 at the end, 2.7e-3 at most (docs/method/sph.md)."""
+    sqrt(rho D^3/sigma)), with the Hu-Adams pressure term (the default with surface
+    tension): measured dp error 0.19 % at the end, at most 1.9 % over t >= 0.5;
+    capillary number 1.75e-3 at the end, 2.3e-3 at most (docs/method/sph.md)."""
     s = _droplet(20, tmp_path)
     assert s["stable"]
     assert s["dp_error"] <= 0.02
@@ -183,9 +184,10 @@ def test_static_droplet_20(tmp_path):
 
 @pytest.mark.slow
 def test_static_droplet_40(tmp_path):
-    """D = 40 dx: dp error 0.16 % at the end, at most 2.5 % over t >= 0.5 (the
-    project's target is 3 %); capillary number 2.0e-3 at the end, 4.1e-3 at most,
-    above the target 1e-3 (docs/method/sph.md)."""
+    """D = 40 dx, Hu-Adams pressure term: dp error 1.3 % at the end (the project's
+    target is 3 %); capillary number 2.4e-3 at the end, 4.0e-3 at most, above the
+    target 1e-3 (docs/validation/static_droplet.md; with the symmetric term 0.16 %,
+    2.0e-3, 4.1e-3)."""
     s = _droplet(40, tmp_path)
     assert s["stable"]
     assert s["dp_error"] <= 0.02
