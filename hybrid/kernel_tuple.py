@@ -29,8 +29,9 @@ and the class gains
 
 The type is what Numba gives a named tuple of those fields (``NamedUniTuple`` when
 all fields share one type, else ``NamedTuple``), so compiled signatures and the disk
-cache are unchanged. ``tests/test_kernel_tuple.py`` shows the fault and that calls
-with a kernel tuple neither reach the Python ``typeof`` nor grow the fingerprint cache.
+cache are unchanged. ``tests/test_kernel_tuple.py`` shows the fault, that a kernel
+tuple has no fingerprint (so nothing of it enters Numba's cache) and that calls with one
+never reach the Python ``typeof``.
 """
 
 from __future__ import annotations
