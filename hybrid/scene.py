@@ -228,7 +228,8 @@ class Regions:
         (``"periodic"``, ``"wall"``, ``"slip"``, ``"coupled"``, or an open boundary
         :class:`Inlet` / :class:`Outlet`); in an SPH-only scene a domain side
         (``"left"``, ``"right"``, ``"bottom"``, ``"top"``) -> ``Inlet`` / ``Outlet``
-        (:mod:`hybrid.coupling.open_boundary`).
+        (:mod:`hybrid.coupling.open_boundary`) or ``"wall"`` (no-slip, the default of a
+        side not named) / ``"slip"`` (:mod:`hybrid.sph.walls`).
     """
 
     sph: Shape | None = None
@@ -244,6 +245,8 @@ class Regions:
 
 
 BOUNDARY_KINDS = ("periodic", "wall", "slip", "coupled")
+#: an SPH-only scene's sides (``regions.boundaries`` keys) and their axes
+SPH_SIDES = {"left": 0, "right": 0, "bottom": 1, "top": 1}
 
 
 @dataclass(frozen=True)
@@ -637,6 +640,13 @@ def _validate(s: Scene, check_mesh: bool) -> None:
             _check_open(s, field_name, kind)
         elif kind not in BOUNDARY_KINDS:
             _fail(field_name, kind, f"one of {BOUNDARY_KINDS}, Inlet(...) or Outlet(...)")
+        elif reg.mesh is None:  # an SPH-only scene's side: a wall, slip or not
+            axis = SPH_SIDES.get(group)
+            if axis is None:
+                _fail(field_name, kind, f"a kind of one of the sides {tuple(SPH_SIDES)} "
+                                        "(an SPH-only scene has no mesh groups)")
+            if kind not in ("wall", "slip") or s.domain.periodic[axis]:
+                _fail(field_name, kind, "'wall' or 'slip' on a side of a non-periodic axis")
     if s.prescribed_flow is not None:
         if reg.mode != "vof":
             _fail("prescribed_flow", type(s.prescribed_flow).__name__,

@@ -84,8 +84,10 @@ def rising_bubble(case: int = 1, mode: str = "vof", resolution: int = 40, t_end:
                                                       "ny": int(HEIGHT * resolution)}),
                           boundaries={"left": "slip", "right": "slip", "bottom": "wall",
                                       "top": "wall"})
-    else:
-        regions = Regions(sph=Box((0.0, 0.0), (1.0, HEIGHT)))
+    else:  # the same sides: slip walls left and right, no-slip bottom and top
+        regions = Regions(sph=Box((0.0, 0.0), (1.0, HEIGHT)),
+                          boundaries={"left": "slip", "right": "slip", "bottom": "wall",
+                                      "top": "wall"})
     return Scene(
         name="rising_bubble",
         domain=Domain((0.0, 0.0), (1.0, HEIGHT), (False, False)),

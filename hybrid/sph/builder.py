@@ -32,7 +32,7 @@ from hybrid.sph.neighbours import NeighbourList
 from hybrid.sph.particles import FLUID, WALL, Particles
 from hybrid.sph.rates import TermSet, make_rates
 from hybrid.sph.solver import SPHSolver
-from hybrid.sph.walls import make_walls
+from hybrid.sph.walls import WallSides, make_walls
 
 #: spare capacity on top of the initial particle count (coupling ghosts, new particles)
 SPARE = 0.25
@@ -175,7 +175,17 @@ def build(scene: Scene, comm: Any = None,
                      delta=ph.delta, epsilon=ph.epsilon, epsilon_rif=ph.epsilon_rif,
                      shifting_step=ph.shifting_step, density_band=ph.density_band, cfl=t.cfl, viscous=t.viscous,
                      force=t.force, has_walls=bool(len(wx)), comm=comm, halo=halo,
+                     wall_sides=WallSides.of(lo, hi, slip_sides(scene)),
                      surface_tension=float(ph.surface_tension))
+
+
+def slip_sides(scene: Scene) -> tuple[str, ...]:
+    """The domain sides an SPH-only scene declares ``"slip"`` in ``regions.boundaries``
+    (a coupled scene's boundaries name its mesh's groups: its SPH walls stay no-slip)."""
+    reg = scene.regions
+    if reg.mesh is not None:
+        return ()
+    return tuple(k for k, v in reg.boundaries.items() if isinstance(v, str) and v == "slip")
 
 
 def _own_part(P: Particles, slabs: Slabs, rank: int) -> Particles:

@@ -39,7 +39,7 @@ from hybrid.sph.particles import DEACTIVATED, FLUID, GHOST, KIND_NAMES, Particle
 from hybrid.sph.rates import TermSet
 from hybrid.sph.shifting import SHIFT_CAP
 from hybrid.sph.state import Rates, check, eos_pass, eos_pass_kind, max_speed_terms
-from hybrid.sph.walls import wall_states
+from hybrid.sph.walls import WallSides, wall_states
 
 _QUANTITY = {1: "position", 2: "velocity", 3: "density", 4: "density ratio rho/rho0"}
 
@@ -77,7 +77,7 @@ class SPHSolver:
                  epsilon_rif: float, density_band: tuple[float, float], cfl: float,
                  viscous: float, force: float, has_walls: bool, comm: Any = None,
                  halo: Halo | None = None, shifting_step: str = "acoustic",
-                 surface_tension: float = 0.0) -> None:
+                 wall_sides: WallSides, surface_tension: float = 0.0) -> None:
         self.particles = particles
         self.fluid_names = fluid_names
         self.rho0_f, self.c_f, self.gamma_f, self.mu_f = rho0_f, c_f, gamma_f, mu_f
@@ -102,6 +102,8 @@ class SPHSolver:
         self.band = (float(density_band[0]), float(density_band[1]))
         self.cfl, self.c_visc, self.c_force = cfl, viscous, force
         self.has_walls = has_walls
+        #: the domain's sides, slip or no-slip, as the wall kernel reads them
+        self.wall_sides = wall_sides
         self.comm = comm
         self.halo = halo
         self.migrated = 0
@@ -187,7 +189,7 @@ class SPHSolver:
             nl = self.nl
             wall_states(P.n, P.arrays(), nl.pairs(), self.H2, self.inv_H,
                         self.kernel.w_scale, self.kernel.w, self.gx, self.gy, self.eos,
-                        self.dx**2)
+                        self.dx**2, self.wall_sides)
         t3 = _time.perf_counter()
         tm = self.timers
         tm["neighbours"] += t1 - t0
@@ -212,7 +214,7 @@ class SPHSolver:
         if self.has_walls:
             wall_states(P.n, P.arrays(), nl.pairs(), self.H2, self.inv_H,
                         self.kernel.w_scale, self.kernel.w, self.gx, self.gy, self.eos,
-                        self.dx**2)
+                        self.dx**2, self.wall_sides)
         t2 = _time.perf_counter()
         with parallel_chunksize(RATES_CHUNK):
             self.rates(P.n, P.arrays(), nl.pairs(), self.H2, self.inv_H, self.kernel.f_scale,
@@ -319,7 +321,7 @@ class SPHSolver:
         nl = self.nl
         t0 = _time.perf_counter()
         wall_states(P.n_own, P.arrays(), nl.pairs(), self.H2, self.inv_H, self.kernel.w_scale,
-                    self.kernel.w, self.gx, self.gy, self.eos, self.dx**2)
+                    self.kernel.w, self.gx, self.gy, self.eos, self.dx**2, self.wall_sides)
         self.timers["walls"] += _time.perf_counter() - t0
         self._halo_update()
 

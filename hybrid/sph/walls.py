@@ -15,6 +15,12 @@ layers deep. Every stage their state is extrapolated from the fluid neighbours `
 The extrapolated velocity gives no-slip in the viscous term and a no-penetration
 divergence in the continuity equation. A wall particle without fluid neighbours keeps
 ``p = p_b`` and ``u = 0``. Wall volumes stay ``dx^d``.
+
+A **slip** side (``regions.boundaries[side] = "slip"`` in an SPH-only scene) mirrors only
+the normal component, ``u_w = (-ũ_n, +ũ_t)``: no penetration, no shear (the tangential
+velocity of the wall particles is the fluid's, so the viscous term sees no gradient
+across the wall). A wall particle beyond two sides (a corner) mirrors the normal of
+each, and beyond a no-slip side every component (:class:`WallSides`).
 """
 
 from __future__ import annotations
@@ -24,9 +30,55 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from typing import NamedTuple
+
 from hybrid.eos import density
+from hybrid.kernel_tuple import kernel_tuple
 from hybrid.sph.neighbours import min_image
 from hybrid.sph.particles import FLUID, WALL
+
+#: the sides in the order of :attr:`WallSides.slip`
+SIDE_ORDER = ("left", "right", "bottom", "top")
+
+
+@kernel_tuple
+class WallSides(NamedTuple):
+    """The domain's sides as :func:`wall_states` reads them: ``lo``, ``hi`` (2,) the
+    domain's corners, ``slip`` (4,) 1.0 for a slip side, 0.0 for a no-slip one, in the
+    order of :data:`SIDE_ORDER`. A wall particle is beyond the sides whose coordinate it
+    passes."""
+
+    lo: np.ndarray
+    hi: np.ndarray
+    slip: np.ndarray
+
+    @staticmethod
+    def of(lo, hi, slip_sides=()) -> "WallSides":
+        """The sides of the box ``lo..hi`` with the named sides ``slip_sides`` slipping."""
+        unknown = set(slip_sides) - set(SIDE_ORDER)
+        if unknown:
+            raise ValueError(f"WallSides: unknown sides {sorted(unknown)}")
+        return WallSides(np.asarray(lo, float), np.asarray(hi, float),
+                         np.array([1.0 if k in slip_sides else 0.0 for k in SIDE_ORDER]))
+
+
+@njit(cache=True, inline="always")
+def mirror_signs(x0, x1, sides):
+    """``(s_x, s_y)``: the wall velocity ``u_w = (s_x ũ_x, s_y ũ_y)`` of a wall particle
+    at ``(x0, x1)``: ``-1`` for the normal of each side it is beyond, and for every
+    component beyond a no-slip side; else ``+1``."""
+    lo = sides.lo
+    hi = sides.hi
+    slip = sides.slip
+    bl = x0 < lo[0]
+    br = x0 > hi[0]
+    bb = x1 < lo[1]
+    bt = x1 > hi[1]
+    noslip = ((bl and slip[0] == 0.0) or (br and slip[1] == 0.0) or (bb and slip[2] == 0.0)
+              or (bt and slip[3] == 0.0))
+    sx = -1.0 if (bl or br or noslip) else 1.0
+    sy = -1.0 if (bb or bt or noslip) else 1.0
+    return sx, sy
 
 
 def make_walls(domain_lo, domain_hi, periodic, dx: float, H: float) -> np.ndarray:
@@ -50,11 +102,11 @@ def make_walls(domain_lo, domain_hi, periodic, dx: float, H: float) -> np.ndarra
 
 
 @njit(cache=True, parallel=True)
-def wall_states(n, parts, pairs, H2, inv_H, w_scale, w_shape, gx, gy, eos, vol):
+def wall_states(n, parts, pairs, H2, inv_H, w_scale, w_shape, gx, gy, eos, vol, sides):
     """Adami extrapolation for every wall particle (gather over fluid neighbours):
     ``parts`` the :class:`~hybrid.sph.particles.ParticleArrays` (the walls' ``u, rho,
     p, V`` written), ``pairs`` the :class:`~hybrid.sph.neighbours.Pairs`, ``eos`` the
-    :class:`~hybrid.eos.EosTable`.
+    :class:`~hybrid.eos.EosTable`, ``sides`` the :class:`WallSides` (slip or no-slip).
 
     The wall particle's volume stays the lattice volume ``vol = dx^d`` (Adami et al.
     use the wall particles' number density); only its density and pressure follow the
@@ -104,8 +156,9 @@ def wall_states(n, parts, pairs, H2, inv_H, w_scale, w_shape, gx, gy, eos, vol):
         f = fluid[i]
         if sw > 0.0:
             pw = (sp + sg) / sw
-            u[i, 0] = -sux / sw
-            u[i, 1] = -suy / sw
+            sx, sy = mirror_signs(x[i, 0], x[i, 1], sides)
+            u[i, 0] = sx * sux / sw
+            u[i, 1] = sy * suy / sw
         else:
             pw = eos.p_b
             u[i, 0] = 0.0

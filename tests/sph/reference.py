@@ -57,8 +57,11 @@ def tait_inv(p, rho0, c, gamma, p_b=0.0):
     return rho0 * (1.0 + gamma * (p - p_b) / (rho0 * c**2)) ** (1.0 / gamma)
 
 
-def wall_reference(x, u, rho, p, kind, fluid, box, kernel, H, g, rho0_f, c_f, gamma_f, p_b):
-    """Adami et al. (2012) wall states by the formula, over fluid neighbours."""
+def wall_reference(x, u, rho, p, kind, fluid, box, kernel, H, g, rho0_f, c_f, gamma_f, p_b,
+                   lo=(0.0, 0.0), hi=(1.0, 1.0), slip=()):
+    """Adami et al. (2012) wall states by the formula, over fluid neighbours; beyond a
+    side named in ``slip`` (of the box ``lo..hi``) only the normal component of the
+    velocity is mirrored, unless the particle is also beyond a no-slip side."""
     d, r = pair_geometry(x, box)
     w = W(kernel, r, H) * (r < H)
     pw, rw, uw = p.copy(), rho.copy(), u.copy()
@@ -68,7 +71,12 @@ def wall_reference(x, u, rho, p, kind, fluid, box, kernel, H, g, rho0_f, c_f, ga
         sw = ww.sum()
         if sw > 0:
             pw[i] = (np.sum(p * ww) + np.sum(rho * (d[i] @ np.asarray(g)) * ww)) / sw
-            uw[i] = -np.sum(u * ww[:, None], axis=0) / sw
+            beyond = {"left": x[i, 0] < lo[0], "right": x[i, 0] > hi[0],
+                      "bottom": x[i, 1] < lo[1], "top": x[i, 1] > hi[1]}
+            noslip = any(b and k not in slip for k, b in beyond.items())
+            mirror = np.array([noslip or beyond["left"] or beyond["right"],
+                               noslip or beyond["bottom"] or beyond["top"]])
+            uw[i] = np.where(mirror, -1.0, 1.0) * np.sum(u * ww[:, None], axis=0) / sw
         else:
             pw[i] = p_b
             uw[i] = 0

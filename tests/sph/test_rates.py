@@ -65,9 +65,18 @@ def test_rates_match_reference(case):
         assert np.abs(r_ds).max() > 0
 
 
-@pytest.mark.parametrize("case", ["single_walls_gravity", "two_fluid_walls_x_periodic_y"])
-def test_wall_states_match_reference(case):
+@pytest.mark.parametrize("case, slip", [
+    ("single_walls_gravity", ()), ("single_walls_gravity", ("left", "right")),
+    ("single_walls_gravity", ("left", "right", "bottom", "top")),
+    ("two_fluid_walls_x_periodic_y", ()), ("two_fluid_walls_x_periodic_y", ("bottom",))])
+def test_wall_states_match_reference(case, slip):
+    """The wall kernel against the formula, no-slip and slip sides (corners beyond a
+    no-slip side mirror every component)."""
+    import dataclasses
+
     sc = box_scene(n=14, **CASES[case])
+    sc = sc.replace(regions=dataclasses.replace(sc.regions,
+                                                boundaries={k: "slip" for k in slip}))
     s = build(sc)
     P = s.particles
     assert (P.kind[: P.n] == WALL).any()
@@ -80,7 +89,7 @@ def test_wall_states_match_reference(case):
     pw, rw, uw = ref.wall_reference(st["x"], st["u"], st["rho"], p_fluid, st["kind"],
                                     st["fluid"], tuple(s.nl.box), sc.resolution.kernel,
                                     s.kernel.H, sc.physics.gravity, s.rho0_f, s.c_f,
-                                    s.gamma_f, s.p_b)
+                                    s.gamma_f, s.p_b, slip=slip)
     w = st["kind"] == WALL
     scale = np.abs(p_fluid[fl]).max()
     assert np.abs(st["p"][w] - pw[w]).max() <= 1e-10 * scale
@@ -105,3 +114,30 @@ def test_shifting_step_is_fixed_unless_adaptive():
     assert ad.shift_dt is None
     h2 = ad.kernel.h_sigma ** 2
     assert ad.shift_coef(1e-3) == pytest.approx(sc.physics.epsilon * h2 / 1e-3, rel=1e-15)
+
+
+def test_a_slip_side_keeps_the_tangential_velocity_and_mirrors_the_normal():
+    """Beyond a slip side the wall particles carry the fluid's tangential velocity and the
+    mirrored normal one; beyond a no-slip side both are mirrored. A side of a periodic
+    axis, or not a side, is refused."""
+    import dataclasses
+
+    from hybrid.errors import ConfigError
+
+    def walls(slip):
+        sc = box_scene(n=14, fluids=1, mu=0.05, periodic=(False, False),
+                       velocity=lambda x: np.tile([0.3, 0.2], (len(x), 1)))
+        sc = sc.replace(regions=dataclasses.replace(sc.regions,
+                                                    boundaries={k: "slip" for k in slip}))
+        s = build(sc)
+        P = s.particles
+        n = P.n
+        left = (P.kind[:n] == WALL) & (P.x[:n, 0] < 0) & (P.x[:n, 1] > 0.3) & (P.x[:n, 1] < 0.7)
+        return P.u[:n][left]
+
+    assert np.allclose(walls(()), [-0.3, -0.2])
+    assert np.allclose(walls(("left",)), [-0.3, 0.2])
+    sc = box_scene(n=14, fluids=1, periodic=(True, False))
+    for bad in ({"left": "slip"}, {"inlet": "slip"}, {"top": "coupled"}):
+        with pytest.raises(ConfigError, match="regions.boundaries"):
+            sc.replace(regions=dataclasses.replace(sc.regions, boundaries=bad)).validate()
