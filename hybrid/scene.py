@@ -245,8 +245,9 @@ class Regions:
 
 
 BOUNDARY_KINDS = ("periodic", "wall", "slip", "coupled")
-#: an SPH-only scene's sides (``regions.boundaries`` keys) and their axes
-SPH_SIDES = {"left": 0, "right": 0, "bottom": 1, "top": 1}
+#: the domain's sides (an SPH-only scene's ``regions.boundaries`` keys): ``(axis, end)``,
+#: ``end`` 0 at ``lo``, 1 at ``hi``
+SIDES = {"left": (0, 0), "right": (0, 1), "bottom": (1, 0), "top": (1, 1)}
 
 
 @dataclass(frozen=True)
@@ -641,11 +642,11 @@ def _validate(s: Scene, check_mesh: bool) -> None:
         elif kind not in BOUNDARY_KINDS:
             _fail(field_name, kind, f"one of {BOUNDARY_KINDS}, Inlet(...) or Outlet(...)")
         elif reg.mesh is None:  # an SPH-only scene's side: a wall, slip or not
-            axis = SPH_SIDES.get(group)
-            if axis is None:
-                _fail(field_name, kind, f"a kind of one of the sides {tuple(SPH_SIDES)} "
+            side = SIDES.get(group)
+            if side is None:
+                _fail(field_name, kind, f"a kind of one of the sides {tuple(SIDES)} "
                                         "(an SPH-only scene has no mesh groups)")
-            if kind not in ("wall", "slip") or s.domain.periodic[axis]:
+            if kind not in ("wall", "slip") or s.domain.periodic[side[0]]:
                 _fail(field_name, kind, "'wall' or 'slip' on a side of a non-periodic axis")
     if s.prescribed_flow is not None:
         if reg.mode != "vof":

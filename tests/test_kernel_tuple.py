@@ -24,18 +24,7 @@ from hybrid.kernel_tuple import kernel_tuple
 FIELDS = "x u rho p V m fluid kind"
 
 
-class Eight(NamedTuple):
-    x: np.ndarray
-    u: np.ndarray
-    rho: np.ndarray
-    p: np.ndarray
-    V: np.ndarray
-    m: np.ndarray
-    fluid: np.ndarray
-    kind: np.ndarray
-
-
-Eight = kernel_tuple(Eight)
+Eight = kernel_tuple(NamedTuple("Eight", [(f, np.ndarray) for f in FIELDS.split()]))
 
 
 def _arrays(n=7):

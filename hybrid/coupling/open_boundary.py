@@ -44,11 +44,8 @@ from typing import Any
 import numpy as np
 
 from hybrid.errors import ConfigError
-from hybrid.scene import Box, Inlet, Outlet, open_value
+from hybrid.scene import SIDES, Box, Inlet, Outlet, open_value
 from hybrid.solver import Sample
-
-#: the domain's sides: (axis, 0 for lo / 1 for hi)
-SIDES = {"left": (0, 0), "right": (0, 1), "bottom": (1, 0), "top": (1, 1)}
 
 
 def open_sides(scene: Any) -> dict[str, Inlet | Outlet]:

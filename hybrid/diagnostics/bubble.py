@@ -120,8 +120,9 @@ class Bubble:
         else:
             p = solver.interface_length()
             p = self.comm.allreduce(p) if parallel else p
-        def circ(q): return float(2.0 * np.sqrt(np.pi * area) / q) if q > 0 else 0.0
-        return {"circularity": circ(p), "circularity_contour": circ(p_c),
+        circle = 2.0 * np.sqrt(np.pi * area)  # the perimeter of the circle of that area
+        return {"circularity": float(circle / p) if p > 0 else 0.0,
+                "circularity_contour": float(circle / p_c) if p_c > 0 else 0.0,
                 "centroid_y": float(loc[1] / area), "rise_velocity": float(loc[2] / area)}
 
     def finish(self, solver: Any, series: dict[str, list[float]]) -> dict[str, Any]:

@@ -34,11 +34,12 @@ from typing import NamedTuple
 
 from hybrid.eos import density
 from hybrid.kernel_tuple import kernel_tuple
+from hybrid.scene import SIDES
 from hybrid.sph.neighbours import min_image
 from hybrid.sph.particles import FLUID, WALL
 
 #: the sides in the order of :attr:`WallSides.slip`
-SIDE_ORDER = ("left", "right", "bottom", "top")
+SIDE_ORDER = tuple(SIDES)
 
 
 @kernel_tuple
