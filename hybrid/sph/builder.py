@@ -176,7 +176,9 @@ def build(scene: Scene, comm: Any = None,
                      shifting_step=ph.shifting_step, density_band=ph.density_band, cfl=t.cfl, viscous=t.viscous,
                      force=t.force, has_walls=bool(len(wx)), comm=comm, halo=halo,
                      wall_sides=WallSides.of(lo, hi, slip_sides(scene)),
-                     surface_tension=float(ph.surface_tension))
+                     surface_tension=float(ph.surface_tension),
+                     # a coupled run's ghosts need the normal of a uniform colour's zero
+                     surface_normal="difference" if scene.mode == "coupled" else "mean")
 
 
 def slip_sides(scene: Scene) -> tuple[str, ...]:

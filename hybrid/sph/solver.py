@@ -77,7 +77,8 @@ class SPHSolver:
                  epsilon_rif: float, density_band: tuple[float, float], cfl: float,
                  viscous: float, force: float, has_walls: bool, comm: Any = None,
                  halo: Halo | None = None, shifting_step: str = "acoustic",
-                 wall_sides: WallSides, surface_tension: float = 0.0) -> None:
+                 wall_sides: WallSides, surface_tension: float = 0.0,
+                 surface_normal: str = "mean") -> None:
         self.particles = particles
         self.fluid_names = fluid_names
         self.rho0_f, self.c_f, self.gamma_f, self.mu_f = rho0_f, c_f, gamma_f, mu_f
@@ -135,7 +136,8 @@ class SPHSolver:
             from hybrid.scene import capillary_dt
             from hybrid.sph.surface_tension import CAPILLARY_SAFETY, SurfaceTension
 
-            self.surface_tension = SurfaceTension(self.sigma, kernel, dx, particles.capacity)
+            self.surface_tension = SurfaceTension(self.sigma, kernel, dx, particles.capacity,
+                                                  normal=surface_normal)
             self.dt_capillary = CAPILLARY_SAFETY * capillary_dt(
                 0.5 * float(rho0_f[0] + rho0_f[1]), float(dx), self.sigma)
             self.timers["surface_tension"] = 0.0

@@ -7,7 +7,7 @@ two fluids. Two gather passes over the Verlet rows after the rate kernel of
 :mod:`hybrid.sph.rates`:
 
 1. :func:`colour_normals` (the colour gradient, [A10] eqs. (14)–(15)): for each fluid
-   particle ``i``, with the colour ``C = 1`` for fluid 0 and ``C = 0`` for fluid 1,
+   (and coupling ghost) particle ``i``, with the colour ``C = 1`` for fluid 0 and ``C = 0`` for fluid 1,
 
    .. math::
 
@@ -87,9 +87,13 @@ normal from the wall's presence (with walls left out of the sums, the truncated 
 would look like an interface); a contact line then meets the wall as if the wall were
 of the particle's own phase (no wetting model). Walls get no normal and take no part
 in the curvature. **Coupling ghosts** (``GHOST``) enter the colour sum with the colour
-of their fluid (they stand for the fluid beyond the SPH region) but get no normal
-(their own support is truncated) and so take no part in the curvature; the force is
-computed for ``FLUID`` particles only. **Deactivated** particles are never neighbours.
+of their fluid (they stand for the fluid beyond the SPH region) and get a normal as
+fluid particles do, so that a fluid particle next to the coupled boundary has a whole
+band of normals for its curvature; the force is computed for ``FLUID`` particles only.
+A ghost's support ends at the ghost band's outer edge, where the mean colour's gradient
+would point into the band wherever the ghost is of fluid 0: coupled runs take the
+normal from the difference ``(C_j - C_i)/2`` instead (:data:`NORMALS`, measured in
+docs/method/coupling.md). **Deactivated** particles are never neighbours.
 
 On several ranks the normals (``n_hat``, ``ok``) of the halo rows are needed by pass 2:
 :meth:`hybrid.sph.halo.Halo.swap_arrays` sends them between the passes.
@@ -104,7 +108,7 @@ import numpy as np
 from numba import njit, prange
 
 from hybrid.sph.neighbours import min_image
-from hybrid.sph.particles import FLUID, WALL
+from hybrid.sph.particles import FLUID, GHOST, WALL
 from hybrid.sph.rates import FASTMATH
 
 #: the dimension ``d`` of the reproducing divergence ([A10] eq. (20))
@@ -124,11 +128,19 @@ CURVATURE = "corrected"
 #: below this ``det(L) / (tr L)^2`` the corrected estimate falls back to eq. (20)
 DET_FLOOR = 1e-3
 
-_CACHE: dict[tuple[str, str], tuple[Callable, Callable]] = {}
+#: the colour whose gradient gives the normal: ``"mean"`` ``(C_i + C_j)/2``, or
+#: ``"difference"`` ``(C_j - C_i)/2``, zero for a uniform colour on any support, which
+#: coupled runs build: their ghosts' supports end at the ghost band's outer edge and
+#: the particles' are uneven where they meet the ghosts' lattice (docs/method/coupling.md)
+NORMALS = ("mean", "difference")
+#: the normal of SPH-only runs
+NORMAL = "mean"
+
+_CACHE: dict[tuple[str, str, str], tuple[Callable, Callable]] = {}
 
 
-def make_surface_tension(name: str, f_shape: Callable,
-                         curvature: str = CURVATURE) -> tuple[Callable, Callable]:
+def make_surface_tension(name: str, f_shape: Callable, curvature: str = CURVATURE,
+                         normal: str = NORMAL) -> tuple[Callable, Callable]:
     """The two njit-parallel passes for kernel ``name`` (shape ``f = w'(q)/q``) and
     the curvature estimate ``curvature`` (one of :data:`CURVATURES`, compiled in),
     compiled once per process and combination.
@@ -144,16 +156,19 @@ def make_surface_tension(name: str, f_shape: Callable,
     :class:`~hybrid.sph.neighbours.Pairs`.)
 
     Rows ``[0, n)`` are written (``n_hat``, ``ok``, ``grad_c`` zero for every kind but
-    ``FLUID``; ``kappa`` zero where ``ok = 0``); ``du`` is incremented for fluid rows
+    ``FLUID`` and ``GHOST``; ``kappa`` zero where ``ok = 0`` and for ghosts); ``du`` is incremented for fluid rows
     with ``ok = 1`` only.
     """
     if curvature not in CURVATURES:
         raise ValueError(f"curvature = {curvature!r}: one of {CURVATURES}")
-    key = (name, curvature)
+    if normal not in NORMALS:
+        raise ValueError(f"normal = {normal!r}: one of {NORMALS}")
+    key = (name, curvature, normal)
     if key in _CACHE:
         return _CACHE[key]
     fk = f_shape
     CORR = curvature == "corrected"
+    DIFF = normal == "difference"
 
     @njit(parallel=True, fastmath=FASTMATH)
     def colour_normals(n, parts, pairs, H2, inv_H, f_scale, colour_f, thresh2, grad_c, n_hat,
@@ -177,7 +192,7 @@ def make_surface_tension(name: str, f_shape: Callable,
             n_hat[i, 0] = 0.0
             n_hat[i, 1] = 0.0
             ok[i] = 0.0
-            if kind[i] != FLUID:
+            if kind[i] != FLUID and kind[i] != GHOST:
                 continue
             xi = x[i, 0]
             yi = x[i, 1]
@@ -185,6 +200,8 @@ def make_surface_tension(name: str, f_shape: Callable,
             Vi = V[i]
             Vi2 = Vi * Vi
             ci = colour_f[fluid[i]]
+            # the normal's colour: (C_i + C_j)/2, or (C_j - C_i)/2 (compiled in)
+            ci_n = -ci if DIFF else ci
             gx = 0.0
             gy = 0.0
             ex = 0.0
@@ -208,9 +225,9 @@ def make_surface_tension(name: str, f_shape: Callable,
                 w = (Vi2 + Vj * Vj) * F
                 gx += w * cij * dx
                 gy += w * cij * dy
-                # the geometric gradient: the mean colour, the same for both phases
-                ex += w * 0.5 * (ci + cj) * dx
-                ey += w * 0.5 * (ci + cj) * dy
+                # the geometric gradient: the same for both phases
+                ex += w * 0.5 * (ci_n + cj) * dx
+                ey += w * 0.5 * (ci_n + cj) * dy
             gx /= Vi
             gy /= Vi
             grad_c[i, 0] = gx
@@ -301,17 +318,19 @@ class SurfaceTension:
     kernel : the solver's :class:`~hybrid.sph.kernels.Kernel`.
     dx : the particle spacing (the ``h`` of the normal's threshold).
     capacity : rows to allocate (grown by :meth:`resize`).
+    curvature, normal : one of :data:`CURVATURES`, :data:`NORMALS` (compiled in).
 
     Attributes
     ----------
     grad_c, n_hat : (capacity, 2) colour gradient and unit normal of the latest pass.
     ok : (capacity,) 1.0 where the normal is well defined, else 0.0.
     kappa : (capacity,) curvature (0 where ``ok = 0``).
+    normal : the normal's colour, one of :data:`NORMALS`.
     colour_f : per-fluid colour (1 for fluid 0, 0 for fluid 1).
     """
 
     def __init__(self, sigma: float, kernel, dx: float, capacity: int,
-                 curvature: str = CURVATURE) -> None:
+                 curvature: str = CURVATURE, normal: str = NORMAL) -> None:
         if not sigma > 0:
             raise ValueError("SurfaceTension: sigma must be > 0")
         self.sigma = float(sigma)
@@ -319,7 +338,9 @@ class SurfaceTension:
         self.colour_f = np.array([1.0, 0.0])
         self.thresh2 = (NORMAL_EPS / float(dx)) ** 2
         self.curvature = curvature
-        self.normals, self.force = make_surface_tension(kernel.name, kernel.f, curvature)
+        self.normal = normal
+        self.normals, self.force = make_surface_tension(kernel.name, kernel.f, curvature,
+                                                        normal)
         self.capacity = 0
         self.resize(capacity)
 

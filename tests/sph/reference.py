@@ -166,16 +166,20 @@ def slab_distance_reference(c: float, slabs: Slabs, r: int) -> float:
 
 
 def surface_tension_reference(x, rho, V, fluid, kind, box, kernel, H, dx, sigma,
-                              curvature="corrected", eps=0.01, dim=2, det_floor=1e-3):
+                              curvature="corrected", eps=0.01, dim=2, det_floor=1e-3,
+                              normal="mean"):
     """Adami, Hu & Adams (2010) CSF by dense sums, as ``hybrid.sph.surface_tension``
     states it: colour 1 for fluid 0 and 0 for fluid 1, walls seen with the colour of
     the particle that sees them, ghosts with their fluid's; ``grad_c`` with the
-    density-weighted colour, normals from the mean colour's gradient where it exceeds
-    ``eps/dx``; curvature over neighbours with a normal, ``"adami"``
+    density-weighted colour, normals (of fluid particles and ghosts) from the gradient
+    of the mean colour ``(C_i + C_j)/2`` (``normal="mean"``) or of the difference
+    ``(C_j - C_i)/2`` (``"difference"``) where it exceeds ``eps/dx``; curvature of fluid
+    particles over neighbours with a normal, ``"adami"``
     ``-d sum (n_i - n_j).gradW V / sum r_ij.gradW V``, ``"corrected"`` ``-tr(grad n)``
     with ``grad n = [sum V (n_j - n_i) (x) gradW] [sum V (x_j - x_i) (x) gradW]^-1``
     (eq. (20) where that matrix is near singular). Returns
-    ``grad_c, n_hat, ok, kappa, acc`` (zero for non-fluid / no normal)."""
+    ``grad_c, n_hat, ok, kappa, acc`` (zero for walls / no normal; ``kappa, acc`` zero
+    for ghosts)."""
     n = len(x)
     d, r = pair_geometry(x, box)
     near = (r < H) & (r > 0) & (kind != DEACTIVATED)[None, :]
@@ -186,12 +190,15 @@ def surface_tension_reference(x, rho, V, fluid, kind, box, kernel, H, dx, sigma,
     grad_c = np.zeros((n, 2))
     n_hat = np.zeros((n, 2))
     ok = np.zeros(n)
-    for i in np.flatnonzero(kind == FLUID):
+    sign = {"mean": 1.0, "difference": -1.0}[normal]
+    for i in np.flatnonzero((kind == FLUID) | (kind == GHOST)):
         Cj = np.where(kind == WALL, C[i], C)
-        Ct = (rho * C[i] + rho[i] * Cj) / (rho[i] + rho)
+        # a wall's colour is C_i whatever its density (a wall beside ghosts only has none)
+        with np.errstate(invalid="ignore"):
+            Ct = np.where(kind == WALL, C[i], (rho * C[i] + rho[i] * Cj) / (rho[i] + rho))
         grad_c[i] = np.sum(((V[i] ** 2 + V**2) * Ct)[:, None] * gradW[i], axis=0) / V[i]
-        # the normal from the mean colour (C_i + C_j) / 2, the same for both phases
-        geo = np.sum(((V[i] ** 2 + V**2) * 0.5 * (C[i] + Cj))[:, None] * gradW[i],
+        # the normal's colour (C_j +- C_i) / 2, the same for both phases
+        geo = np.sum(((V[i] ** 2 + V**2) * 0.5 * (sign * C[i] + Cj))[:, None] * gradW[i],
                      axis=0) / V[i]
         g = np.linalg.norm(geo)
         if g > eps / dx:
@@ -199,7 +206,7 @@ def surface_tension_reference(x, rho, V, fluid, kind, box, kernel, H, dx, sigma,
             ok[i] = 1.0
     kappa = np.zeros(n)
     acc = np.zeros((n, 2))
-    for i in np.flatnonzero(ok > 0):
+    for i in np.flatnonzero((ok > 0) & (kind == FLUID)):
         w = (ok * V)[:, None] * gradW[i]
         G = np.einsum("ja,jb->ab", n_hat - n_hat[i], w)
         L = np.einsum("ja,jb->ab", -d[i], w)

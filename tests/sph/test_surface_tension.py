@@ -10,7 +10,9 @@ import pytest
 
 from hybrid.scene import capillary_dt
 from hybrid.sph import build
-from hybrid.sph.surface_tension import CAPILLARY_SAFETY, CURVATURES, SurfaceTension
+from hybrid.sph.particles import GHOST
+from hybrid.sph.surface_tension import (CAPILLARY_SAFETY, CURVATURES, NORMALS,
+                                          SurfaceTension)
 from helpers import box_scene, jitter
 import reference as ref
 
@@ -28,26 +30,44 @@ def _rates(s):
     return drho, du, ds
 
 
-@pytest.mark.parametrize("curvature", CURVATURES)
+def _ghost_strip(s):
+    """A coupled run's ghosts: the particles of the lowest quarter of the box."""
+    P = s.particles
+    n = P.n
+    fl = P.kind[:n] == 0
+    y = P.x[:n, 1]
+    P.kind[:n][fl & (y < np.quantile(y[fl], 0.25))] = GHOST
+
+
+@pytest.mark.parametrize("curvature,normal,ghosts",
+                         [(c, "mean", False) for c in CURVATURES]
+                         + [("corrected", nm, True) for nm in NORMALS])
 @pytest.mark.parametrize("periodic,rho2", [((True, True), 2.0), ((True, False), 2.0),
                                            ((False, False), 50.0)])
-def test_surface_tension_matches_reference(periodic, rho2, curvature):
+def test_surface_tension_matches_reference(periodic, rho2, curvature, normal, ghosts):
     """Random two-fluid particles (jittered lattice, densities perturbed), with and
-    without walls: colour gradient, normals, curvature and the acceleration added to
-    ``du`` equal the dense reference to round-off."""
+    without walls, with and without a band of coupling ghosts, for each normal: colour
+    gradient, normals, curvature and the acceleration added to ``du`` equal the dense
+    reference to round-off."""
     # one pressure term in both scenes, so that du differs by the capillary term only
     sc = box_scene(n=14, fluids=2, mu=0.01, periodic=periodic, rho2=rho2,
                    sph_pressure="symmetric")
     s = build(_with_sigma(sc))
-    s.surface_tension = SurfaceTension(SIGMA, s.kernel, s.dx, s.particles.capacity, curvature)
+    s.surface_tension = SurfaceTension(SIGMA, s.kernel, s.dx, s.particles.capacity, curvature,
+                                       normal)
     jitter(s, 0.2, seed=3, drho=0.01)
+    if ghosts:
+        _ghost_strip(s)
     P = s.particles
     n = P.n
     _, du, _ = _rates(s)
     st = s.surface_tension
     g, nh, ok, kappa, acc = ref.surface_tension_reference(
         P.x[:n], P.rho[:n], P.V[:n], P.fluid[:n], P.kind[:n], tuple(s.nl.box),
-        sc.resolution.kernel, s.kernel.H, s.dx, SIGMA, curvature)
+        sc.resolution.kernel, s.kernel.H, s.dx, SIGMA, curvature, normal=normal)
+    if ghosts:  # the ghosts have normals of their own, and no curvature
+        gh = P.kind[:n] == GHOST
+        assert ok[gh].sum() > 5 and not kappa[gh].any()
     assert ok.sum() > 50
     assert np.array_equal(st.ok[:n], ok)
     assert np.abs(st.grad_c[:n] - g).max() <= 1e-12 * np.abs(g).max()
@@ -56,6 +76,8 @@ def test_surface_tension_matches_reference(periodic, rho2, curvature):
     # the same scene without surface tension: du differs by the reference acceleration
     s0 = build(sc)
     jitter(s0, 0.2, seed=3, drho=0.01)
+    if ghosts:
+        _ghost_strip(s0)
     _, du0, _ = _rates(s0)
     assert np.abs(du[:n] - du0[:n] - acc).max() <= 1e-10 * np.abs(acc).max()
 
