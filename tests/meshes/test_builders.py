@@ -135,6 +135,23 @@ def test_disc_hole_matching_radius_gives_exact_chords():
     assert abs(r - 0.2) < 3 * dx
 
 
+def test_box_hole_coupled_facets_are_whole_cells():
+    size = 1.0 / 24
+    hole = ((0.5, 0.25), (0.75, 0.75))
+    m = _mesh("box_hole", {"hole": hole, "size": size})
+    hx, hy = round(0.25 / size), round(0.5 / size)
+    assert m["facets"]["coupled"] == 2 * (hx + hy)
+    assert m["facets"]["left"] == round(1.0 / size)
+    x = m["nodes"]["coupled"]
+    on_side = (np.isclose(x[:, 0], 0.5) | np.isclose(x[:, 0], 0.75)
+               | np.isclose(x[:, 1], 0.25) | np.isclose(x[:, 1], 0.75))
+    assert on_side.all()
+    # the nodes lie on the cell lattice of the hole's corner
+    k = (x - (0.5, 0.25)) / size
+    np.testing.assert_allclose(k, np.round(k), rtol=0, atol=1e-9)
+    assert m["cells"].keys() == {TRI}
+
+
 @pytest.mark.parametrize(
     "name,params,key",
     [
@@ -148,6 +165,11 @@ def test_disc_hole_matching_radius_gives_exact_chords():
         ("disc_hole", {"radius": 0.6}, "radius"),
         ("disc_hole", {"cell": "quad"}, "cell"),
         ("disc_hole", {"radius": 0.02}, "radius"),
+        ("box_hole", {"hole": ((0.5, 0.5), (1.2, 0.7))}, "hole"),
+        ("box_hole", {"hole": ((0.7, 0.5), (0.5, 0.7))}, "hole"),
+        ("box_hole", {"hole": 0.5}, "hole"),
+        ("box_hole", {"size": 0.3}, "size"),
+        ("box_hole", {"cell": "quad"}, "cell"),
     ],
 )
 def test_bad_params_name_the_field(name, params, key):
