@@ -110,3 +110,44 @@ def linear_states(u, p, alpha, fo, fn, cx, cy, minv, subset, c, row, r, work, ou
         out_p[g] = p[cg] + (work[j, 2, 0] * r0 + work[j, 2, 1] * r1)
         a0 = alpha[cg] + (work[j, 3, 0] * r0 + work[j, 3, 1] * r1)
         out_a[g] = a0 if a0 != a0 else min(max(a0, 0.0), 1.0)  # NaN kept, as np.clip
+
+
+@njit(cache=True)
+def phase_pressures(p, alpha, kappa, sigma, c, row, r, work, lin_p, out):
+    r"""The ghosts' pressure of their own phase across a capillary jump.
+
+    The VoF's balanced force makes ``p = p_0 + sigma kappa alpha`` a discrete
+    equilibrium (:func:`hybrid.vof_fem.curvature.capillary_acceleration`): a mixed cell's
+    pressure lies between the phases' and the least-squares gradients of its
+    neighbourhood carry the jump, so the linear reconstruction ``lin_p`` smears the jump
+    over a cell on either side. A ghost is one phase (fluid 0 where ``alpha_g >= 1/2``,
+    as the stepper picks it, colour ``C_g = 1``, else ``0``), so it takes that phase's
+    pressure:
+
+    - in a mixed cell (``kappa_c != 0``):
+      ``p_g = p_lin + sigma kappa_c (C_g - alpha_lin)``, with the unclipped linear
+      ``alpha_lin = alpha_c + grad alpha_c . r_g``; in the equilibrium
+      ``grad p = sigma kappa grad alpha`` this is ``p_0 + sigma kappa C_g`` exactly,
+      and a hydrostatic gradient is kept;
+    - in a pure cell whose fraction gradient is not zero (a mixed neighbour's jump in
+      its gradient): the cell's own ``p_c``;
+    - elsewhere ``lin_p``.
+
+    ``c, row, r, work`` as in :func:`linear_states` (``work`` holding its gradients);
+    ``alpha`` is fluid 0's fraction per cell, ``kappa`` the VoF's cell curvature (0 in
+    pure cells). Written into ``out``.
+    """
+    for g in range(c.shape[0]):
+        cg = c[g]
+        j = row[g]
+        ga0 = work[j, 3, 0]
+        ga1 = work[j, 3, 1]
+        a_lin = alpha[cg] + (ga0 * r[g, 0] + ga1 * r[g, 1])
+        k = kappa[cg]
+        if k != 0.0:
+            colour = 1.0 if min(max(a_lin, 0.0), 1.0) >= 0.5 else 0.0
+            out[g] = lin_p[g] + sigma * k * (colour - a_lin)
+        elif ga0 != 0.0 or ga1 != 0.0:
+            out[g] = p[cg]
+        else:
+            out[g] = lin_p[g]

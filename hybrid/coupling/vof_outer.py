@@ -22,7 +22,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from hybrid.coupling.cell_gradient import CellSubset, linear_states, ls_gradient_cells
+from hybrid.coupling.cell_gradient import (CellSubset, linear_states, ls_gradient_cells,
+                                           phase_pressures)
 from hybrid.solver import Sample
 
 
@@ -115,7 +116,9 @@ class VoFOuter:
     def ghost_states(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Linear reconstruction of ``p, u, alpha`` at ``x`` from the nearest cell
         (gradients only in the cells that hold points of ``x``,
-        :func:`~hybrid.coupling.cell_gradient.linear_states`); on several ranks each
+        :func:`~hybrid.coupling.cell_gradient.linear_states`); with surface tension each
+        point's pressure is that of its own phase across the capillary jump
+        (:func:`~hybrid.coupling.cell_gradient.phase_pressures`); on several ranks each
         point is reconstructed by the rank owning its cell and the results are summed
         over ranks (the others contribute zeros), so every rank gets them all."""
         vof = self.vof
@@ -126,6 +129,12 @@ class VoFOuter:
         p, u, a0 = np.empty(G), np.empty((G, 2)), np.empty(G)
         linear_states(np.ascontiguousarray(vof.u), vof.p, vof.alpha, fv.fo, fv.fn, fv.cx, fv.cy,
                       self._minv, (sub.cells, sub.faces, sub.slot), c, row, r, work, (p, u, a0))
+        flow = vof.flow
+        if flow is not None and flow.capillary:
+            if flow._plic is None:  # before the first step: no curvature yet
+                flow.fit_curvature()
+            p_lin, p = p, np.empty(G)
+            phase_pressures(vof.p, vof.alpha, flow.kappa, flow.sigma, c, row, r, work, p_lin, p)
         if self.comm.size > 1:
             p, u, a0 = self._gather_rows(len(x), mine, (p, u, a0))
         if self.n_fluids == 2:

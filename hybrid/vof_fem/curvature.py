@@ -392,6 +392,24 @@ def capillary_acceleration(fo, fn, alpha, kappa, plic, rho_f, fdelta, sigma, out
 
 
 @njit(cache=True)
+def boundary_capillary_acceleration(bc, coupled, alpha_b, alpha, kappa, plic, rho, bdelta,
+                                    sigma, bgn, out):
+    r"""Boundary face accelerations ``bgn_b`` plus, on the coupled faces
+    (``coupled[b]``), the capillary force ``sigma kappa_c (alpha_b - alpha_c) /
+    (rho_c delta_b)`` between the cell ``c`` and the face's prescribed fraction
+    ``alpha_b``: the interior faces' balanced force (:func:`capillary_acceleration`)
+    with the boundary value as the neighbour, so that ``p_b = p_0 + sigma kappa
+    alpha_b`` is an equilibrium with the cell (``kappa_c`` the cell's curvature if it is
+    mixed, else 0). A coupled boundary's ``p_b, alpha_b`` are the SPH's Shepard states,
+    whose pressure is the same mean of the phases' as its fraction."""
+    for b in range(bc.shape[0]):
+        c = bc[b]
+        out[b] = bgn[b]
+        if coupled[b] and plic[c, 0] == MIXED:
+            out[b] += sigma * kappa[c] * (alpha_b[b] - alpha[c]) / (rho[c] * bdelta[b])
+
+
+@njit(cache=True)
 def interface_lengths(vol, nvert, cvx, cvy, cx, cy, plic, params, n_own, out):
     """Length of the fitted circle (its tangent line where flat) inside each owned
     mixed cell: the interface's length to the fit's order (exact on a circle), where

@@ -226,6 +226,12 @@ class Flow:
             self.circles = np.zeros((n_own, 3))
             self._st = np.zeros(nf)
             self._body = np.zeros(nf)
+            self._bst = np.zeros(nb)
+            # coupled faces only: an outlet's alpha is its backflow's, not a state
+            self._bcoupled = np.zeros(nb, dtype=np.bool_)
+            for name, kind in self.bd.kinds.items():
+                if kind == "coupled":
+                    self._bcoupled[self.bd.group_faces[name]] = True
             self._plic = None
         #: mass per phase the coupling gives to boundary faces (set_boundary_mass)
         self.bmass = np.zeros((nb, nk))
@@ -376,11 +382,12 @@ class Flow:
         body = self._capillary() if self.capillary else self.gn
         if self.has_gravity or self.capillary:
             self._phis += dt * fv.flen * body
+        bbody = self._boundary_capillary() if self.capillary else self.bgn
         # boundary faces
         nb = len(fv.bc)
         bphis, bcoef, dirp = np.empty(nb), np.empty(nb), np.empty(nb, dtype=np.bool_)
         pr.predicted_boundary(bd.kind, DIRICHLET, bd.has_p, bd.has_u, bd.u, ut, fv.boundary(),
-                              self.bgn, self.rho, dt, bphis, bcoef, dirp)
+                              bbody, self.rho, dt, bphis, bcoef, dirp)
         if self.open.transmissive:
             self.open.transmit(dt, ut, self.rho, bcoef)
         mo.pressure_convection(self.p, self.phi, fv.fo, fv.fn, n, fv.vol, self._pconv)
@@ -407,7 +414,7 @@ class Flow:
         pr.corrected_fluxes(self.p, self._rho_f, fv.fo, fv.fn, fv.fdelta, body, self._phis,
                             fv.flen, dt, self._af, self.phi)
         bacc = np.empty(nb)
-        pr.corrected_boundary(bd.kind, DIRICHLET, dirp, ut, fv.boundary(), self.bgn, bd.p,
+        pr.corrected_boundary(bd.kind, DIRICHLET, dirp, ut, fv.boundary(), bbody, bd.p,
                               self.p, self.rho, dt, bphis, bacc, self.bphi)
         mo.reconstruct(self._af, fv.fo, fv.fn, fv.fnx, fv.fny, fv.flen, fv.bc, fv.bnx, fv.bny,
                        fv.blen, bacc, self.r_minv, n, self.acc)
@@ -420,14 +427,11 @@ class Flow:
         self._transport(dt)
         self._equilibrium()
 
-    def _capillary(self) -> np.ndarray:
-        r"""Face body accelerations with the capillary force: ``g.e_f`` plus
-        ``sigma kappa_f (alpha_N - alpha_P) / (rho_f delta_f)``
-        (:func:`~hybrid.vof_fem.curvature.capillary_acceleration`), entering the face
-        accelerations as gravity does, so that the pressure jump and the capillary
-        force are discretised at the same faces (balanced force). The curvature is
-        fitted to the fractions of ``alpha^n`` (:mod:`hybrid.vof_fem.curvature`) on
-        the PLIC planes the transport then uses."""
+    def fit_curvature(self) -> np.ndarray:
+        """PLIC planes of ``alpha^n`` and the cells' curvature ``kappa`` fitted to its
+        fractions (:mod:`hybrid.vof_fem.curvature`, halo rows included); returns the
+        planes. Each step's capillary force calls it; the coupling calls it once before
+        the first step for its ghosts' phase pressures."""
         S, fv = self.S, self.fv
         t0 = time.perf_counter()
         plic = self._plic = S.recon(S.alpha)
@@ -436,11 +440,37 @@ class Flow:
         cu.fit_curvatures(S.alpha, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx, fv.cy, plic, sptr,
                           scells, fv.n_own, self.kappa, self.circles)
         fv.halo.update(self.kappa)
-        cu.capillary_acceleration(fv.fo, fv.fn, S.alpha, self.kappa, plic, self._rho_f,
-                                  fv.fdelta, self.sigma, self._st)
         S.timers["reconstruction"] += t1 - t0
         S.timers["curvature"] += time.perf_counter() - t1
+        return plic
+
+    def _capillary(self) -> np.ndarray:
+        r"""Face body accelerations with the capillary force: ``g.e_f`` plus
+        ``sigma kappa_f (alpha_N - alpha_P) / (rho_f delta_f)``
+        (:func:`~hybrid.vof_fem.curvature.capillary_acceleration`), entering the face
+        accelerations as gravity does, so that the pressure jump and the capillary
+        force are discretised at the same faces (balanced force). The curvature is
+        fitted to the fractions of ``alpha^n`` (:meth:`fit_curvature`) on the PLIC
+        planes the transport then uses."""
+        S, fv = self.S, self.fv
+        plic = self.fit_curvature()
+        t1 = time.perf_counter()
+        cu.capillary_acceleration(fv.fo, fv.fn, S.alpha, self.kappa, plic, self._rho_f,
+                                  fv.fdelta, self.sigma, self._st)
+        S.timers["curvature"] += time.perf_counter() - t1
         return np.add(self.gn, self._st, out=self._body)
+
+    def _boundary_capillary(self) -> np.ndarray:
+        r"""Boundary body accelerations with the capillary force on the coupled faces:
+        ``g.n_b`` plus ``sigma kappa_c (alpha_b - alpha_c) / (rho_c delta_b)``
+        (:func:`~hybrid.vof_fem.curvature.boundary_capillary_acceleration`), so that a
+        jump between a mixed cell and a boundary's prescribed ``p, alpha`` (a coupled
+        boundary's segment states) is balanced as at an interior face."""
+        fv, bd = self.fv, self.bd
+        cu.boundary_capillary_acceleration(fv.bc, self._bcoupled, bd.alpha, self.S.alpha,
+                                           self.kappa, self._plic, self.rho, fv.bdelta,
+                                           self.sigma, self.bgn, self._bst)
+        return self._bst
 
     def set_boundary_mass(self, name: str, dm: np.ndarray) -> None:
         """Mass per phase ``dm`` (faces of ``name`` x phases, :meth:`BoundaryData.faces`

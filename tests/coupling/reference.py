@@ -7,6 +7,7 @@ import numpy as np
 
 from hybrid.coupling.shepard import Shape, quintic_w
 from hybrid.eos import pressure
+from hybrid.vof_fem.momentum import ls_gradient
 
 
 def merge_close_reference(cand, x, u, fluid, m, gap, skip):
@@ -179,3 +180,32 @@ def split_excess_reference(cand, x, col, depth, fluid, m, m_min, m_max, r_s, n_s
             excess -= out
         m[i] += excess
     return n
+
+
+def reference_ghost_states(outer, x):
+    """The reconstruction with gradients over all cells and a fresh nearest-cell query."""
+    vof = outer.vof
+    fv = vof.fv
+    _, c = outer._tree.query(x)
+    r = x - outer.centroids[c]
+    g = np.zeros((fv.n_ext, 2, 2))
+    ls_gradient(np.ascontiguousarray(vof.u), fv.fo, fv.fn, fv.cx, fv.cy, vof.flow.ls_minv,
+                fv.n_own, g)
+    gu = g[: fv.n_own].copy()
+    pa = np.column_stack([vof.p, vof.alpha])
+    ls_gradient(pa, fv.fo, fv.fn, fv.cx, fv.cy, vof.flow.ls_minv, fv.n_own, g)
+    gpa = g[: fv.n_own].copy()
+    u = vof.u[c] + np.einsum("gij,gj->gi", gu[c], r)
+    p = vof.p[c] + np.einsum("gj,gj->g", gpa[c, 0], r)
+    a_lin = vof.alpha[c] + np.einsum("gj,gj->g", gpa[c, 1], r)
+    a0 = np.clip(a_lin, 0.0, 1.0)
+    flow = vof.flow
+    if flow is not None and flow.capillary:
+        # each ghost's own phase: p_lin + sigma kappa (C_g - alpha_lin) in a mixed cell,
+        # the cell's pressure in a pure cell beside one, else p_lin
+        k = flow.kappa[c]
+        colour = (a0 >= 0.5).astype(float)
+        beside = np.any(gpa[c, 1] != 0.0, axis=1)
+        p = np.where(k != 0.0, p + flow.sigma * k * (colour - a_lin),
+                     np.where(beside, vof.p[c], p))
+    return p, u, np.column_stack([a0, 1.0 - a0])

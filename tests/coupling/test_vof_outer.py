@@ -2,26 +2,7 @@
 
 import numpy as np
 
-from hybrid.vof_fem.momentum import ls_gradient
-
-
-def reference_ghost_states(outer, x):
-    """The reconstruction with gradients over all cells and a fresh nearest-cell query."""
-    vof = outer.vof
-    fv = vof.fv
-    _, c = outer._tree.query(x)
-    r = x - outer.centroids[c]
-    g = np.zeros((fv.n_ext, 2, 2))
-    ls_gradient(np.ascontiguousarray(vof.u), fv.fo, fv.fn, fv.cx, fv.cy, vof.flow.ls_minv,
-                fv.n_own, g)
-    gu = g[: fv.n_own].copy()
-    pa = np.column_stack([vof.p, vof.alpha])
-    ls_gradient(pa, fv.fo, fv.fn, fv.cx, fv.cy, vof.flow.ls_minv, fv.n_own, g)
-    gpa = g[: fv.n_own].copy()
-    u = vof.u[c] + np.einsum("gij,gj->gi", gu[c], r)
-    p = vof.p[c] + np.einsum("gj,gj->g", gpa[c, 0], r)
-    a0 = np.clip(vof.alpha[c] + np.einsum("gj,gj->g", gpa[c, 1], r), 0.0, 1.0)
-    return p, u, np.column_stack([a0, 1.0 - a0])
+from coupling.reference import reference_ghost_states
 
 
 def test_ghost_states_equal_the_all_cells_reconstruction(coupled):
