@@ -695,6 +695,10 @@ def capillary_dt(rho_mean: float, h: float, sigma: float) -> float:
 
 #: smallest capillary step allowed, as a share of ``time.t_end``
 CAPILLARY_MIN_SHARE = 1e-9
+#: largest density ratio of a coupled scene with surface tension: a droplet straddling
+#: the coupled boundary runs at 100 and fails within 0.025 capillary times at 1000
+#: (docs/method/coupling.md)
+COUPLED_CAPILLARY_MAX_RATIO = 100.0
 
 
 def _check_surface_tension(s: Scene) -> None:
@@ -707,10 +711,12 @@ def _check_surface_tension(s: Scene) -> None:
     if len(s.fluids) != 2:
         _fail("physics.surface_tension", sigma,
               f"0 with {len(s.fluids)} fluid(s): surface tension needs two fluids")
-    if s.regions.mode == "coupled":
+    rho = [f.rho0 for f in s.fluids]
+    ratio = max(rho) / min(rho)
+    if s.regions.mode == "coupled" and ratio > COUPLED_CAPILLARY_MAX_RATIO:
         _fail("physics.surface_tension", sigma,
-              "0 in a coupled scene: the capillary force across the coupled boundary is "
-              "not built (SPH-only and VoF-only scenes have it)")
+              f"0 in a coupled scene at density ratio {ratio:g}: across the coupled "
+              f"boundary surface tension holds to ratio {COUPLED_CAPILLARY_MAX_RATIO:g}")
     r = s.resolution
     h = r.dx if s.regions.mesh is None else min(r.dx, r.cell)
     rho_mean = 0.5 * (s.fluids[0].rho0 + s.fluids[1].rho0)

@@ -34,7 +34,10 @@ from hybrid.scenes.registry import scene
 L = 1.0
 D = 0.4
 CENTRE = (0.5, 0.5)
-MODES = ("vof", "sph")
+MODES = ("vof", "sph", "coupled")
+#: coupled: the SPH hole's half-height and width, about the droplet's centre line x = 0.5
+#: (rounded to whole cells); the droplet straddles the hole's left side
+HOLE = 0.375
 #: the square droplet's side (the area of the static droplet's disc would be pi D^2 / 4)
 SIDE = 0.4
 #: the square's angle to the grid (degrees)
@@ -46,8 +49,12 @@ def static_droplet(mode: str = "vof", resolution: int = 32, density_ratio: float
                    la: float = 12000.0, sigma: float = 1.0, t_end: float = 1.0,
                    gamma: float = 7.0, cell: str = "quad", series_dt: float = 0.05,
                    output_dt: float = 0.0) -> Scene:
-    """Static droplet (Laplace's law, spurious currents), mode vof|sph; resolution:
-    cells or particle spacings across the diameter D = 0.4 (even)."""
+    """Static droplet (Laplace's law, spurious currents), mode vof|sph|coupled;
+    resolution: cells or particle spacings across the diameter D = 0.4 (even). Coupled:
+    the SPH fills the hole ``[0.5, 0.5 + W] x [0.5 - W, 0.5 + W]`` (``W`` about
+    :data:`HOLE`, whole cells of ``3 dx``) of a triangle mesh (:mod:`meshes.box_hole`),
+    so the droplet straddles the coupled boundary ``x = 0.5``; the spacing is rounded to
+    ``L / n`` with ``n`` a multiple of 6 (the hole's sides on cell lines)."""
     from hybrid.errors import ConfigError
 
     if mode not in MODES:
@@ -61,6 +68,8 @@ def static_droplet(mode: str = "vof", resolution: int = 32, density_ratio: float
     if not (la > 0):
         raise ConfigError(f"la = {la!r} is not allowed: a Laplace number > 0")
     n = int(round(resolution * L / D))
+    if mode == "coupled":
+        n = 6 * max(1, int(round(resolution * L / D / 6)))
     dx = L / n
     rho_l, rho_g = 1.0, 1.0 / density_ratio
     mu_l = math.sqrt(sigma * rho_l * D / la) if sigma > 0 else 0.0
@@ -87,15 +96,23 @@ def static_droplet(mode: str = "vof", resolution: int = 32, density_ratio: float
     if mode == "vof":
         regions = Regions(mesh=MeshSpec("unit_square", {"n": n, "cell": cell}),
                           boundaries=walls)
-    else:
+    elif mode == "sph":
         regions = Regions(sph=Box((0.0, 0.0), (L, L)))
+    else:
+        cell = Resolution(dx=dx).cell
+        w = cell * round(HOLE / cell)
+        mesh = MeshSpec("box_hole", {"hole": ((0.5, 0.5 - w), (0.5 + w, 0.5 + w)),
+                                     "size": cell})
+        regions = Regions(sph=Polygon.from_mesh(mesh, ("coupled",)), mesh=mesh,
+                          coupled="coupled", boundaries={**walls, "coupled": "coupled"})
     return Scene(
         name="static_droplet",
         domain=Domain((0.0, 0.0), (L, L), (False, False)),
         fluids=fluids,
         initial=Initial(fluid=fluid, velocity=velocity, pressure=pressure),
         regions=regions,
-        resolution=Resolution(dx=dx, cell_over_h=1.0 / Resolution.h_over_dx),
+        resolution=(Resolution(dx=dx) if mode == "coupled"
+                    else Resolution(dx=dx, cell_over_h=1.0 / Resolution.h_over_dx)),
         time=Time(t_end=t_end),
         physics=Physics(surface_tension=sigma),
         output=Output(every=output_dt, series_every=series_dt),

@@ -59,3 +59,24 @@ def test_the_boundary_capillary_force_matches_its_formula(droplet):
     coupled = np.zeros(nb, dtype=bool)
     coupled[bd.group_faces["coupled"]] = True
     assert np.array_equal(flow._bcoupled, coupled)
+
+
+def test_the_coupled_droplet_holds_laplace_s_jump(tmp_path):
+    """D = 20 dx to t = 0.1, density ratio 1. Measured (docs/method/coupling.md): jump
+    error 4.3 % at the end, capillary number 7.8e-3 at most, mass drift 2.5e-16; without
+    the phase pressures, the difference normal and the boundary force the jump is 26-57 %
+    off. The bounds are about twice the measured values."""
+    import csv
+
+    from hybrid.run import run
+    from hybrid.scenes import make
+
+    res = run(make("static_droplet", {"mode": "coupled", "resolution": 20, "t_end": 0.1,
+                                      "series_dt": 0.01}), out=tmp_path, quiet=True)
+    s = res.summary
+    assert s["stable"]
+    assert s["dp_error"] <= 0.1
+    rows = list(csv.DictReader(open(tmp_path / "series.csv")))
+    assert max(float(r["dp_error"]) for r in rows) <= 0.16
+    assert s["ca_max"] <= 0.015
+    assert max(abs(v) for v in s["mass_drift"].values()) <= 1e-12

@@ -9,7 +9,8 @@ import pytest
 
 from hybrid.eos import sound_speeds
 from hybrid.errors import ConfigError
-from hybrid.scene import CAPILLARY_MIN_SHARE, Fluid, Physics, capillary_dt
+from hybrid.scene import (CAPILLARY_MIN_SHARE, COUPLED_CAPILLARY_MAX_RATIO, Fluid, Physics,
+                          capillary_dt)
 from hybrid.scenes import make
 
 
@@ -17,10 +18,30 @@ def droplet(**kw):
     return make("static_droplet", kw)
 
 
-@pytest.mark.parametrize("mode", ["vof", "sph"])
-def test_the_droplet_validates_in_both_modes(mode):
+@pytest.mark.parametrize("mode", ["vof", "sph", "coupled"])
+def test_the_droplet_validates_in_every_mode(mode):
     s = droplet(mode=mode).validate(check_mesh=False)
     assert s.physics.surface_tension == 1.0 and s.mode == mode
+
+
+def test_the_coupled_droplet_straddles_the_hole_s_side_on_whole_cells():
+    """The SPH hole is the mesh's (``Polygon.from_mesh``), its left side the droplet's
+    centre line x = 0.5, its sides whole cells of 3 dx."""
+    s = droplet(mode="coupled", resolution=38).validate()
+    r = s.resolution
+    assert r.dx == pytest.approx(1.0 / 96.0) and r.cell == pytest.approx(3.0 * r.dx)
+    (lo, hi) = s.regions.sph.bounds()
+    assert lo[0] == pytest.approx(0.5)
+    for length in (hi[0] - lo[0], hi[1] - lo[1]):
+        assert length / r.cell == pytest.approx(round(length / r.cell), abs=1e-9)
+    assert lo[1] < 0.5 - 0.2 and hi[1] > 0.5 + 0.2 and hi[0] > 0.5 + 0.2
+
+
+def test_coupled_surface_tension_above_its_density_ratio_is_refused():
+    droplet(mode="coupled", density_ratio=COUPLED_CAPILLARY_MAX_RATIO).validate(check_mesh=False)
+    with pytest.raises(ConfigError, match="coupled scene at density ratio 1000"):
+        droplet(mode="coupled", density_ratio=1000.0).validate(check_mesh=False)
+    droplet(mode="sph", density_ratio=1000.0).validate(check_mesh=False)
 
 
 @pytest.mark.parametrize("sigma", [-1.0, math.nan, math.inf, "1"])
@@ -65,16 +86,9 @@ def test_the_sound_speed_rule_keeps_each_phase_within_its_density_variation():
 
 
 def test_bad_droplet_keys_are_refused():
-    for kw in ({"mode": "coupled"}, {"resolution": 33}, {"density_ratio": 0.5}, {"la": -1}):
+    for kw in ({"mode": "sideways"}, {"resolution": 33}, {"density_ratio": 0.5}, {"la": -1}):
         with pytest.raises(ConfigError):
             droplet(**kw)
-
-
-def test_surface_tension_in_a_coupled_scene_is_refused():
-    kh = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 24})
-    s = kh.replace(physics=Physics(surface_tension=0.1))
-    with pytest.raises(ConfigError, match="coupled scene"):
-        s.validate(check_mesh=False)
 
 
 def test_the_square_droplet_and_the_rising_bubble_validate():
