@@ -611,10 +611,13 @@ def stress(args: argparse.Namespace):
 # ---------------------------------------------------------------- surface tension
 SD_VOF_FULL, SD_VOF_QUICK = (16, 32), (16,)
 SD_SPH_FULL, SD_SPH_QUICK = (20, 40), (20,)
+#: coupled runs (resolution, density ratio, t_end); D = 38 dx is L/96, cells of 3 dx
+SD_COUPLED_FULL = ((20, 1.0, 0.25), (38, 1.0, 0.25), (20, 100.0, 0.1))
+SD_COUPLED_QUICK = ((20, 1.0, 0.1),)
 
 
 @case(Case(
-    name="static_droplet", title="Static droplet: Laplace's law and spurious currents (VoF, SPH)",
+    name="static_droplet", title="Static droplet: Laplace's law and spurious currents (VoF, SPH, coupled)",
     setup=("A liquid disc of diameter `D = 0.4` at rest in a gas at the centre of the walled "
            "unit box, `sigma = 1`, liquid density 1, gas `1/ratio`, Laplace number "
            "`sigma rho D / mu^2 = 12000` (Popinet 2009), equal kinematic viscosities, speeds "
@@ -626,12 +629,17 @@ SD_SPH_FULL, SD_SPH_QUICK = (20, 40), (20,)
            "spurious currents, largest over the run and at the end. VoF to t = 0.5 (two "
            "capillary times `sqrt(rho D^3 / sigma)`), SPH to t = 1 (density ratio 1) and "
            "0.5 (1000, D = 20 dx: 70 000 steps); one VoF run at D = 16 cells to t = 2 "
-           "shows the growing mode described on the method page."),
+           "shows the growing mode described on the method page. Coupled (`mode=coupled`): the "
+           "droplet straddles the left side `x = 0.5` of an SPH hole in a triangle mesh of "
+           "cells `3 dx` (`meshes.box_hole`), to t = 0.25 at density ratio 1 and 0.1 at 100 "
+           "(1000 is refused: docs/method/coupling.md)."),
     command="python workflows/validate.py static_droplet",
     reference="Laplace's law: `p_in - p_out = sigma / R`; at equilibrium the fluid is at rest.",
     tolerance=("VoF at D = 32 cells: jump within 1 %, Ca at most 1e-6, at density ratios 1 and "
-               "1000; SPH at D = 40 dx (ratio 1): jump within 3 %, Ca at most 1e-3."),
-    tests=("tests/vof_fem/test_surface_tension.py", "tests/sph/test_surface_tension.py")))
+               "1000; SPH at D = 40 dx (ratio 1) and coupled at D = 38 dx (ratio 1): jump within "
+               "3 %, Ca at most 1e-3."),
+    tests=("tests/vof_fem/test_surface_tension.py", "tests/sph/test_surface_tension.py",
+           "tests/coupling/test_capillary_coupling.py")))
 def static_droplet(args: argparse.Namespace):
     desc = DESCRIPTIONS["static_droplet"]
     rows, checks, series, t0 = [], [], {}, time.perf_counter()
@@ -640,6 +648,8 @@ def static_droplet(args: argparse.Namespace):
     runs += [("sph", d, 1.0, 1.0) for d in _sizes(args, SD_SPH_FULL, SD_SPH_QUICK)]
     if not args.quick:  # density ratio 1000 in SPH: two capillary times at D = 20 dx
         runs += [("sph", 20, 1000.0, 0.5)]
+    runs += [("coupled", d, r, t) for d, r, t in
+             (SD_COUPLED_QUICK if args.quick else SD_COUPLED_FULL)]
     runs += [("vof", 16, 1.0, 2.0)]
     for mode, d, ratio, t_end in runs:
         res = _run("static_droplet", {"mode": mode, "resolution": d, "density_ratio": ratio,
@@ -654,7 +664,8 @@ def static_droplet(args: argparse.Namespace):
     for r in rows:
         if r["t_end"] > 1.0:
             continue
-        full = (r["mode"] == "vof" and r["D / h"] == 32) or (r["mode"] == "sph" and r["D / h"] == 40)
+        full = ((r["mode"] == "vof" and r["D / h"] == 32) or (r["mode"] == "sph" and r["D / h"] == 40)
+                or (r["mode"] == "coupled" and r["D / h"] == 38))
         if not full and not args.quick:
             continue
         tol, ca = (0.01, 1e-6) if r["mode"] == "vof" else (0.03, 1e-3)
