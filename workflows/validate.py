@@ -677,8 +677,9 @@ def static_droplet(args: argparse.Namespace):
     for (mode, d, ratio, t_end), ser in series.items():
         lab = f"{mode} D/h={d} ratio {ratio:g}" + (f" (to t={t_end:g})" if t_end > 1 else "")
         t = np.asarray(ser["t"])
-        a1.semilogy(t[1:], np.maximum(np.asarray(ser["ca"])[1:], 1e-16), label=lab)
-        a2.semilogy(t[1:], np.maximum(np.asarray(ser["dp_error"])[1:], 1e-16), label=lab)
+        ls = {"vof": "-", "sph": "--", "coupled": ":"}[mode]
+        a1.semilogy(t[1:], np.maximum(np.asarray(ser["ca"])[1:], 1e-16), ls, label=lab)
+        a2.semilogy(t[1:], np.maximum(np.asarray(ser["dp_error"])[1:], 1e-16), ls, label=lab)
     a1.set(xlabel="t", ylabel="Ca = max|u| mu / sigma", title="spurious currents")
     a2.set(xlabel="t", ylabel="|dp - sigma/R| / (sigma/R)", title="pressure jump")
     a1.legend(fontsize=7)

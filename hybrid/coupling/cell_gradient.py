@@ -124,11 +124,15 @@ def phase_pressures(p, alpha, kappa, sigma, c, row, r, work, lin_p, out):
     as the stepper picks it, colour ``C_g = 1``, else ``0``), so it takes that phase's
     pressure:
 
-    - in a mixed cell (``kappa_c != 0``):
-      ``p_g = p_lin + sigma kappa_c (C_g - alpha_lin)``, with the unclipped linear
-      ``alpha_lin = alpha_c + grad alpha_c . r_g``; in the equilibrium
-      ``grad p = sigma kappa grad alpha`` this is ``p_0 + sigma kappa C_g`` exactly,
-      and a hydrostatic gradient is kept;
+    - in a mixed cell (``kappa_c != 0``): the cell's own phase pressure
+      ``p_g = p_c + sigma kappa_c (C_g - alpha_c)``, ``p_0 + sigma kappa C_g`` in the
+      equilibrium, with ``C_g`` from the unclipped linear ``alpha_lin = alpha_c +
+      grad alpha_c . r_g``. Not ``p_lin + sigma kappa_c (C_g - alpha_lin)``: a mixed
+      cell's least-squares gradient carries its neighbours' departures from the
+      equilibrium, largest where the interface meets the coupled boundary, and a gas
+      ghost's error pushes the gas beside it at ``1 / rho_g`` (measured in
+      docs/method/coupling.md). A hydrostatic gradient within the mixed cell is not
+      kept;
     - in a pure cell whose fraction gradient is not zero (a mixed neighbour's jump in
       its gradient): the cell's own ``p_c``;
     - elsewhere ``lin_p``.
@@ -146,7 +150,7 @@ def phase_pressures(p, alpha, kappa, sigma, c, row, r, work, lin_p, out):
         k = kappa[cg]
         if k != 0.0:
             colour = 1.0 if min(max(a_lin, 0.0), 1.0) >= 0.5 else 0.0
-            out[g] = lin_p[g] + sigma * k * (colour - a_lin)
+            out[g] = p[cg] + sigma * k * (colour - alpha[cg])
         elif ga0 != 0.0 or ga1 != 0.0:
             out[g] = p[cg]
         else:

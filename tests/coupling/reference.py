@@ -201,11 +201,11 @@ def reference_ghost_states(outer, x):
     a0 = np.clip(a_lin, 0.0, 1.0)
     flow = vof.flow
     if flow is not None and flow.capillary:
-        # each ghost's own phase: p_lin + sigma kappa (C_g - alpha_lin) in a mixed cell,
+        # each ghost's own phase: p_c + sigma kappa (C_g - alpha_c) in a mixed cell,
         # the cell's pressure in a pure cell beside one, else p_lin
         k = flow.kappa[c]
         colour = (a0 >= 0.5).astype(float)
         beside = np.any(gpa[c, 1] != 0.0, axis=1)
-        p = np.where(k != 0.0, p + flow.sigma * k * (colour - a_lin),
+        p = np.where(k != 0.0, vof.p[c] + flow.sigma * k * (colour - vof.alpha[c]),
                      np.where(beside, vof.p[c], p))
     return p, u, np.column_stack([a0, 1.0 - a0])
