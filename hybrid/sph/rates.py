@@ -47,7 +47,8 @@ class TermSet:
     gravity : body force.
     kernel : kernel name.
     hu_adams : the pressure term in the inter-particle-averaged form of Hu & Adams
-        (2006) instead of the seed's symmetric one (``docs/method/sph.md``).
+        (2006), with the pair volume ``2 V_i V_j`` (bounded for light particles), instead
+        of the seed's symmetric one (``docs/method/sph.md``).
     """
 
     multi: bool
@@ -197,7 +198,7 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
                 t11 += dvj * wy
                 if HU:
                     rhoj = rho[j]
-                    pij = (Vi2 + Vj * Vj) * F * (rhoj * p[i] + rhoi * p[j]) / (rhoi + rhoj)
+                    pij = 2.0 * Vi * Vj * F * (rhoj * p[i] + rhoi * p[j]) / (rhoi + rhoj)
                     pgx += pij * dx
                     pgy += pij * dy
                 else:
@@ -236,7 +237,7 @@ def make_rates(terms: TermSet, f_shape: Callable) -> Callable:
                     cv = muij * (Vi2 + Vj * Vj) * F
                     vsx -= cv * duj
                     vsy -= cv * dvj
-            if HU:  # pg = (1/V_i) sum_j (V_i^2 + V_j^2) p~_ij grad W: -pg/rho_i = -(1/m_i) sum
+            if HU:  # pg = (1/V_i) sum_j 2 V_i V_j p~_ij grad W: -pg/rho_i = -(1/m_i) sum
                 pgx = pgx / Vi
                 pgy = pgy / Vi
             if SHIFT:

@@ -125,9 +125,10 @@ def rates_reference(x, u, rho, p, V, m, fluid, kind, box, kernel, H, h_sigma, mu
             out += delta * h_sigma * D
         drho[i] = out
         if terms.get("hu_adams"):
-            # Hu & Adams (2006): -(1/m_i) sum_j (V_i^2 + V_j^2) p~_ij grad W_ij
+            # Hu & Adams (2006) with the pair volume 2 V_i V_j:
+            # -(1/m_i) sum_j 2 V_i V_j p~_ij grad W_ij
             pt = (rho * p[i] + rho[i] * p) / (rho[i] + rho)
-            a = T @ s - (((V[i] ** 2 + V**2) * pt)[:, None] * gradW[i]).sum(axis=0) / m[i]
+            a = T @ s - (((2.0 * V[i] * V) * pt)[:, None] * gradW[i]).sum(axis=0) / m[i]
         else:
             if terms["tic"] and p[i] < 0:
                 Fp = p - p[i]
