@@ -696,8 +696,8 @@ def capillary_dt(rho_mean: float, h: float, sigma: float) -> float:
 #: smallest capillary step allowed, as a share of ``time.t_end``
 CAPILLARY_MIN_SHARE = 1e-9
 #: largest density ratio of a coupled scene with surface tension: a droplet straddling
-#: the coupled boundary runs at 100 and fails within 0.025 capillary times at 1000
-#: (docs/method/coupling.md)
+#: the coupled boundary runs at 100; at 1000 its spurious currents reach the capillary
+#: number 0.28 within 0.3 capillary times (docs/method/coupling.md)
 COUPLED_CAPILLARY_MAX_RATIO = 100.0
 
 
