@@ -63,7 +63,7 @@ def test_the_boundary_capillary_force_matches_its_formula(droplet):
 
 def test_the_coupled_droplet_holds_laplace_s_jump(tmp_path):
     """D = 20 dx to t = 0.1, density ratio 1. Measured (docs/method/coupling.md): jump
-    error 4.3 % at the end, 7.9 % at most, capillary number 7.8e-3 at most, mass drift
+    error 4.1 % at the end, 7.5 % at most, capillary number 7.8e-3 at most, mass drift
     2.5e-16; without the boundary's capillary force 15.3 % at the end. The bounds are
     about twice the measured values."""
     import csv
