@@ -131,10 +131,9 @@ class VoFOuter:
                       self._minv, (sub.cells, sub.faces, sub.slot), c, row, r, work, (p, u, a0))
         flow = vof.flow
         if flow is not None and flow.capillary:
-            if flow._plic is None:  # before the first step: no curvature yet
-                flow.fit_curvature()
             p_lin, p = p, np.empty(G)
-            phase_pressures(vof.p, vof.alpha, flow.kappa, flow.sigma, c, row, r, work, p_lin, p)
+            phase_pressures(vof.p, vof.alpha, flow.curvature(), flow.sigma, c, row, r, work,
+                            p_lin, p)
         if self.comm.size > 1:
             p, u, a0 = self._gather_rows(len(x), mine, (p, u, a0))
         if self.n_fluids == 2:

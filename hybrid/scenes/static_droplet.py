@@ -93,16 +93,19 @@ def static_droplet(mode: str = "vof", resolution: int = 32, density_ratio: float
         return np.where(inside(x), jump, 0.0)
 
     walls = {"left": "wall", "right": "wall", "bottom": "wall", "top": "wall"}
+    # the VoF-only mesh's cells are the particle spacing; coupled, the default 3 dx
+    resolution = (Resolution(dx=dx) if mode == "coupled"
+                  else Resolution(dx=dx, cell_over_h=1.0 / Resolution.h_over_dx))
     if mode == "vof":
         regions = Regions(mesh=MeshSpec("unit_square", {"n": n, "cell": cell}),
                           boundaries=walls)
     elif mode == "sph":
         regions = Regions(sph=Box((0.0, 0.0), (L, L)))
     else:
-        cell = Resolution(dx=dx).cell
-        w = cell * round(HOLE / cell)
+        size = resolution.cell
+        w = size * round(HOLE / size)
         mesh = MeshSpec("box_hole", {"hole": ((0.5, 0.5 - w), (0.5 + w, 0.5 + w)),
-                                     "size": cell})
+                                     "size": size})
         regions = Regions(sph=Polygon.from_mesh(mesh, ("coupled",)), mesh=mesh,
                           coupled="coupled", boundaries={**walls, "coupled": "coupled"})
     return Scene(
@@ -111,8 +114,7 @@ def static_droplet(mode: str = "vof", resolution: int = 32, density_ratio: float
         fluids=fluids,
         initial=Initial(fluid=fluid, velocity=velocity, pressure=pressure),
         regions=regions,
-        resolution=(Resolution(dx=dx) if mode == "coupled"
-                    else Resolution(dx=dx, cell_over_h=1.0 / Resolution.h_over_dx)),
+        resolution=resolution,
         time=Time(t_end=t_end),
         physics=Physics(surface_tension=sigma),
         output=Output(every=output_dt, series_every=series_dt),

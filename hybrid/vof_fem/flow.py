@@ -430,8 +430,8 @@ class Flow:
     def fit_curvature(self) -> np.ndarray:
         """PLIC planes of ``alpha^n`` and the cells' curvature ``kappa`` fitted to its
         fractions (:mod:`hybrid.vof_fem.curvature`, halo rows included); returns the
-        planes. Each step's capillary force calls it; the coupling calls it once before
-        the first step for its ghosts' phase pressures."""
+        planes. Each step's capillary force calls it; before the first step
+        :meth:`curvature` does, for the coupling's ghosts."""
         S, fv = self.S, self.fv
         t0 = time.perf_counter()
         plic = self._plic = S.recon(S.alpha)
@@ -443,6 +443,13 @@ class Flow:
         S.timers["reconstruction"] += t1 - t0
         S.timers["curvature"] += time.perf_counter() - t1
         return plic
+
+    def curvature(self) -> np.ndarray:
+        """The cells' curvature ``kappa`` of the latest fit, fitted now
+        (:meth:`fit_curvature`) if no step has fitted it yet."""
+        if self._plic is None:
+            self.fit_curvature()
+        return self.kappa
 
     def _capillary(self) -> np.ndarray:
         r"""Face body accelerations with the capillary force: ``g.e_f`` plus
