@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from typing import Any, Callable, Mapping
 
-from meshes import box_hole, disc_hole, from_file, kh_coupled_strip, periodic_box, rectangle, unit_square
+from meshes import (box_hole, channel_band, disc_hole, from_file, kh_coupled_strip, periodic_box,
+                    rectangle, unit_square)
 from meshes._check import check_mesh_spec, physical_groups
 from meshes._session import gmsh_model
 
@@ -20,7 +21,7 @@ Builder = Callable[[Any, Mapping[str, Any]], Any]
 Drawer = Callable[[Any, Mapping[str, Any]], dict]
 
 _MODULES = {m.NAME: m for m in (unit_square, periodic_box, kh_coupled_strip, disc_hole,
-                                  from_file, rectangle, box_hole)}
+                                  from_file, rectangle, box_hole, channel_band)}
 
 #: builder name -> ``build(model, params) -> model``
 BUILDERS: dict[str, Builder] = {name: m.build for name, m in _MODULES.items()}

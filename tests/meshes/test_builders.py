@@ -152,6 +152,24 @@ def test_box_hole_coupled_facets_are_whole_cells():
     assert m["cells"].keys() == {TRI}
 
 
+@pytest.mark.parametrize("band,cells", [((0.25, 1.25), 12 * 12), (None, 24 * 12)])
+def test_channel_band_layout(band, cells):
+    """The sheet's channel: whole cells of 3 dx, the band's edges coupled, y periodic."""
+    dx = 1.0 / 36
+    m = _mesh("channel_band", {"dx": dx, "band": band})
+    assert m["cells"] == {QUAD: cells}
+    assert m["facets"]["left"] == m["facets"]["right"] == 12
+    if band is None:
+        assert "coupled" not in m["groups"]
+    else:
+        assert m["facets"]["coupled"] == 24
+        x = m["nodes"]["coupled"]
+        assert set(np.unique(x[:, 0])) == {0.25, 1.25}
+        np.testing.assert_allclose(np.sort(x[x[:, 0] == 0.25, 1]), np.arange(13) * 3 * dx,
+                                   rtol=0, atol=1e-15)
+    _assert_translates(m["nodes"]["bottom"], m["nodes"]["top"], (0.0, 1.0))
+
+
 @pytest.mark.parametrize(
     "name,params,key",
     [
@@ -170,6 +188,8 @@ def test_box_hole_coupled_facets_are_whole_cells():
         ("box_hole", {"hole": 0.5}, "hole"),
         ("box_hole", {"size": 0.3}, "size"),
         ("box_hole", {"cell": "quad"}, "cell"),
+        ("channel_band", {"band": (0.25, 2.5)}, "band"),
+        ("channel_band", {"dx": 1.0 / 40}, "dx"),
     ],
 )
 def test_bad_params_name_the_field(name, params, key):

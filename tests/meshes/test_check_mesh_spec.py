@@ -127,4 +127,5 @@ def test_check_meshes_curves_only_at_the_seed_resolution(monkeypatch):
 
 def test_registry_and_drawers_agree():
     assert set(meshes.BUILDERS) == set(meshes.DRAWERS) == {
-        "unit_square", "periodic_box", "kh_coupled_strip", "disc_hole", "file", "rectangle", "box_hole"}
+        "unit_square", "periodic_box", "kh_coupled_strip", "disc_hole", "file", "rectangle", "box_hole",
+        "channel_band"}

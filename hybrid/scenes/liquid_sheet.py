@@ -1,0 +1,140 @@
+r"""A planar liquid sheet atomizing in a gas co-flow: the showcase of the coupling.
+
+The channel ``[0, 2] x [0, 1]`` is periodic in ``y`` and open at both ends
+(:mod:`meshes.channel_band`): a liquid sheet of thickness ``2 h`` (``h = 0.05``) enters
+through the inlet at ``x = 0`` with speed ``U_l = 1`` between two gas streams of
+``U_g = 2.5``; the outlet at ``x = 2`` holds the pressure at 0. The sheet's centre line
+at the inlet flaps as ``y_c(t) = 1/2 + a sin(2 pi f t)`` (``a = 0.2 h``, ``f = 10``,
+a wavelength ``U_l / f = 0.1`` of a shear layer of the relative speed
+``Delta U = U_g - U_l``). The gas shear amplifies the flapping (Kelvin–Helmholtz; at
+density ratio 100 the growth rate is about ``k Delta U sqrt(rho_g / rho_l) = 9.4``) and
+surface tension (Weber number ``rho_g Delta U^2 2h / sigma``) sets what the sheet breaks
+into.
+
+Modes (``mode``):
+
+* ``coupled``: the SPH band ``[0.25, 1.25] x [0, 1]`` where the sheet breaks up, VoF
+  upstream (the inlet) and downstream (the outlet), cells of ``3 dx``;
+* ``vof``: the VoF on the whole channel at the same cells;
+* ``sph``: SPH on the whole channel, the inlet and the outlet permeable boundaries of
+  :mod:`hybrid.coupling.open_boundary`.
+
+The speeds of sound follow :func:`hybrid.eos.sound_speeds` with the relative speed
+``Delta U`` and the Laplace pressure of the sheet's half-thickness. At ``t = 0`` the
+sheet is straight and runs through the whole channel.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from hybrid.eos import sound_speeds
+from hybrid.scene import (Box, Domain, Fluid, Initial, Inlet, MeshSpec, Outlet, Output,
+                          Physics, Regions, Resolution, Scene, Time)
+from hybrid.scenes.registry import scene
+
+#: the channel, the SPH band of a coupled run and the sheet's half-thickness
+LENGTH, WIDTH = 2.0, 1.0
+BAND = (0.25, 1.25)
+HALF = 0.05
+#: liquid and gas speeds at the inlet
+U_LIQUID, U_GAS = 1.0, 2.5
+MODES = ("coupled", "vof", "sph")
+#: the inlet flapping: amplitude over the half-thickness, frequency
+FLAP, FREQUENCY = 0.2, 10.0
+
+
+def centre(t: float) -> float:
+    """The sheet's centre line at the inlet, ``1/2 + a sin(2 pi f t)``."""
+    return 0.5 * WIDTH + FLAP * HALF * math.sin(2.0 * math.pi * FREQUENCY * t)
+
+
+def inlet_fraction(x: np.ndarray, t: float, size: float) -> np.ndarray:
+    """Liquid fraction entering through faces of height ``size`` centred at ``x``: the
+    share of ``[y - size/2, y + size/2]`` within ``h`` of the flapping centre line (a
+    sheet thinner than a face still enters)."""
+    y, c = x[:, 1], centre(t)
+    lo = np.maximum(y - 0.5 * size, c - HALF)
+    hi = np.minimum(y + 0.5 * size, c + HALF)
+    return np.clip((hi - lo) / size, 0.0, 1.0)
+
+
+def inlet_velocity(x: np.ndarray, t: float, size: float) -> np.ndarray:
+    """Inlet velocity ``f U_l + (1 - f) U_g`` with ``f`` the liquid fraction entering,
+    no transverse part."""
+    f = inlet_fraction(x, t, size)
+    return np.column_stack([f * U_LIQUID + (1.0 - f) * U_GAS, np.zeros(len(x))])
+
+
+def inlet(size: float) -> Inlet:
+    """The inlet for faces (VoF) or particle rows (SPH) of height ``size``."""
+    return Inlet(lambda x, t=0.0: inlet_velocity(x, t, size),
+                 lambda x, t=0.0: inlet_fraction(x, t, size))
+
+
+@scene("liquid_sheet")
+def liquid_sheet(mode: str = "coupled", resolution: int = 120, density_ratio: float = 100.0,
+                 sigma: float = 1e-4, mu_liquid: float = 1e-3, t_end: float = 1.5,
+                 output_dt: float = 0.1, series_dt: float = 0.01) -> Scene:
+    """A liquid sheet from an inlet breaking up in a gas co-flow, mode coupled|vof|sph;
+    resolution: particles per unit length (``dx = 1 / resolution``, a multiple of 12;
+    VoF cells ``3 dx``)."""
+    from hybrid.errors import ConfigError
+
+    if mode not in MODES:
+        raise ConfigError(f"mode = {mode!r} is not allowed: one of {MODES}")
+    if not isinstance(resolution, (int, np.integer)) or resolution < 24 or resolution % 12:
+        raise ConfigError(f"resolution = {resolution!r} is not allowed: a multiple of 12, "
+                          ">= 24 (particles per unit length; the band's edges on cells)")
+    if not (density_ratio >= 1.0):
+        raise ConfigError(f"density_ratio = {density_ratio!r} is not allowed: >= 1 "
+                          "(liquid over gas)")
+    dx = 1.0 / resolution
+    rho_l, rho_g = 1.0, 1.0 / density_ratio
+    # the gas has ten times the liquid's kinematic viscosity (air against water: 15)
+    mu_gas = 10.0 * mu_liquid / density_ratio
+    c_l, c_g = sound_speeds([rho_l, rho_g], U_GAS - U_LIQUID, 2 * HALF, sigma=sigma,
+                            curvature_length=HALF)
+    fluids = (Fluid("liquid", rho_l, c_l, 7.0, mu_liquid), Fluid("gas", rho_g, c_g, 1.4, mu_gas))
+
+    def fluid(x: np.ndarray) -> np.ndarray:
+        return np.where(np.abs(x[:, 1] - 0.5 * WIDTH) < HALF, "liquid", "gas")
+
+    # the initial velocity is the inlet's at t = 0 (centre line 1/2), averaged over a
+    # cell of the VoF-only mesh and taken at the point for particles
+    size = 3 * dx if mode == "vof" else dx
+
+    def velocity(x: np.ndarray) -> np.ndarray:
+        return inlet_velocity(x, 0.0, size)
+
+    outlet = Outlet(0.0)
+    resolution_ = Resolution(dx=dx)
+    params = {"L": LENGTH, "W": WIDTH, "dx": dx, "cell_over_dx": 3}
+    if mode == "coupled":
+        mesh = MeshSpec("channel_band", {**params, "band": BAND})
+        regions = Regions(sph=Box((BAND[0], 0.0), (BAND[1], WIDTH)), mesh=mesh,
+                          coupled="coupled",
+                          boundaries={"left": inlet(3 * dx), "right": outlet,
+                                      "bottom": "periodic",
+                                      "top": "periodic", "coupled": "coupled"})
+    elif mode == "vof":
+        mesh = MeshSpec("channel_band", {**params, "band": None})
+        regions = Regions(mesh=mesh, boundaries={"left": inlet(3 * dx), "right": outlet,
+                                                 "bottom": "periodic", "top": "periodic"})
+    else:
+        regions = Regions(sph=Box((0.0, 0.0), (LENGTH, WIDTH)),
+                          boundaries={"left": inlet(dx), "right": outlet})
+    return Scene(
+        name="liquid_sheet",
+        domain=Domain((0.0, 0.0), (LENGTH, WIDTH), (False, True)),
+        fluids=fluids,
+        initial=Initial(fluid=fluid, velocity=velocity),
+        regions=regions,
+        resolution=resolution_,
+        time=Time(t_end=t_end),
+        physics=Physics(surface_tension=sigma, sph_pressure="symmetric"),
+        output=Output(every=output_dt, series_every=series_dt),
+        analysis=("sheet",),
+    )

@@ -1,0 +1,55 @@
+"""The liquid-sheet scene: its inlet, its three modes, and short runs of each."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hybrid.errors import ConfigError
+from hybrid.run import run
+from hybrid.scenes import make
+from hybrid.scenes.liquid_sheet import HALF, U_GAS, U_LIQUID, centre, inlet_fraction, inlet_velocity
+
+
+@pytest.mark.parametrize("size", [1.0 / 24, 1.0 / 72, 0.3])
+@pytest.mark.parametrize("t", [0.0, 0.013, 0.07])
+def test_inlet_carries_the_sheet_thickness_through_faces_of_any_size(size, t):
+    """The faces' fractions add up to the sheet's thickness ``2 h`` wherever the flapping
+    centre line is, also through faces thicker than the sheet."""
+    y = (np.arange(round(1.0 / size)) + 0.5) * size
+    x = np.column_stack([np.zeros_like(y), y])
+    f = inlet_fraction(x, t, size)
+    assert ((f >= 0) & (f <= 1)).all()
+    assert np.sum(f) * size == pytest.approx(2 * HALF, rel=1e-12)
+    u = inlet_velocity(x, t, size)
+    np.testing.assert_allclose(u[:, 0], f * U_LIQUID + (1 - f) * U_GAS)
+    assert (u[:, 1] == 0).all()
+    assert abs(centre(t) - 0.5) <= 0.2 * HALF
+
+
+@pytest.mark.parametrize("mode", ["coupled", "vof", "sph"])
+def test_modes_validate(mode):
+    s = make("liquid_sheet", {"mode": mode, "resolution": 24})
+    s.validate()
+    assert s.mode == mode
+    assert s.physics.surface_tension > 0 and s.fluids[0].rho0 == 100 * s.fluids[1].rho0
+
+
+@pytest.mark.parametrize("key,value", [("mode", "les"), ("resolution", 30),
+                                       ("resolution", 12), ("density_ratio", 0.5)])
+def test_bad_parameters_are_refused(key, value):
+    with pytest.raises(ConfigError, match=key):
+        make("liquid_sheet", {key: value})
+
+
+@pytest.mark.parametrize("mode", ["coupled", "vof", "sph"])
+def test_short_run_balances_each_fluid_and_records_the_sheet(mode):
+    """A coarse, short run of each mode: stable, each fluid's storage equal to its net
+    inflow to round-off, the sheet's analysis in the series and the summary."""
+    res = run(make("liquid_sheet", {"mode": mode, "resolution": 24, "t_end": 0.05,
+                                    "output_dt": 0.0, "series_dt": 0.025}), quiet=True)
+    s = res.summary
+    assert s["stable"], s["failure"]
+    assert max(abs(v) for v in s["mass_drift"].values()) < 1e-12
+    assert len(res.series["breakup_length"]) == 3
+    assert 0.0 <= s["breakup_length_final"] <= 2.0

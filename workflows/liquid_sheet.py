@@ -1,0 +1,249 @@
+"""A planar liquid sheet atomizing in a gas co-flow: coupled, VoF-only and SPH-only.
+
+The scene ``liquid_sheet`` (:mod:`hybrid.scenes.liquid_sheet`): a sheet at density
+ratio 100 with surface tension enters through a VoF inlet, breaks up in the SPH band
+of the coupled run and leaves through a VoF outlet. The same case runs VoF-only at the
+same cells and SPH-only on the whole channel. Each run is a ``hybrid run`` in its own
+process (under ``mpirun -n RANKS`` with ``--ranks``), with a progress bar on a terminal,
+a checkpoint every ``--checkpoint-every`` steps (a rerun resumes an unfinished run and
+reuses a finished one) and its fields for ParaView in ``OUT/MODE/fields``.
+
+Writes to ``OUT``:
+
+* ``sheet_snapshots.png``: the liquid at four times, one row per run (both domains of
+  the coupled run in one picture, the band's edges dashed);
+* ``breakup_length.png``: the intact length and the fragment count against time;
+* ``fragments.png``: the fragments' equivalent diameters over the second half of each
+  run (every written output there);
+* ``liquid_sheet.md``: the table of cost, breakup, fragments and mass balance per run.
+
+Usage::
+
+    python workflows/liquid_sheet.py --out results/liquid_sheet
+    python workflows/liquid_sheet.py --resolution 48 --t-end 0.3 --modes coupled --ranks 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+MODES = ("coupled", "vof", "sph")
+LABEL = {"coupled": "coupled (SPH band, VoF up- and downstream)",
+         "vof": "VoF only", "sph": "SPH only"}
+COLOUR = {"coupled": "#1f77b4", "vof": "#2ca02c", "sph": "#d62728"}
+
+
+def parse(argv: list[str] | None = None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="results/liquid_sheet")
+    p.add_argument("--resolution", type=int, default=72,
+                   help="particles per unit length (a multiple of 12; VoF cells 3 dx)")
+    p.add_argument("--t-end", type=float, default=0.8)
+    p.add_argument("--modes", nargs="+", default=list(MODES), choices=MODES)
+    p.add_argument("--ranks", type=int, default=1, help="MPI ranks per run (mpirun -n)")
+    p.add_argument("--checkpoint-every", type=int, default=5000, help="steps between checkpoints")
+    p.add_argument("--output-dt", type=float, default=0.05, help="fields written every")
+    p.add_argument("--quiet", action="store_true", help="no progress bars")
+    p.add_argument("--force", action="store_true", help="rerun finished runs")
+    return p.parse_args(argv)
+
+
+# ---------------------------------------------------------------- the runs
+def command(args: argparse.Namespace, mode: str, folder: Path) -> list[str]:
+    """The ``hybrid run`` of one mode (a resume when ``folder`` holds a checkpoint)."""
+    cmd = [sys.executable, "-m", "hybrid.cli", "run", "liquid_sheet",
+           "--set", f"mode={mode}", "--set", f"resolution={args.resolution}",
+           "--set", f"t_end={args.t_end}", "--set", f"output_dt={args.output_dt}",
+           "--checkpoint-every", str(args.checkpoint_every)]
+    cmd += ["--resume", str(folder)] if (folder / "checkpoint").exists() else ["--out", str(folder)]
+    if args.quiet:
+        cmd.append("--quiet")
+    if args.ranks > 1:
+        cmd = [shutil.which("mpirun") or "mpirun", "--oversubscribe", "-n", str(args.ranks),
+               "-x", "NUMBA_NUM_THREADS=1", "-x", "OMP_NUM_THREADS=1"] + cmd
+    return cmd
+
+
+def finished(folder: Path, args: argparse.Namespace, mode: str) -> bool:
+    """``folder`` holds a finished run of this mode, resolution and end time."""
+    f = folder / "summary.json"
+    if not f.exists():
+        return False
+    p = json.loads(f.read_text()).get("params", {})
+    return (p.get("mode") == mode and p.get("resolution") == args.resolution
+            and abs(float(p.get("t_end", -1)) - args.t_end) < 1e-12
+            and abs(float(p.get("output_dt", -1)) - args.output_dt) < 1e-12)
+
+
+def run_mode(args: argparse.Namespace, mode: str) -> Path:
+    folder = Path(args.out) / mode
+    if finished(folder, args, mode) and not args.force:
+        print(f"[sheet] {mode}: finished run in {folder}, reused", flush=True)
+        return folder
+    if args.force and folder.exists():
+        shutil.rmtree(folder)
+    cmd = command(args, mode, folder)
+    print(f"[sheet] {mode}: {' '.join(cmd)}", flush=True)
+    env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
+    done = subprocess.run(cmd, env=env)
+    if done.returncode not in (0, 1):  # 1: the run stopped unstable, its results stand
+        raise SystemExit(f"[sheet] {mode}: hybrid run failed ({done.returncode})")
+    return folder
+
+
+# ---------------------------------------------------------------- reading back
+def rasters(folder: Path, dx: float, output_dt: float) -> list[tuple[float, object]]:
+    """``(t, Raster)`` of every written output of a run (output ``k`` at ``k output_dt``:
+    the run steps onto its output times)."""
+    from hybrid.diagnostics.sheet import liquid_raster
+    from hybrid.io.fields import output_indices, read_sample
+    from hybrid.scenes.liquid_sheet import LENGTH, WIDTH
+
+    out = []
+    for k in output_indices(folder / "fields"):
+        s = read_sample(folder / "fields", k)
+        out.append((k * output_dt, liquid_raster(s.x, s.alpha[:, 0], s.volume, dx,
+                                                 (0.0, 0.0), (LENGTH, WIDTH))))
+    return out
+
+
+# ---------------------------------------------------------------- figures and table
+def snapshots(runs: dict, path: Path, t_end: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hybrid.scenes.liquid_sheet import BAND, LENGTH, WIDTH
+
+    want = np.linspace(0.25, 1.0, 4) * t_end
+    fig, axes = plt.subplots(len(runs), 4, figsize=(16, 2.3 * len(runs) + 0.6),
+                             squeeze=False)
+    for row, (mode, r) in enumerate(runs.items()):
+        times = np.array([t for t, _ in r["rasters"]])
+        for col, tw in enumerate(want):
+            ax = axes[row, col]
+            t, ras = r["rasters"][int(np.nanargmin(np.abs(times - tw)))]
+            ax.imshow(ras.chi, origin="lower", extent=(0, LENGTH, 0, WIDTH), cmap="Blues",
+                      vmin=0, vmax=1, interpolation="nearest")
+            if mode == "coupled":
+                for xb in BAND:
+                    ax.axvline(xb, color="k", ls="--", lw=0.8)
+            ax.set_title(f"{mode}, t = {t:.2f}", fontsize=10)
+            ax.set_xticks([0, 0.5, 1, 1.5, 2])
+            ax.set_yticks([0, 0.5, 1])
+    fig.suptitle("liquid fraction (dark: liquid); coupled: SPH between the dashed lines")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def breakup_figure(runs: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
+    for mode, r in runs.items():
+        s = r["series"]
+        a.plot(s["t"], s["breakup_length"], color=COLOUR[mode], label=LABEL[mode])
+        b.plot(s["t"], s["fragments"], color=COLOUR[mode], label=LABEL[mode])
+    a.set_xlabel("t")
+    a.set_ylabel("breakup length (intact sheet from the inlet)")
+    b.set_xlabel("t")
+    b.set_ylabel("fragments")
+    a.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def late_diameters(r: dict, t_end: float) -> np.ndarray:
+    """The fragments' diameters in every output of the second half of the run."""
+    from hybrid.diagnostics.sheet import breakup
+
+    d = [breakup(ras).diameters for t, ras in r["rasters"] if t >= 0.5 * t_end]
+    return np.concatenate(d) if d else np.zeros(0)
+
+
+def fragments_figure(runs: dict, path: Path, t_end: float, dx: float) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    top = max([float(late_diameters(r, t_end).max(initial=0.0)) for r in runs.values()] + [dx])
+    bins = np.linspace(0.0, 1.05 * top, 25)
+    for mode, r in runs.items():
+        d = late_diameters(r, t_end)
+        ax.hist(d, bins=bins, histtype="step", lw=1.6, color=COLOUR[mode],
+                label=f"{LABEL[mode]} ({len(d)})")
+    ax.axvline(3 * dx, color="grey", ls=":", lw=1)
+    ax.text(3 * dx, ax.get_ylim()[1] * 0.95, " VoF cell", color="grey", fontsize=8, va="top")
+    ax.set_xlabel("fragment diameter 2 sqrt(A / pi)")
+    ax.set_ylabel(f"count over the outputs at t >= {0.5 * t_end:g}")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def table(runs: dict, args: argparse.Namespace) -> str:
+    lines = [f"Liquid sheet, dx = 1/{args.resolution} (VoF cells 3 dx), t_end = {args.t_end}, "
+             f"{args.ranks} rank(s) per run.", "",
+             "| run | particles / cells | steps (SPH) | wall s | breakup length, mean over "
+             "t >= t_end/2 | fragments at t_end | fragments, median d | mass balance "
+             "liquid / gas | net inflow liquid / gas |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for mode, r in runs.items():
+        s = r["summary"]
+        d = late_diameters(r, args.t_end)
+        rel = s["mass"]["relative_error"]
+        inflow = s["mass"].get("inflow", {})
+        steps = f"{s['steps']}" + (f" ({s['sph_steps']})" if "sph_steps" in s else "")
+        lines.append(
+            f"| {mode} | {s.get('n_particles', 0):,} / {s.get('n_cells', 0):,} | {steps} | "
+            f"{s['wall_s']:.0f} | {s.get('breakup_length_mean', float('nan')):.3f} | "
+            f"{s.get('fragments_final', 0)} | "
+            f"{(np.median(d) if d.size else float('nan')):.4f} | "
+            f"{rel['liquid']:.1e} / {rel['gas']:.1e} | "
+            f"{inflow.get('liquid', float('nan')):.4f} / {inflow.get('gas', float('nan')):.4f} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    from hybrid.io.series import read_series
+
+    args = parse(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = {}
+    dx = 1.0 / args.resolution
+    for mode in args.modes:
+        folder = run_mode(args, mode)
+        summary = json.loads((folder / "summary.json").read_text())
+        runs[mode] = {"summary": summary, "series": read_series(folder / "series.csv"),
+                      "rasters": rasters(folder, dx, args.output_dt)}
+        print(f"[sheet] {mode}: stable={summary['stable']}, {summary['wall_s']:.0f} s", flush=True)
+    snapshots(runs, out / "sheet_snapshots.png", args.t_end)
+    breakup_figure(runs, out / "breakup_length.png")
+    fragments_figure(runs, out / "fragments.png", args.t_end, dx)
+    text = table(runs, args)
+    (out / "liquid_sheet.md").write_text(text)
+    print(text)
+    print(f"wrote {out}/sheet_snapshots.png, breakup_length.png, fragments.png, liquid_sheet.md")
+    return 0 if all(r["summary"]["stable"] for r in runs.values()) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
