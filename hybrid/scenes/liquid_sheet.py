@@ -76,7 +76,7 @@ def inlet(size: float) -> Inlet:
 
 @scene("liquid_sheet")
 def liquid_sheet(mode: str = "coupled", resolution: int = 120, density_ratio: float = 100.0,
-                 sigma: float = 1e-4, mu_liquid: float = 1e-3, t_end: float = 1.5,
+                 sigma: float = 1e-4, mu_liquid: float = 1e-4, t_end: float = 0.8,
                  output_dt: float = 0.1, series_dt: float = 0.01) -> Scene:
     """A liquid sheet from an inlet breaking up in a gas co-flow, mode coupled|vof|sph;
     resolution: particles per unit length (``dx = 1 / resolution``, a multiple of 12;

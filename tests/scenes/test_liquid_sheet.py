@@ -53,3 +53,22 @@ def test_short_run_balances_each_fluid_and_records_the_sheet(mode):
     assert max(abs(v) for v in s["mass_drift"].values()) < 1e-12
     assert len(res.series["breakup_length"]) == 3
     assert 0.0 <= s["breakup_length_final"] <= 2.0
+
+
+@pytest.mark.mpi
+def test_coupled_sheet_on_ranks_equals_serial():
+    """The coupled sheet on the ranks of the test (2 under mpirun) against one rank:
+    the same inflow per fluid, mass balance at round-off and the same breakup."""
+    from mpi4py import MPI
+
+    scene = make("liquid_sheet", {"resolution": 24, "t_end": 0.05, "output_dt": 0.0,
+                                  "series_dt": 0.025})
+    par = run(scene, out=None, quiet=True, comm=MPI.COMM_WORLD).summary
+    ser = run(scene, out=None, quiet=True, comm=MPI.COMM_SELF).summary
+    assert par["stable"] and ser["stable"]
+    assert par["steps"] == ser["steps"] and par["sph_steps"] == ser["sph_steps"]
+    assert max(abs(v) for v in par["mass_drift"].values()) < 1e-12
+    for k, v in ser["mass"]["inflow"].items():
+        assert par["mass"]["inflow"][k] == pytest.approx(v, rel=1e-10, abs=1e-14)
+    assert par["breakup_length_final"] == ser["breakup_length_final"]
+    assert par["fragments_final"] == ser["fragments_final"]
