@@ -53,6 +53,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--output-dt", type=float, default=0.05, help="fields written every")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--force", action="store_true", help="rerun finished runs")
+    p.add_argument("--page", action="store_true",
+                   help="write docs/showcase/liquid_sheet.md and its figures from the runs")
     return p.parse_args(argv)
 
 
@@ -221,6 +223,63 @@ def table(runs: dict, args: argparse.Namespace) -> str:
     return "\n".join(lines) + "\n"
 
 
+PAGE = Path(__file__).resolve().parents[1] / "docs" / "showcase"
+FIGURES = ("sheet_snapshots.png", "breakup_length.png", "fragments.png")
+
+
+def setup_text(args: argparse.Namespace) -> str:
+    """The case in words, its numbers taken from the scene."""
+    from hybrid.scenes import make
+    from hybrid.scenes.liquid_sheet import BAND, FLAP, FREQUENCY, HALF, U_GAS, U_LIQUID
+
+    sc = make("liquid_sheet", {"resolution": args.resolution})
+    liq, gas = sc.fluids
+    sigma, du = sc.physics.surface_tension, U_GAS - U_LIQUID
+    we = gas.rho0 * du**2 * 2 * HALF / sigma
+    re_l = liq.rho0 * U_LIQUID * 2 * HALF / liq.mu
+    re_g = gas.rho0 * du * 2 * HALF / gas.mu
+    return (
+        f"A liquid sheet of thickness `2h = {2 * HALF:g}` enters a channel `[0, 2] x [0, 1]` "
+        f"(periodic in `y`) through a VoF inlet at `U_l = {U_LIQUID:g}` between gas streams "
+        f"of `U_g = {U_GAS:g}`, its centre line flapping by `{FLAP:g} h` at `f = "
+        f"{FREQUENCY:g}`; an outlet at `x = 2` holds the pressure. Density ratio "
+        f"`{liq.rho0 / gas.rho0:g}`, surface tension `{sigma:g}`; gas Weber number "
+        f"`rho_g (U_g - U_l)^2 2h / sigma = {we:.3g}`, Reynolds numbers `{re_l:.0f}` "
+        f"(liquid, `U_l 2h`) and `{re_g:.0f}` (gas, `U_g - U_l`). Speeds of sound "
+        f"{liq.c:.3g} and {gas.c:.3g} (`hybrid.eos.sound_speeds`). The coupled run "
+        f"puts SPH in `x in [{BAND[0]:g}, {BAND[1]:g}]` and VoF cells of `3 dx` up- and "
+        f"downstream; the VoF-only run covers the channel with the same cells; the "
+        f"SPH-only run fills it with particles, its inlet and outlet the permeable "
+        f"boundaries of the coupling against the prescribed states.")
+
+
+def write_page(args: argparse.Namespace, text: str) -> Path:
+    """``docs/showcase/liquid_sheet.md`` with the figures of ``args.out``."""
+    PAGE.mkdir(parents=True, exist_ok=True)
+    out = Path(args.out)
+    for f in FIGURES:
+        shutil.copy(out / f, PAGE / f"liquid_sheet_{f}")
+    cmd = (f"python workflows/liquid_sheet.py --out {args.out} --resolution "
+           f"{args.resolution} --t-end {args.t_end:g} --ranks {args.ranks} --page")
+    page = "\n".join([
+        "# A liquid sheet atomizing in a gas co-flow (coupled, VoF-only, SPH-only)", "",
+        f"*Written by `{cmd}`; do not edit.*", "",
+        setup_text(args), "",
+        "The liquid of both methods is put on one grid of spacing `dx` "
+        "(`hybrid.diagnostics.sheet`): a VoF cell's fraction, or the Shepard average "
+        "of the particles' colour. Its connected regions (scipy) are the intact sheet "
+        "(the region touching the inlet; the breakup length is how far it reaches) and "
+        "the fragments (equivalent diameter `2 sqrt(A / pi)` of the area inside the "
+        "level 1/2). The mass balance is each fluid's storage minus its net inflow "
+        "through the inlet and the outlet, over its initial mass.", "",
+        text, "",
+        "![The liquid at four times](liquid_sheet_sheet_snapshots.png)", "",
+        "![Breakup length and fragment count](liquid_sheet_breakup_length.png)", "",
+        "![Fragment diameters](liquid_sheet_fragments.png)", ""])
+    (PAGE / "liquid_sheet.md").write_text(page)
+    return PAGE / "liquid_sheet.md"
+
+
 def main(argv: list[str] | None = None) -> int:
     from hybrid.io.series import read_series
 
@@ -242,6 +301,8 @@ def main(argv: list[str] | None = None) -> int:
     (out / "liquid_sheet.md").write_text(text)
     print(text)
     print(f"wrote {out}/sheet_snapshots.png, breakup_length.png, fragments.png, liquid_sheet.md")
+    if args.page:
+        print(f"wrote {write_page(args, text)}")
     return 0 if all(r["summary"]["stable"] for r in runs.values()) else 1
 
 

@@ -206,3 +206,23 @@ def test_multirate_quick(tmp_path):
     assert int(rows[1]["sph_steps"]) >= 5 * int(rows[1]["vof_steps"])
     assert all(float(r["drift"]) < 1e-12 for r in rows)
     assert (tmp_path / "multirate.png").stat().st_size > 0
+
+
+def test_liquid_sheet_smoke(tmp_path):
+    """The three runs, the figures and the table; a rerun reuses the finished runs."""
+    ls = load("liquid_sheet")
+    argv = ["--out", str(tmp_path), "--resolution", "24", "--t-end", "0.05",
+            "--output-dt", "0.025", "--quiet"]
+    assert ls.main(argv) == 0
+    for f in ("sheet_snapshots.png", "breakup_length.png", "fragments.png", "liquid_sheet.md"):
+        assert (tmp_path / f).stat().st_size > 0
+    table = (tmp_path / "liquid_sheet.md").read_text()
+    assert all(f"| {m} |" in table for m in ("coupled", "vof", "sph"))
+    for m in ("coupled", "vof", "sph"):
+        s = json.loads((tmp_path / m / "summary.json").read_text())
+        assert s["mode"] == m and s["stable"]
+        assert max(abs(v) for v in s["mass_drift"].values()) < 1e-12
+        assert len(list((tmp_path / m / "fields").glob("*_0000[0-2].*"))) >= 3
+    stamp = (tmp_path / "vof" / "summary.json").stat().st_mtime_ns
+    assert ls.main(argv + ["--modes", "vof"]) == 0
+    assert (tmp_path / "vof" / "summary.json").stat().st_mtime_ns == stamp
