@@ -4,12 +4,19 @@ The channel ``[0, 2] x [0, 1]`` is periodic in ``y`` and open at both ends
 (:mod:`meshes.channel_band`): a liquid sheet of thickness ``2 h`` (``h = 0.05``) enters
 through the inlet at ``x = 0`` with speed ``U_l = 1`` between two gas streams of
 ``U_g = 2.5``; the outlet at ``x = 2`` holds the pressure at 0. The sheet's centre line
-at the inlet flaps as ``y_c(t) = 1/2 + a sin(2 pi f t)`` (``a = 0.2 h``, ``f = 10``,
-a wavelength ``U_l / f = 0.1`` of a shear layer of the relative speed
-``Delta U = U_g - U_l``). The gas shear amplifies the flapping (Kelvin–Helmholtz; at
-density ratio 100 the growth rate is about ``k Delta U sqrt(rho_g / rho_l) = 9.4``) and
-surface tension (Weber number ``rho_g Delta U^2 2h / sigma``) sets what the sheet breaks
-into.
+is a sinuous wave carried by the liquid,
+
+.. math::
+
+    y_c(x, t) = \tfrac12 + a \sin\big(2\pi f (t - x / U_l)\big) ,
+
+``a = 0.2 h``, ``f = 4`` (wavelength ``U_l / f = 0.25``): the inlet flaps with it, and
+at ``t = 0`` the sheet in the channel already has its shape. The gas shear amplifies
+the wave; for a thin sheet (Squire, Br. J. Appl. Phys. 4 (1953) 167) the sinuous mode
+grows at :math:`\omega^2 = (\rho_g \Delta U^2 k^2 - \sigma k^3) / (\rho_l h)`, about
+16 per unit time here (``Delta U = U_g - U_l``, ``k = 2 pi f / U_l``), so the wave
+grows by orders of magnitude while it crosses the SPH band, and surface tension (gas
+Weber number ``rho_g Delta U^2 2h / sigma = 22.5``) sets what the sheet breaks into.
 
 Modes (``mode``):
 
@@ -20,8 +27,7 @@ Modes (``mode``):
   :mod:`hybrid.coupling.open_boundary`.
 
 The speeds of sound follow :func:`hybrid.eos.sound_speeds` with the relative speed
-``Delta U`` and the Laplace pressure of the sheet's half-thickness. At ``t = 0`` the
-sheet is straight and runs through the whole channel.
+``Delta U`` and the Laplace pressure of the sheet's half-thickness.
 """
 
 from __future__ import annotations
@@ -42,20 +48,21 @@ HALF = 0.05
 #: liquid and gas speeds at the inlet
 U_LIQUID, U_GAS = 1.0, 2.5
 MODES = ("coupled", "vof", "sph")
-#: the inlet flapping: amplitude over the half-thickness, frequency
-FLAP, FREQUENCY = 0.2, 10.0
+#: the sinuous wave: amplitude over the half-thickness, frequency
+FLAP, FREQUENCY = 0.2, 4.0
 
 
-def centre(t: float) -> float:
-    """The sheet's centre line at the inlet, ``1/2 + a sin(2 pi f t)``."""
-    return 0.5 * WIDTH + FLAP * HALF * math.sin(2.0 * math.pi * FREQUENCY * t)
+def centre(x: np.ndarray, t: float) -> np.ndarray:
+    """The sheet's centre line ``y_c(x, t)`` at the points ``x`` (n, 2)."""
+    phase = 2.0 * math.pi * FREQUENCY * (t - x[:, 0] / U_LIQUID)
+    return 0.5 * WIDTH + FLAP * HALF * np.sin(phase)
 
 
 def inlet_fraction(x: np.ndarray, t: float, size: float) -> np.ndarray:
-    """Liquid fraction entering through faces of height ``size`` centred at ``x``: the
-    share of ``[y - size/2, y + size/2]`` within ``h`` of the flapping centre line (a
-    sheet thinner than a face still enters)."""
-    y, c = x[:, 1], centre(t)
+    """Liquid fraction through faces (or in rows) of height ``size`` centred at ``x``: the
+    share of ``[y - size/2, y + size/2]`` within ``h`` of the centre line (a sheet
+    thinner than a face still enters)."""
+    y, c = x[:, 1], centre(x, t)
     lo = np.maximum(y - 0.5 * size, c - HALF)
     hi = np.minimum(y + 0.5 * size, c + HALF)
     return np.clip((hi - lo) / size, 0.0, 1.0)
@@ -75,7 +82,7 @@ def inlet(size: float) -> Inlet:
 
 
 @scene("liquid_sheet")
-def liquid_sheet(mode: str = "coupled", resolution: int = 120, density_ratio: float = 100.0,
+def liquid_sheet(mode: str = "coupled", resolution: int = 72, density_ratio: float = 100.0,
                  sigma: float = 1e-4, mu_liquid: float = 1e-4, t_end: float = 0.8,
                  output_dt: float = 0.1, series_dt: float = 0.01) -> Scene:
     """A liquid sheet from an inlet breaking up in a gas co-flow, mode coupled|vof|sph;
@@ -100,10 +107,10 @@ def liquid_sheet(mode: str = "coupled", resolution: int = 120, density_ratio: fl
     fluids = (Fluid("liquid", rho_l, c_l, 7.0, mu_liquid), Fluid("gas", rho_g, c_g, 1.4, mu_gas))
 
     def fluid(x: np.ndarray) -> np.ndarray:
-        return np.where(np.abs(x[:, 1] - 0.5 * WIDTH) < HALF, "liquid", "gas")
+        return np.where(np.abs(x[:, 1] - centre(x, 0.0)) < HALF, "liquid", "gas")
 
-    # the initial velocity is the inlet's at t = 0 (centre line 1/2), averaged over a
-    # cell of the VoF-only mesh and taken at the point for particles
+    # the initial velocity is the inlet's formula at t = 0, averaged over a cell of the
+    # VoF-only mesh and taken at the point for particles
     size = 3 * dx if mode == "vof" else dx
 
     def velocity(x: np.ndarray) -> np.ndarray:

@@ -24,7 +24,7 @@ def test_inlet_carries_the_sheet_thickness_through_faces_of_any_size(size, t):
     u = inlet_velocity(x, t, size)
     np.testing.assert_allclose(u[:, 0], f * U_LIQUID + (1 - f) * U_GAS)
     assert (u[:, 1] == 0).all()
-    assert abs(centre(t) - 0.5) <= 0.2 * HALF
+    assert np.all(np.abs(centre(x, t) - 0.5) <= 0.2 * HALF)
 
 
 @pytest.mark.parametrize("mode", ["coupled", "vof", "sph"])
