@@ -27,6 +27,15 @@ and the class gains
 - a ``typeof`` registration returning the same, for the Python-side ``typeof`` Numba
   uses when it compiles.
 
+A tuple whose fields are the very objects of one of the class's :data:`RECENT` latest
+distinct field sets takes that set's type without looking at the fields (their ``id``
+is the key; the entry holds the fields, so no id is reused while it is there). The
+particle arrays, the neighbour list's and the VoF mesh's are the same objects from one
+reallocation to the next, so most calls of a step are this lookup (about 1 us against
+10 us for the key of a tuple of eight arrays). The package never changes an array's
+flags, shape or dtype in place, which is what would make an identical object change
+type.
+
 The type is what Numba gives a named tuple of those fields (``NamedUniTuple`` when
 all fields share one type, else ``NamedTuple``), so compiled signatures and the disk
 cache are unchanged. ``tests/test_kernel_tuple.py`` shows the fault, that a kernel
@@ -43,6 +52,9 @@ from numba.core import types
 from numba.core.typing.typeof import Purpose, typeof, typeof_impl
 
 T = TypeVar("T", bound=type)
+
+#: per class, how many of the latest distinct field sets keep their type by identity
+RECENT = 16
 
 
 def _key(v: Any) -> Any:
@@ -85,12 +97,20 @@ def kernel_tuple(cls: T) -> T:
     if not (issubclass(cls, tuple) and hasattr(cls, "_fields")):
         raise TypeError(f"kernel_tuple: {cls.__name__} is not a named tuple class")
     known: dict[Any, types.Type] = {}
+    recent: dict[tuple, tuple[tuple, types.Type]] = {}
 
     def numba_type(self: Any) -> types.Type:
+        ids = tuple(map(id, self))
+        hit = recent.get(ids)
+        if hit is not None:
+            return hit[1]
         key = tuple(map(_key, self))
         t = known.get(key)
         if t is None:
             t = known[key] = _named_type(cls, tuple(self))
+        if len(recent) >= RECENT:
+            del recent[next(iter(recent))]
+        recent[ids] = (tuple(self), t)
         return t
 
     cls._asdict = _ClassOnly(cls._asdict)

@@ -128,3 +128,31 @@ def test_every_named_tuple_of_arrays_in_the_package_is_a_kernel_tuple():
             found.append(name)
             assert "_numba_type_" in vars(cls), f"{name} is not a kernel tuple"
     assert len(found) >= 13
+
+
+def test_the_same_fields_keep_their_type_by_identity_and_new_ones_are_typed():
+    """A tuple of the very arrays of an earlier one is typed by their identity; arrays of
+    another dtype or layout (new objects) get their own type; the latest field sets are
+    held (so their ids stay theirs), at most RECENT of them."""
+    import gc
+
+    from hybrid import kernel_tuple as kt
+
+    Pair = kernel_tuple(NamedTuple("Pair", [("a", np.ndarray), ("b", np.ndarray)]))
+    a, b = np.zeros(3), np.ones(3)
+    t1 = Pair(a, b)._numba_type_
+    assert Pair(a, b)._numba_type_ is t1
+    f = Pair(np.zeros(3, dtype=np.int32), b)._numba_type_
+    assert f != t1 and f.types[0] == types.Array(types.int32, 1, "C")
+    s = Pair(np.zeros((3, 2))[:, 0], b)._numba_type_
+    assert s.types[0].layout == "A"
+    for _ in range(3 * kt.RECENT):  # fresh arrays each time: typed right, bounded cache
+        x = np.zeros(4, dtype=np.float32)
+        assert Pair(x, b)._numba_type_.types[0].dtype == types.float32
+    gc.collect()
+    assert _weighted_pair(Pair(a, b)) == 3.0
+
+
+@njit
+def _weighted_pair(t):
+    return np.sum(t.a) + np.sum(t.b)
