@@ -14,7 +14,7 @@ export OMPI_ALLOW_RUN_AS_ROOT := 1
 export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM := 1
 export PYTHONDONTWRITEBYTECODE := 1
 
-.PHONY: deps venv demo test test-serial test-mpi validate bench figures clean reference reference-env
+.PHONY: deps venv demo test test-serial test-mpi validate bench figures showcase clean reference reference-env
 
 # Debian packages: install only those that dpkg does not report as installed.
 deps:
@@ -65,6 +65,11 @@ figures: venv
 	    cp $(TVE)/$$f/fig2_fluid_distribution.png docs/figures/$${n}_fig2.png; \
 	    cp $(TVE)/$$f/fig3_mode_amplitude.png docs/figures/$${n}_fig3.png; \
 	    cp $(TVE)/$$f/report.md docs/figures/$${n}_report.md; done
+
+# the liquid sheet atomizing in a gas co-flow: coupled, VoF-only and SPH-only runs (each
+# checkpointed; a rerun resumes or reuses them), its page and figures in docs/showcase
+showcase: venv
+	$(PY) workflows/liquid_sheet.py --out results/liquid_sheet --page
 
 # hybrid bench sph|vof|coupled in fresh processes, written to docs/benchmarks.md
 # (THREADS=N sets NUMBA_NUM_THREADS and OMP_NUM_THREADS of every run; default all cores)

@@ -27,7 +27,12 @@ Modes (``mode``):
   :mod:`hybrid.coupling.open_boundary`.
 
 The speeds of sound follow :func:`hybrid.eos.sound_speeds` with the relative speed
-``Delta U`` and the Laplace pressure of the sheet's half-thickness.
+``Delta U`` and the Laplace pressure of the sheet's half-thickness. The SPH pressure
+term is the symmetric one with TIC (``Physics.sph_pressure = "symmetric"``), not the
+Hu–Adams term that surface tension selects by default: in a coupled sheet of density
+ratio 100 the Hu–Adams term let liquid particles at the coupled boundary fall below half
+their reference density (t = 0.41), the symmetric one ran the same case to t = 1
+(``docs/method/coupling.md``).
 """
 
 from __future__ import annotations
