@@ -54,41 +54,53 @@ HALF = 0.05
 U_LIQUID, U_GAS = 1.0, 2.5
 MODES = ("coupled", "vof", "sph")
 #: the sinuous wave: amplitude over the half-thickness, frequency
-FLAP, FREQUENCY = 0.2, 4.0
+FLAP, FREQUENCY = 0.5, 4.0
+#: the liquid speed's relative pulsation at the same frequency
+PULSE = 0.5
 
 
-def centre(x: np.ndarray, t: float) -> np.ndarray:
-    """The sheet's centre line ``y_c(x, t)`` at the points ``x`` (n, 2)."""
+def centre(x: np.ndarray, t: float, flap: float = FLAP) -> np.ndarray:
+    """The sheet's centre line ``y_c(x, t)`` at the points ``x`` (n, 2), amplitude
+    ``flap h``."""
     phase = 2.0 * math.pi * FREQUENCY * (t - x[:, 0] / U_LIQUID)
-    return 0.5 * WIDTH + FLAP * HALF * np.sin(phase)
+    return 0.5 * WIDTH + flap * HALF * np.sin(phase)
 
 
-def inlet_fraction(x: np.ndarray, t: float, size: float) -> np.ndarray:
+def inlet_fraction(x: np.ndarray, t: float, size: float, flap: float = FLAP) -> np.ndarray:
     """Liquid fraction through faces (or in rows) of height ``size`` centred at ``x``: the
     share of ``[y - size/2, y + size/2]`` within ``h`` of the centre line (a sheet
     thinner than a face still enters)."""
-    y, c = x[:, 1], centre(x, t)
+    y, c = x[:, 1], centre(x, t, flap)
     lo = np.maximum(y - 0.5 * size, c - HALF)
     hi = np.minimum(y + 0.5 * size, c + HALF)
     return np.clip((hi - lo) / size, 0.0, 1.0)
 
 
-def inlet_velocity(x: np.ndarray, t: float, size: float) -> np.ndarray:
-    """Inlet velocity ``f U_l + (1 - f) U_g`` with ``f`` the liquid fraction entering,
-    no transverse part."""
-    f = inlet_fraction(x, t, size)
-    return np.column_stack([f * U_LIQUID + (1.0 - f) * U_GAS, np.zeros(len(x))])
+def liquid_speed(x: np.ndarray, t: float, pulse: float = 0.0) -> np.ndarray:
+    """The liquid's speed ``U_l (1 + e sin(2 pi f (t - x / U_l)))``, pulsing by ``e``
+    with the wave's frequency."""
+    return U_LIQUID * (1.0 + pulse * np.sin(2.0 * math.pi * FREQUENCY * (t - x[:, 0] / U_LIQUID)))
 
 
-def inlet(size: float) -> Inlet:
+def inlet_velocity(x: np.ndarray, t: float, size: float, flap: float = FLAP,
+                   u_gas: float = U_GAS, pulse: float = 0.0) -> np.ndarray:
+    """Inlet velocity ``f U_l + (1 - f) U_g`` with ``f`` the liquid fraction entering and
+    ``U_l`` the pulsing liquid speed, no transverse part."""
+    f = inlet_fraction(x, t, size, flap)
+    return np.column_stack([f * liquid_speed(x, t, pulse) + (1.0 - f) * u_gas,
+                            np.zeros(len(x))])
+
+
+def inlet(size: float, flap: float = FLAP, u_gas: float = U_GAS, pulse: float = 0.0) -> Inlet:
     """The inlet for faces (VoF) or particle rows (SPH) of height ``size``."""
-    return Inlet(lambda x, t=0.0: inlet_velocity(x, t, size),
-                 lambda x, t=0.0: inlet_fraction(x, t, size))
+    return Inlet(lambda x, t=0.0: inlet_velocity(x, t, size, flap, u_gas, pulse),
+                 lambda x, t=0.0: inlet_fraction(x, t, size, flap))
 
 
 @scene("liquid_sheet")
 def liquid_sheet(mode: str = "coupled", resolution: int = 72, density_ratio: float = 100.0,
-                 sigma: float = 1e-4, mu_liquid: float = 1e-4, t_end: float = 0.8,
+                 sigma: float = 1e-4, mu_liquid: float = 1e-4, gas_speed: float = U_GAS,
+                 flap: float = FLAP, pulse: float = PULSE, t_end: float = 0.8,
                  output_dt: float = 0.1, series_dt: float = 0.01) -> Scene:
     """A liquid sheet from an inlet breaking up in a gas co-flow, mode coupled|vof|sph;
     resolution: particles per unit length (``dx = 1 / resolution``, a multiple of 12;
@@ -107,19 +119,28 @@ def liquid_sheet(mode: str = "coupled", resolution: int = 72, density_ratio: flo
     rho_l, rho_g = 1.0, 1.0 / density_ratio
     # the gas has ten times the liquid's kinematic viscosity (air against water: 15)
     mu_gas = 10.0 * mu_liquid / density_ratio
-    c_l, c_g = sound_speeds([rho_l, rho_g], U_GAS - U_LIQUID, 2 * HALF, sigma=sigma,
+    if not (gas_speed > U_LIQUID):
+        raise ConfigError(f"gas_speed = {gas_speed!r} is not allowed: > {U_LIQUID} (the "
+                          "liquid's; the gas shear drives the breakup)")
+    if not (0.0 <= flap < 0.5 * WIDTH / HALF - 1.0):
+        raise ConfigError(f"flap = {flap!r} is not allowed: >= 0 and below "
+                          f"{0.5 * WIDTH / HALF - 1.0:g} (the wave's amplitude over h)")
+    if not (0.0 <= pulse < 1.0):
+        raise ConfigError(f"pulse = {pulse!r} is not allowed: in [0, 1) (the liquid speed's "
+                          "relative pulsation)")
+    c_l, c_g = sound_speeds([rho_l, rho_g], gas_speed - U_LIQUID * (1.0 - pulse), 2 * HALF, sigma=sigma,
                             curvature_length=HALF)
     fluids = (Fluid("liquid", rho_l, c_l, 7.0, mu_liquid), Fluid("gas", rho_g, c_g, 1.4, mu_gas))
 
     def fluid(x: np.ndarray) -> np.ndarray:
-        return np.where(np.abs(x[:, 1] - centre(x, 0.0)) < HALF, "liquid", "gas")
+        return np.where(np.abs(x[:, 1] - centre(x, 0.0, flap)) < HALF, "liquid", "gas")
 
     # the initial velocity is the inlet's formula at t = 0, averaged over a cell of the
     # VoF-only mesh and taken at the point for particles
     size = 3 * dx if mode == "vof" else dx
 
     def velocity(x: np.ndarray) -> np.ndarray:
-        return inlet_velocity(x, 0.0, size)
+        return inlet_velocity(x, 0.0, size, flap, gas_speed, pulse)
 
     outlet = Outlet(0.0)
     resolution_ = Resolution(dx=dx)
@@ -128,16 +149,16 @@ def liquid_sheet(mode: str = "coupled", resolution: int = 72, density_ratio: flo
         mesh = MeshSpec("channel_band", {**params, "band": BAND})
         regions = Regions(sph=Box((BAND[0], 0.0), (BAND[1], WIDTH)), mesh=mesh,
                           coupled="coupled",
-                          boundaries={"left": inlet(3 * dx), "right": outlet,
-                                      "bottom": "periodic",
+                          boundaries={"left": inlet(3 * dx, flap, gas_speed, pulse),
+                                      "right": outlet, "bottom": "periodic",
                                       "top": "periodic", "coupled": "coupled"})
     elif mode == "vof":
         mesh = MeshSpec("channel_band", {**params, "band": None})
-        regions = Regions(mesh=mesh, boundaries={"left": inlet(3 * dx), "right": outlet,
-                                                 "bottom": "periodic", "top": "periodic"})
+        regions = Regions(mesh=mesh, boundaries={"left": inlet(3 * dx, flap, gas_speed, pulse),
+                                                 "right": outlet, "bottom": "periodic", "top": "periodic"})
     else:
         regions = Regions(sph=Box((0.0, 0.0), (LENGTH, WIDTH)),
-                          boundaries={"left": inlet(dx), "right": outlet})
+                          boundaries={"left": inlet(dx, flap, gas_speed, pulse), "right": outlet})
     return Scene(
         name="liquid_sheet",
         domain=Domain((0.0, 0.0), (LENGTH, WIDTH), (False, True)),

@@ -8,7 +8,8 @@ import pytest
 from hybrid.errors import ConfigError
 from hybrid.run import run
 from hybrid.scenes import make
-from hybrid.scenes.liquid_sheet import HALF, U_GAS, U_LIQUID, centre, inlet_fraction, inlet_velocity
+from hybrid.scenes.liquid_sheet import (FLAP, HALF, U_GAS, U_LIQUID, centre, inlet_fraction,
+                                        inlet_velocity, liquid_speed)
 
 
 @pytest.mark.parametrize("size", [1.0 / 24, 1.0 / 72, 0.3])
@@ -24,7 +25,12 @@ def test_inlet_carries_the_sheet_thickness_through_faces_of_any_size(size, t):
     u = inlet_velocity(x, t, size)
     np.testing.assert_allclose(u[:, 0], f * U_LIQUID + (1 - f) * U_GAS)
     assert (u[:, 1] == 0).all()
-    assert np.all(np.abs(centre(x, t) - 0.5) <= 0.2 * HALF)
+    assert np.all(np.abs(centre(x, t) - 0.5) <= FLAP * HALF)
+    # a pulsing liquid: U_l (1 +- e) at most
+    v = inlet_velocity(x, t, size, pulse=0.5)
+    ul = liquid_speed(x, t, 0.5)
+    assert np.all((ul >= 0.5 * U_LIQUID) & (ul <= 1.5 * U_LIQUID))
+    np.testing.assert_allclose(v[:, 0], f * ul + (1 - f) * U_GAS)
 
 
 @pytest.mark.parametrize("mode", ["coupled", "vof", "sph"])
