@@ -22,7 +22,13 @@ on any convex cells and needs only the one-ring halo that the advection already 
 
 The fit is Levenberg–Marquardt on the three parameters started from the PLIC line
 (``theta = d = kappa = 0``) every step (no state carried between steps), with
-central-difference Jacobians. ``|kappa| h`` is clipped to :data:`KAPPA_MAX` (a circle
+central-difference Jacobians. A stencil of two columns (or rows) of cells, that of a
+cell on a boundary the interface crosses, does not determine the three parameters: a
+tilt and a bend of the circle that leave both columns' areas unchanged is a null
+direction of the Gauss–Newton matrix, along which the steps would follow the round-off
+(a relative change of 1e-14 in the fractions changed ``kappa h`` by 3e-3). The steps are kept out
+of such directions (:func:`_fix_null_directions`), so the fit moves only where the
+fractions decide. ``|kappa| h`` is clipped to :data:`KAPPA_MAX` (a circle
 of one cell), where a stencil holding two interfaces (a thin filament) would otherwise
 give any value.
 
@@ -49,6 +55,9 @@ KAPPA_FLAT = 1e-7
 #: Levenberg–Marquardt iterations and convergence tolerance (in units of h)
 ITERATIONS = 30
 TOL = 1e-11
+#: a direction of the parameters whose Gauss–Newton eigenvalue is below this fraction of
+#: the largest is one the stencil does not determine: it is held at its start
+RANK_TOL = 1e-6
 
 
 @njit(cache=True, inline="always")
@@ -245,6 +254,26 @@ def _solve3(A, g, out):
 
 
 @njit(cache=True)
+def _fix_null_directions(A):
+    """``A + w_max sum_i v_i v_i^T`` over the eigenvectors ``v_i`` of the symmetric
+    Gauss–Newton matrix ``A`` whose eigenvalue is below :data:`RANK_TOL` of the largest
+    ``w_max``: the damped steps solved with it do not move along the directions the
+    residuals do not determine (their gradient there is round-off); ``A`` itself when
+    none is."""
+    w, V = np.linalg.eigh(A)
+    wmax = w[-1]
+    if not (wmax > 0.0) or w[0] >= RANK_TOL * wmax:
+        return A
+    B = A.copy()
+    for i in range(3):
+        if w[i] < RANK_TOL * wmax:
+            for a in range(3):
+                for b in range(3):
+                    B[a, b] += wmax * V[a, i] * V[b, i]
+    return B
+
+
+@njit(cache=True)
 def fit_cell(c, st, plic, work, fit, params):
     """Curvature of mixed cell ``c``: the circle fit of the module docstring;
     ``params[c] = theta, d, kappa`` of the fitted circle. ``st`` is the
@@ -289,9 +318,10 @@ def fit_cell(c, st, plic, work, fit, params):
                 for k in range(nr):
                     s += J[k, a] * J[k, b]
                 A[a, b] = s
+        B = _fix_null_directions(A)
         accepted = False
         for _t in range(8):
-            M = A.copy()
+            M = B.copy()
             for a in range(3):
                 M[a, a] += lam * (A[a, a] + 1e-12)
             if not _solve3(M, g, step):

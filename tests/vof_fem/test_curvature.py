@@ -1,6 +1,7 @@
 """Curvature fitted to the volume fractions: the polygon-in-circle area against a slow
 reference, circles recovered exactly on quadrilaterals and triangles, serially and on
-2 ranks, and the capillary face acceleration against its NumPy twin."""
+2 ranks, a film through the walls unmoved by round-off, and the capillary face
+acceleration against its NumPy twin."""
 
 import numpy as np
 import pytest
@@ -99,6 +100,36 @@ def test_a_straight_line_has_no_curvature():
     cu.fit_curvatures(alpha, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx, fv.cy, plic, sptr,
                       scells, fv.n_own, kappa, np.zeros((fv.n_own, 3)))
     assert np.max(np.abs(kappa)) * (1.0 / 16) < 1e-7
+
+
+def test_a_film_crossing_the_walls_stays_flat_under_round_off():
+    """A flat film 0.8 cells thick across the box, through the side walls, its fractions
+    changed by 1e-14 (the round-off a pressure solve leaves): the wall cells' stencils
+    have two columns, which do not determine the circle's tilt and bend, and their
+    curvature stays flat (``kappa h`` below 1e-7) instead of following the round-off
+    (it reached 2e-3)."""
+    from vof_meshes import rectangle
+
+    from hybrid.vof_fem.faces import build_fv_mesh
+    from hybrid.vof_fem.reconstruction import Reconstruction
+
+    mesh, tags, groups = rectangle(16, "quad")
+    fv = build_fv_mesh(mesh, tags, groups, {k: "wall" for k in groups}, [], MPI.COMM_WORLD)
+    h = 1.0 / 16
+    lo, hi = 0.5 - 0.4 * h, 0.5 + 0.4 * h
+    alpha = np.clip((np.minimum(fv.cy + h / 2, hi) - np.maximum(fv.cy - h / 2, lo)) / h,
+                    0.0, 1.0)
+    wall = np.abs(fv.cx[: fv.n_own] - 0.5) > 0.5 - h
+    sptr, scells = cu.vertex_stencil(fv)
+    rng = np.random.default_rng(3)
+    for _ in range(4):
+        a = alpha * (1.0 + 1e-14 * rng.standard_normal(fv.n_ext))
+        plic = Reconstruction(fv)(a)
+        kappa = np.zeros(fv.n_ext)
+        cu.fit_curvatures(a, fv.vol, fv.nvert, fv.cvx, fv.cvy, fv.cx, fv.cy, plic, sptr,
+                          scells, fv.n_own, kappa, np.zeros((fv.n_own, 3)))
+        assert np.count_nonzero((plic[: fv.n_own, 0] == 1) & wall) == 4
+        assert np.max(np.abs(kappa[: fv.n_own])) * h < 1e-7
 
 
 def test_capillary_acceleration_matches_its_numpy_twin():

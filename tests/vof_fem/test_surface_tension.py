@@ -1,6 +1,7 @@
 """Balanced-force surface tension of the VoF on the static droplet (Laplace's law):
 pressure jump, spurious currents and phase masses at density ratios 1 and 1000, the
-capillary step, and 2 ranks against one."""
+capillary step, and 2 ranks against one (the droplet, and the liquid sheet's curvature
+at its inlet and outlet)."""
 
 import json
 
@@ -75,3 +76,31 @@ def test_two_ranks_equal_one_on_the_droplet():
     u_sigma, mu, sigma = 1.58, sc.fluids[0].mu, sc.physics.surface_tension
     assert a["ca"] == pytest.approx(b["ca"], abs=1e-11 * u_sigma * mu / sigma)
     assert a["ca"] > 0
+
+
+@pytest.mark.mpi
+def test_two_ranks_fit_the_sheet_curvature_of_one():
+    """4 VoF steps of the liquid sheet (periodic sides, inlet and outlet, the sheet
+    thinner than a cell) on the world communicator and on one rank: the pressure solves
+    differ by their tolerance (1e-10 of p), and the curvature of every cell, gathered
+    by its centre, agrees to 1e-6 / h. The cells at the inlet and the outlet, whose
+    stencils of two columns do not determine the circle, once followed that round-off
+    to ``kappa h`` of 3e-4."""
+    from hybrid import vof_fem
+
+    sc = make("liquid_sheet", {"mode": "vof", "resolution": 24, "sigma": 1e-4,
+                               "output_dt": 0.0}).validate()
+    out = []
+    for comm in (MPI.COMM_WORLD, MPI.COMM_SELF):
+        S = vof_fem.build(sc, comm)
+        for _ in range(4):
+            S.advance(S.stable_dt())
+        fv, n = S.fv, S.fv.n_own
+        rows = np.column_stack([fv.cx[:n], fv.cy[:n], S.flow.curvature()[:n]])
+        rows = np.concatenate(comm.allgather(rows))
+        out.append(rows[np.lexsort((np.round(rows[:, 0], 9), np.round(rows[:, 1], 9)))])
+    (a, b) = out
+    np.testing.assert_array_equal(a[:, :2], b[:, :2])
+    h = 3.0 / 24
+    assert np.max(np.abs(b[:, 2])) * h > 1e-3  # the sheet has curvature
+    assert np.max(np.abs(a[:, 2] - b[:, 2])) * h < 1e-6
