@@ -230,7 +230,8 @@ FIGURES = ("sheet_snapshots.png", "breakup_length.png", "fragments.png")
 def setup_text(args: argparse.Namespace) -> str:
     """The case in words, its numbers taken from the scene."""
     from hybrid.scenes import make
-    from hybrid.scenes.liquid_sheet import BAND, FLAP, FREQUENCY, HALF, U_GAS, U_LIQUID
+    from hybrid.scenes.liquid_sheet import (BAND, FLAP, FREQUENCY, HALF, PULSE, U_GAS,
+                                            U_LIQUID)
 
     sc = make("liquid_sheet", {"resolution": args.resolution})
     liq, gas = sc.fluids
@@ -241,16 +242,18 @@ def setup_text(args: argparse.Namespace) -> str:
     return (
         f"A liquid sheet of thickness `2h = {2 * HALF:g}` enters a channel `[0, 2] x [0, 1]` "
         f"(periodic in `y`) through a VoF inlet at `U_l = {U_LIQUID:g}` between gas streams "
-        f"of `U_g = {U_GAS:g}`, its centre line flapping by `{FLAP:g} h` at `f = "
-        f"{FREQUENCY:g}`; an outlet at `x = 2` holds the pressure. Density ratio "
-        f"`{liq.rho0 / gas.rho0:g}`, surface tension `{sigma:g}`; gas Weber number "
-        f"`rho_g (U_g - U_l)^2 2h / sigma = {we:.3g}`, Reynolds numbers `{re_l:.0f}` "
-        f"(liquid, `U_l 2h`) and `{re_g:.0f}` (gas, `U_g - U_l`). Speeds of sound "
-        f"{liq.c:.3g} and {gas.c:.3g} (`hybrid.eos.sound_speeds`). The coupled run "
-        f"puts SPH in `x in [{BAND[0]:g}, {BAND[1]:g}]` and VoF cells of `3 dx` up- and "
-        f"downstream; the VoF-only run covers the channel with the same cells; the "
-        f"SPH-only run fills it with particles, its inlet and outlet the permeable "
-        f"boundaries of the coupling against the prescribed states.")
+        f"of `U_g = {U_GAS:g}`; its centre line is a wave of amplitude `{FLAP:g} h` and "
+        f"frequency `f = {FREQUENCY:g}` carried by the liquid, whose speed pulses by "
+        f"`{PULSE:g} U_l` in the same phase (`hybrid/scenes/liquid_sheet.py`); an outlet "
+        f"at `x = 2` holds the pressure. Density ratio `{liq.rho0 / gas.rho0:g}`, surface "
+        f"tension `{sigma:g}`; gas Weber number `rho_g (U_g - U_l)^2 2h / sigma = {we:.3g}`, "
+        f"Reynolds numbers `{re_l:.0f}` (liquid, `U_l 2h`) and `{re_g:.0f}` (gas, "
+        f"`U_g - U_l`). Speeds of sound {liq.c:.3g} and {gas.c:.3g} "
+        f"(`hybrid.eos.sound_speeds`). The coupled run puts SPH in `x in [{BAND[0]:g}, "
+        f"{BAND[1]:g}]` and VoF cells of `3 dx` up- and downstream; the VoF-only run covers "
+        f"the channel with the same cells; the SPH-only run fills it with particles, its "
+        f"inlet and outlet the permeable boundaries of the coupling against the "
+        f"prescribed states.")
 
 
 def write_page(args: argparse.Namespace, text: str) -> Path:

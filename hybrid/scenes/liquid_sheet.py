@@ -10,13 +10,17 @@ is a sinuous wave carried by the liquid,
 
     y_c(x, t) = \tfrac12 + a \sin\big(2\pi f (t - x / U_l)\big) ,
 
-``a = 0.2 h``, ``f = 4`` (wavelength ``U_l / f = 0.25``): the inlet flaps with it, and
-at ``t = 0`` the sheet in the channel already has its shape. The gas shear amplifies
-the wave; for a thin sheet (Squire, Br. J. Appl. Phys. 4 (1953) 167) the sinuous mode
-grows at :math:`\omega^2 = (\rho_g \Delta U^2 k^2 - \sigma k^3) / (\rho_l h)`, about
-16 per unit time here (``Delta U = U_g - U_l``, ``k = 2 pi f / U_l``), so the wave
-grows by orders of magnitude while it crosses the SPH band, and surface tension (gas
-Weber number ``rho_g Delta U^2 2h / sigma = 22.5``) sets what the sheet breaks into.
+``a = h/2``, ``f = 4`` (wavelength ``U_l / f = 0.25``), and the liquid's speed pulses
+with the same phase, ``U_l (1 + e sin(2 pi f (t - x / U_l)))`` with ``e = 1/2``: the
+inlet flaps and pulses, and at ``t = 0`` the sheet in the channel already has the
+wave's shape and speed. Where a fast part of the sheet runs into a slow one it
+gathers into a bulge, behind it the sheet is stretched thin, and the gas (relative
+speed ``Delta U = U_g - U_l``, Weber number ``rho_g Delta U^2 2h / sigma = 22.5``) tears
+the thinned parts; surface tension pulls what breaks off into drops. The sinuous wave
+alone grows slowly here: for a thin sheet (Squire, Br. J. Appl. Phys. 4 (1953) 167)
+:math:`\omega^2 = (\rho_g \Delta U^2 k - \sigma k^2) / (\rho_l h)`, about 3 per unit
+time at ``k = 2 pi f / U_l``, and without the pulsation the SPH band's sheet stayed
+whole to ``t = 0.6`` (measured at ``dx = 1/48``).
 
 Modes (``mode``):
 
@@ -26,8 +30,8 @@ Modes (``mode``):
 * ``sph``: SPH on the whole channel, the inlet and the outlet permeable boundaries of
   :mod:`hybrid.coupling.open_boundary`.
 
-The speeds of sound follow :func:`hybrid.eos.sound_speeds` with the relative speed
-``Delta U`` and the Laplace pressure of the sheet's half-thickness. The SPH pressure
+The speeds of sound follow :func:`hybrid.eos.sound_speeds` with the largest relative
+speed ``U_g - U_l (1 - e)`` and the Laplace pressure of the sheet's half-thickness. The SPH pressure
 term is the symmetric one with TIC (``Physics.sph_pressure = "symmetric"``), not the
 Hu–Adams term that surface tension selects by default: in a coupled sheet of density
 ratio 100 the Hu–Adams term let liquid particles at the coupled boundary fall below half
