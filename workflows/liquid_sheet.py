@@ -44,9 +44,9 @@ COLOUR = {"coupled": "#1f77b4", "vof": "#2ca02c", "sph": "#d62728"}
 def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", default="results/liquid_sheet")
-    p.add_argument("--resolution", type=int, default=72,
+    p.add_argument("--resolution", type=int, default=48,
                    help="particles per unit length (a multiple of 12; VoF cells 3 dx)")
-    p.add_argument("--t-end", type=float, default=0.8)
+    p.add_argument("--t-end", type=float, default=0.6)
     p.add_argument("--modes", nargs="+", default=list(MODES), choices=MODES)
     p.add_argument("--ranks", type=int, default=1, help="MPI ranks per run (mpirun -n)")
     p.add_argument("--checkpoint-every", type=int, default=5000, help="steps between checkpoints")

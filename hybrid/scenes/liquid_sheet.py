@@ -36,7 +36,10 @@ term is the symmetric one with TIC (``Physics.sph_pressure = "symmetric"``), not
 Hu–Adams term that surface tension selects by default: in a coupled sheet of density
 ratio 100 the Hu–Adams term let liquid particles at the coupled boundary fall below half
 their reference density (t = 0.41), the symmetric one ran the same case to t = 1
-(``docs/method/coupling.md``).
+(``docs/method/coupling.md``). The defaults (``dx = 1/48``, to ``t = 0.6``) are what
+runs: past ``t = 0.67`` (``dx = 1/48``; ``t = 0.40`` at ``dx = 1/72``) a liquid
+particle thrown out of the breaking sheet falls below half its reference density, in
+the SPH-only run as in the coupled one (``docs/method/coupling.md``).
 """
 
 from __future__ import annotations
@@ -102,9 +105,9 @@ def inlet(size: float, flap: float = FLAP, u_gas: float = U_GAS, pulse: float = 
 
 
 @scene("liquid_sheet")
-def liquid_sheet(mode: str = "coupled", resolution: int = 72, density_ratio: float = 100.0,
+def liquid_sheet(mode: str = "coupled", resolution: int = 48, density_ratio: float = 100.0,
                  sigma: float = 1e-4, mu_liquid: float = 1e-4, gas_speed: float = U_GAS,
-                 flap: float = FLAP, pulse: float = PULSE, t_end: float = 0.8,
+                 flap: float = FLAP, pulse: float = PULSE, t_end: float = 0.6,
                  output_dt: float = 0.1, series_dt: float = 0.01) -> Scene:
     """A liquid sheet from an inlet breaking up in a gas co-flow, mode coupled|vof|sph;
     resolution: particles per unit length (``dx = 1 / resolution``, a multiple of 12;
