@@ -96,8 +96,11 @@ def run_mode(args: argparse.Namespace, mode: str) -> Path:
     print(f"[sheet] {mode}: {' '.join(cmd)}", flush=True)
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1")
     done = subprocess.run(cmd, env=env)
-    if done.returncode not in (0, 1):  # 1: the run stopped unstable, its results stand
-        raise SystemExit(f"[sheet] {mode}: hybrid run failed ({done.returncode})")
+    # 1: the run stopped unstable, its results stand; anything else, or no summary, fails
+    if done.returncode not in (0, 1) or not (folder / "summary.json").exists():
+        raise SystemExit(f"[sheet] {mode}: hybrid run failed (exit code {done.returncode}, "
+                         f"{'a' if (folder / 'summary.json').exists() else 'no'} summary in "
+                         f"{folder})")
     return folder
 
 
