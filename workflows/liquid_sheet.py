@@ -166,7 +166,7 @@ def breakup_figure(runs: dict, path: Path) -> None:
     a.set_ylabel("breakup length (intact sheet from the inlet)")
     b.set_xlabel("t")
     b.set_ylabel("fragments")
-    a.legend(fontsize=8)
+    a.legend(fontsize=8, loc="lower left")
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -279,6 +279,13 @@ def write_page(args: argparse.Namespace, text: str) -> Path:
         "level 1/2). The mass balance is each fluid's storage minus its net inflow "
         "through the inlet and the outlet, over its initial mass.", "",
         text, "",
+        "Reading the figures: the VoF's cells of `3 dx` hold the sheet in about one and a "
+        "half cells, so where the sheet is stretched thin the VoF's fraction drops below "
+        "1/2 and the sheet looks cut: in the VoF-only run near the inlet, in the coupled "
+        "run right after the band, where the intact length then stays at the band's end. "
+        "Inside the band the coupled run's sheet tears as the SPH-only run's does. Each "
+        "run's wall time is on the 2 cores with the default threads, one run after the "
+        "other.", "",
         "![The liquid at four times](liquid_sheet_sheet_snapshots.png)", "",
         "![Breakup length and fragment count](liquid_sheet_breakup_length.png)", "",
         "![Fragment diameters](liquid_sheet_fragments.png)", ""])
