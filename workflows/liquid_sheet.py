@@ -49,7 +49,8 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--t-end", type=float, default=0.6)
     p.add_argument("--modes", nargs="+", default=list(MODES), choices=MODES)
     p.add_argument("--ranks", type=int, default=1, help="MPI ranks per run (mpirun -n)")
-    p.add_argument("--checkpoint-every", type=int, default=5000, help="steps between checkpoints")
+    p.add_argument("--checkpoint-every", type=int, default=1000,
+                   help="steps between checkpoints (VoF steps in a coupled run)")
     p.add_argument("--output-dt", type=float, default=0.05, help="fields written every")
     p.add_argument("--quiet", action="store_true", help="no progress bars")
     p.add_argument("--force", action="store_true", help="rerun finished runs")
@@ -61,11 +62,14 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
 # ---------------------------------------------------------------- the runs
 def command(args: argparse.Namespace, mode: str, folder: Path) -> list[str]:
     """The ``hybrid run`` of one mode (a resume when ``folder`` holds a checkpoint)."""
-    cmd = [sys.executable, "-m", "hybrid.cli", "run", "liquid_sheet",
-           "--set", f"mode={mode}", "--set", f"resolution={args.resolution}",
-           "--set", f"t_end={args.t_end}", "--set", f"output_dt={args.output_dt}",
-           "--checkpoint-every", str(args.checkpoint_every)]
-    cmd += ["--resume", str(folder)] if (folder / "checkpoint").exists() else ["--out", str(folder)]
+    cmd = [sys.executable, "-m", "hybrid.cli", "run", "--checkpoint-every",
+           str(args.checkpoint_every)]
+    if (folder / "checkpoint").exists():  # the scene and its parameters are the checkpoint's
+        cmd += ["--resume", str(folder)]
+    else:
+        cmd += ["liquid_sheet", "--set", f"mode={mode}", "--set", f"resolution={args.resolution}",
+                "--set", f"t_end={args.t_end}", "--set", f"output_dt={args.output_dt}",
+                "--out", str(folder)]
     if args.quiet:
         cmd.append("--quiet")
     if args.ranks > 1:

@@ -75,6 +75,8 @@ def restore(solver: Any, arrays: dict[str, np.ndarray]) -> None:
                 np.copyto(cur, val)
             else:
                 setattr(obj, name, val.copy())
+        elif val.ndim:  # an array where the fresh solver has none yet (None until first use)
+            setattr(obj, name, val.copy())
         else:
             setattr(obj, name, type(cur)(val.item()) if isinstance(cur, SCALARS) else val.item())
 

@@ -67,6 +67,22 @@ def test_pressure_coupled_vof_resume_is_bitwise(tmp_path):
     assert whole.series == resumed.series
 
 
+@pytest.mark.parametrize("mode,t_end", [("vof", 0.2), ("coupled", 0.05)])
+def test_surface_tension_with_open_sides_resumes_bitwise(tmp_path, mode, t_end):
+    """The liquid sheet (surface tension, an inlet and an outlet): state a fresh solver
+    has only after its first step (the fitted curvatures) comes back from the checkpoint,
+    and the resumed run ends as the uninterrupted one."""
+    scene = make("liquid_sheet", {"mode": mode, "resolution": 24, "t_end": t_end,
+                                  "output_dt": 0.0, "series_dt": 0.025})
+    whole = run(scene, out=tmp_path / "whole", quiet=True, checkpoint_every=2)
+    stopped = tmp_path / "stopped"
+    run(scene, out=stopped, quiet=True, checkpoint_every=2, max_steps=5)
+    resumed = run(scene, out=stopped, quiet=True, resume=True)
+    assert resumed.solver.step_index == whole.solver.step_index > 5
+    assert resumed.summary["mass"] == whole.summary["mass"]
+    assert whole.series == resumed.series
+
+
 def test_coupled_resume_is_bitwise(tmp_path):
     # single-rate (a step per SPH step; the multi-rate resume: tests/coupling/test_multirate.py)
     scene = make("kelvin_helmholtz", {"mode": "coupled", "resolution": 36, "t_end": 0.02,

@@ -226,3 +226,21 @@ def test_liquid_sheet_smoke(tmp_path):
     stamp = (tmp_path / "vof" / "summary.json").stat().st_mtime_ns
     assert ls.main(argv + ["--modes", "vof"]) == 0
     assert (tmp_path / "vof" / "summary.json").stat().st_mtime_ns == stamp
+
+
+def test_liquid_sheet_resumes_an_unfinished_run(tmp_path, capsys):
+    """A run with a checkpoint and no summary (stopped) is resumed, not restarted, and
+    ends with what the uninterrupted run gives."""
+    ls = load("liquid_sheet")
+    argv = ["--out", str(tmp_path), "--resolution", "24", "--t-end", "0.05",
+            "--output-dt", "0.025", "--modes", "vof", "--checkpoint-every", "2", "--quiet"]
+    assert ls.main(argv) == 0
+    whole = json.loads((tmp_path / "vof" / "summary.json").read_text())
+    assert (tmp_path / "vof" / "checkpoint").exists()
+    (tmp_path / "vof" / "summary.json").unlink()
+    capsys.readouterr()
+    assert ls.main(argv) == 0
+    assert "--resume" in capsys.readouterr().out
+    again = json.loads((tmp_path / "vof" / "summary.json").read_text())
+    assert again["steps"] == whole["steps"]
+    assert again["mass"]["final"] == whole["mass"]["final"]
