@@ -210,10 +210,10 @@ def fragments_figure(runs: dict, path: Path, t_end: float, dx: float) -> None:
 def table(runs: dict, args: argparse.Namespace) -> str:
     lines = [f"Liquid sheet, dx = 1/{args.resolution} (VoF cells 3 dx), t_end = {args.t_end}, "
              f"{args.ranks} rank(s) per run.", "",
-             "| run | particles / cells | steps (SPH) | wall s | breakup length, mean over "
-             "t >= t_end/2 | fragments at t_end | fragments, median d | mass balance "
-             "liquid / gas | net inflow liquid / gas |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| run | reached t | particles / cells | steps (SPH) | wall s | breakup length, "
+             "mean over t >= t_end/2 | fragments at the end | fragments, median d | mass "
+             "balance liquid / gas | net inflow liquid / gas |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for mode, r in runs.items():
         s = r["summary"]
         d = late_diameters(r, args.t_end)
@@ -221,7 +221,8 @@ def table(runs: dict, args: argparse.Namespace) -> str:
         inflow = s["mass"].get("inflow", {})
         steps = f"{s['steps']}" + (f" ({s['sph_steps']})" if "sph_steps" in s else "")
         lines.append(
-            f"| {mode} | {s.get('n_particles', 0):,} / {s.get('n_cells', 0):,} | {steps} | "
+            f"| {mode} | {s['t_end']:.3g}{'' if s['stable'] else ' (failed)'} | "
+            f"{s.get('n_particles', 0):,} / {s.get('n_cells', 0):,} | {steps} | "
             f"{s['wall_s']:.0f} | {s.get('breakup_length_mean', float('nan')):.3f} | "
             f"{s.get('fragments_final', 0)} | "
             f"{(np.median(d) if d.size else float('nan')):.4f} | "
