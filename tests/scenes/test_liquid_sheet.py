@@ -42,7 +42,9 @@ def test_modes_validate(mode):
 
 
 @pytest.mark.parametrize("key,value", [("mode", "les"), ("resolution", 30),
-                                       ("resolution", 12), ("density_ratio", 0.5)])
+                                       ("resolution", 12), ("density_ratio", 0.5),
+                                       ("gas_speed", 0.8), ("flap", 9.0), ("flap", -0.1),
+                                       ("pulse", 1.0)])
 def test_bad_parameters_are_refused(key, value):
     with pytest.raises(ConfigError, match=key):
         make("liquid_sheet", {key: value})
