@@ -31,8 +31,10 @@ A tuple whose fields are the very objects of one of the class's :data:`RECENT` l
 distinct field sets takes that set's type without looking at the fields (their ``id``
 is the key; the entry holds the fields, so no id is reused while it is there). The
 particle arrays, the neighbour list's and the VoF mesh's are the same objects from one
-reallocation to the next, so most calls of a step are this lookup (about 1 us against
-10 us for the key of a tuple of eight arrays). The package never changes an array's
+reallocation to the next, so most calls of a step are this lookup (1.5 us against
+6.7 us for the particle arrays' tuple, measured; on the coupled Kelvin–Helmholtz
+benchmark at L/120 the difference is within the run-to-run noise). The package never
+changes an array's
 flags, shape or dtype in place, which is what would make an identical object change
 type.
 
