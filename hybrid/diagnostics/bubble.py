@@ -41,25 +41,14 @@ from hybrid.diagnostics.registry import analysis
 def _indicator_grid(x: np.ndarray, chi: np.ndarray, h: float, lo: np.ndarray,
                     hi: np.ndarray):
     """``(gx, gy, values)`` of the Shepard-smoothed colour on a grid of spacing ``h/2``."""
-    from scipy.spatial import cKDTree
+    from hybrid.diagnostics.smoothing import shepard_average
 
     step = 0.5 * h
     gx = np.arange(lo[0], hi[0] + 0.5 * step, step)
     gy = np.arange(lo[1], hi[1] + 0.5 * step, step)
     X, Y = np.meshgrid(gx, gy)
     pts = np.column_stack([X.ravel(), Y.ravel()])
-    rad = 3.0 * h
-    tree = cKDTree(x)
-    num = np.zeros(len(pts))
-    den = np.zeros(len(pts))
-    for i, nb in enumerate(tree.query_ball_point(pts, rad)):
-        if not nb:
-            continue
-        q = np.linalg.norm(x[nb] - pts[i], axis=1) / rad
-        w = (1.0 - q) ** 4 * (1.0 + 4.0 * q)
-        num[i] = np.sum(w * chi[nb])
-        den[i] = np.sum(w)
-    v = np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0)
+    v = np.nan_to_num(shepard_average(x, chi, pts, 3.0 * h), nan=0.0)
     return gx, gy, v.reshape(X.shape)
 
 

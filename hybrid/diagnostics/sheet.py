@@ -9,8 +9,8 @@ colour with a Wendland C2 kernel of radius ``2 dx``,
 
     \chi(x_g) = \frac{\sum_j W(|x_g - x_j|) \chi_j}{\sum_j W(|x_g - x_j|)} ,
 
-so a picture, a length and a size mean the same in both domains and in a coupled run
-across their boundary. The liquid is where ``chi >= 1/2``; its connected regions
+(:func:`hybrid.diagnostics.smoothing.shepard_average`), so a picture, a length and a
+size mean the same in both domains and in a coupled run across their boundary. The liquid is where ``chi >= 1/2``; its connected regions
 (:func:`regions`, ``scipy.ndimage.label`` with edge neighbours, joined across a
 periodic side) are the sheet and its fragments:
 
@@ -74,6 +74,8 @@ def liquid_raster(x: np.ndarray, chi: np.ndarray, volume: np.ndarray, dx: float,
     """
     from scipy.spatial import cKDTree
 
+    from hybrid.diagnostics.smoothing import shepard_average
+
     nx = int(round((hi[0] - lo[0]) / dx))
     ny = int(round((hi[1] - lo[1]) / dx))
     gx = lo[0] + (np.arange(nx) + 0.5) * dx
@@ -95,15 +97,8 @@ def liquid_raster(x: np.ndarray, chi: np.ndarray, volume: np.ndarray, dx: float,
             w = hi[1] - lo[1]
             xp = np.vstack([xp, xp + (0.0, w), xp - (0.0, w)])
             cp = np.tile(cp, 3)
-        rad = RADIUS * dx
         todo = np.flatnonzero(np.isnan(out))
-        tree = cKDTree(xp)
-        for i, nb in zip(todo, tree.query_ball_point(pts[todo], rad)):
-            if not nb:
-                continue
-            q = np.linalg.norm(xp[nb] - pts[i], axis=1) / rad
-            wq = (1.0 - q) ** 4 * (1.0 + 4.0 * q)
-            out[i] = np.dot(wq, cp[nb]) / np.sum(wq)
+        out[todo] = shepard_average(xp, cp, pts[todo], RADIUS * dx)
     out = np.where(np.isnan(out), 0.0, out)
     return Raster(out.reshape(ny, nx), (float(lo[0]), float(lo[1])), float(dx))
 
@@ -159,7 +154,6 @@ class Sheet:
         self.dx = scene.resolution.dx
         self.lo, self.hi = scene.domain.lo, scene.domain.hi
         self.periodic_y = bool(scene.domain.periodic[1])
-        self.last: Breakup | None = None
 
     def _breakup(self, solver: Any) -> Breakup:
         s = solver.sample()
@@ -176,7 +170,7 @@ class Sheet:
         return self.comm.bcast(b, root=0) if parallel else b
 
     def record(self, solver: Any) -> dict[str, float]:
-        b = self.last = self._breakup(solver)
+        b = self._breakup(solver)
         return {"breakup_length": b.length, "fragments": float(len(b.areas)),
                 "fragment_area": float(np.sum(b.areas))}
 
