@@ -67,9 +67,10 @@ def command(args: argparse.Namespace, mode: str, folder: Path) -> list[str]:
     if (folder / "checkpoint").exists():  # the scene and its parameters are the checkpoint's
         cmd += ["--resume", str(folder)]
     else:
-        cmd += ["liquid_sheet", "--set", f"mode={mode}", "--set", f"resolution={args.resolution}",
-                "--set", f"t_end={args.t_end}", "--set", f"output_dt={args.output_dt}",
-                "--out", str(folder)]
+        cmd += ["liquid_sheet"]
+        for k, v in scene_params(args, mode).items():
+            cmd += ["--set", f"{k}={v}"]
+        cmd += ["--out", str(folder)]
     if args.quiet:
         cmd.append("--quiet")
     if args.ranks > 1:
@@ -78,15 +79,22 @@ def command(args: argparse.Namespace, mode: str, folder: Path) -> list[str]:
     return cmd
 
 
+def scene_params(args: argparse.Namespace, mode: str) -> dict:
+    """The ``--set`` parameters of one mode's run."""
+    return {"mode": mode, "resolution": args.resolution, "t_end": args.t_end,
+            "output_dt": args.output_dt}
+
+
 def finished(folder: Path, args: argparse.Namespace, mode: str) -> bool:
-    """``folder`` holds a finished run of this mode, resolution and end time."""
+    """``folder`` holds a finished run of this very scene: its summary's scene hash is
+    that of the scene these parameters make (parameters and callables' code)."""
+    from hybrid.scenes import make
+
     f = folder / "summary.json"
     if not f.exists():
         return False
-    p = json.loads(f.read_text()).get("params", {})
-    return (p.get("mode") == mode and p.get("resolution") == args.resolution
-            and abs(float(p.get("t_end", -1)) - args.t_end) < 1e-12
-            and abs(float(p.get("output_dt", -1)) - args.output_dt) < 1e-12)
+    return json.loads(f.read_text()).get("scene_hash") == make(
+        "liquid_sheet", scene_params(args, mode)).hash()
 
 
 def run_mode(args: argparse.Namespace, mode: str) -> Path:
@@ -125,11 +133,18 @@ def rasters(folder: Path, dx: float, output_dt: float) -> list[tuple[float, obje
 
 
 # ---------------------------------------------------------------- figures and table
-def snapshots(runs: dict, path: Path, t_end: float) -> None:
+def pyplot():
+    """matplotlib's pyplot on the file-only backend."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    return plt
+
+
+def snapshots(runs: dict, path: Path, t_end: float) -> None:
+    plt = pyplot()
 
     from hybrid.scenes.liquid_sheet import BAND, LENGTH, WIDTH
 
@@ -156,10 +171,7 @@ def snapshots(runs: dict, path: Path, t_end: float) -> None:
 
 
 def breakup_figure(runs: dict, path: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 3.8))
     for mode, r in runs.items():
@@ -185,16 +197,13 @@ def late_diameters(r: dict, t_end: float) -> np.ndarray:
 
 
 def fragments_figure(runs: dict, path: Path, t_end: float, dx: float) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(6.5, 4))
-    top = max([float(late_diameters(r, t_end).max(initial=0.0)) for r in runs.values()] + [dx])
+    top = max([float(r["late"].max(initial=0.0)) for r in runs.values()] + [dx])
     bins = np.linspace(0.0, 1.05 * top, 25)
     for mode, r in runs.items():
-        d = late_diameters(r, t_end)
+        d = r["late"]
         ax.hist(d, bins=bins, histtype="step", lw=1.6, color=COLOUR[mode],
                 label=f"{LABEL[mode]} ({len(d)})")
     ax.axvline(3 * dx, color="grey", ls=":", lw=1)
@@ -216,7 +225,7 @@ def table(runs: dict, args: argparse.Namespace) -> str:
              "|---|---|---|---|---|---|---|---|---|---|"]
     for mode, r in runs.items():
         s = r["summary"]
-        d = late_diameters(r, args.t_end)
+        d = r["late"]
         rel = s["mass"]["relative_error"]
         inflow = s["mass"].get("inflow", {})
         steps = f"{s['steps']}" + (f" ({s['sph_steps']})" if "sph_steps" in s else "")
@@ -313,6 +322,7 @@ def main(argv: list[str] | None = None) -> int:
         summary = json.loads((folder / "summary.json").read_text())
         runs[mode] = {"summary": summary, "series": read_series(folder / "series.csv"),
                       "rasters": rasters(folder, dx, args.output_dt)}
+        runs[mode]["late"] = late_diameters(runs[mode], args.t_end)
         print(f"[sheet] {mode}: stable={summary['stable']}, {summary['wall_s']:.0f} s", flush=True)
     snapshots(runs, out / "sheet_snapshots.png", args.t_end)
     breakup_figure(runs, out / "breakup_length.png")
