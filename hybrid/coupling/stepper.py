@@ -32,10 +32,14 @@ Multi-rate (``Time.substeps`` other than 1): one outer step ``Dt`` holds ``K`` S
   the Kelvin–Helmholtz case: stable at 1.0, unstable at 1.5 with either ghost choice).
   ``Dx_f`` is the facet's length or, if smaller, the width of its cell across it
   (:func:`coupled_width`), two thirds of the height of a triangle;
-- ``"auto"``: ``Dt`` is that step, and each sub-step is the rest of the interval split
-  evenly into as many SPH steps as the SPH's stable step needs
-  (``rest / ceil(rest / dt_sph)``); a fixed ``K``: ``Dt = min(that step, K dt_sph)``
-  and ``K`` equal sub-steps.
+- ``"auto"``: ``Dt`` is the longest whole number ``K`` of SPH steps ``(1 - m) dt_sph``
+  within that step (``m = SUBSTEP_MARGIN``; that step itself if it is shorter than one),
+  and each sub-step is the rest of the interval split evenly into as many SPH steps as
+  the SPH's stable step needs (``rest / ceil(rest / dt_sph)``): ``K`` steps of
+  ``(1 - m) dt_sph`` unless ``dt_sph`` falls by more than ``m`` within the outer step.
+  Taking ``Dt`` as the limit itself would split it into ``ceil(Dt / dt_sph)`` shorter
+  steps, on average half an SPH step too many per outer step; a fixed ``K``:
+  ``Dt = min(that step, K dt_sph)`` and ``K`` equal sub-steps.
 """
 
 from __future__ import annotations
@@ -66,6 +70,11 @@ from hybrid.sph.particles import FLUID, GHOST
 #: the acoustic Courant number ``c Dt / Dx_facet`` the outer step of the multi-rate
 #: scheme may not exceed (measured stability limit, docs/method/coupling.md)
 COUPLED_ACOUSTIC_COURANT = 0.8
+
+#: the fraction of the SPH's stable step the ``"auto"`` sub-steps stay below, so that a
+#: slightly shorter stable step later in the outer step needs no extra sub-step (on the
+#: Kelvin–Helmholtz case the SPH's stable step changes by at most 2e-4 per step)
+SUBSTEP_MARGIN = 5e-3
 
 
 def coupled_width(facet_len: np.ndarray, cell_width: np.ndarray | None) -> float:
@@ -315,13 +324,17 @@ class CoupledStepper:
     def stable_dt(self) -> float:
         """The step of :meth:`advance`: single-rate the smaller of both domains' stable
         steps; multi-rate the outer domain's, at most :attr:`acoustic_dt`, and with a
-        fixed ``K`` at most ``K`` SPH steps."""
+        fixed ``K`` at most ``K`` SPH steps; ``"auto"`` the longest whole number of SPH
+        steps ``(1 - SUBSTEP_MARGIN) dt_sph`` within that (module docstring)."""
         if self.substeps == 1:
             return min(self.sph.stable_dt(), self.outer.stable_dt())
         dt = min(self.outer.stable_dt(), self.acoustic_dt)
+        h = self.sph.stable_dt()
         if self.substeps == "auto":
-            return dt
-        return min(self.substeps * self.sph.stable_dt(), dt)
+            h *= 1.0 - SUBSTEP_MARGIN
+            K = math.floor(dt / h)
+            return K * h if K >= 1 else dt
+        return min(self.substeps * h, dt)
 
     def advance(self, dt: float) -> None:
         """One coupled step ``t_n -> t_n + dt`` in the order of the module docstring

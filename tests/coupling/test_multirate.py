@@ -149,20 +149,38 @@ def kh_auto():
     st = build(scene)
     m0 = st.mass()
     dts = []
+    sph_step = st._sph_step
+    sub = []
+
+    def recorded(h, g):
+        sub.append((h, st.sph.stable_dt()))
+        return sph_step(h, g)
+
+    st._sph_step = recorded
     for _ in range(3):
         dt = st.stable_dt()
-        dts.append((dt, st.outer.stable_dt()))
+        dts.append((dt, st.outer.stable_dt(), st.sph.stable_dt()))
         st.advance(dt)
-    return st, m0, dts
+    del st._sph_step
+    return st, m0, (dts, sub)
 
 
-def test_auto_takes_the_vof_step_and_fills_it_with_stable_sph_steps(kh_auto):
-    st, m0, dts = kh_auto
+def test_auto_fills_the_vof_step_with_whole_stable_sph_steps(kh_auto):
+    from hybrid.coupling.stepper import COUPLED_ACOUSTIC_COURANT, SUBSTEP_MARGIN
+    st, m0, (dts, sub) = kh_auto
     # the VoF's stable step or an acoustic Courant number of 0.8 on a facet (3 dx = L/12)
-    from hybrid.coupling.stepper import COUPLED_ACOUSTIC_COURANT
     assert st.acoustic_dt == pytest.approx(COUPLED_ACOUSTIC_COURANT * (1 / 12) / 10.0, rel=1e-12)
-    assert all(dt == min(v, st.acoustic_dt) for dt, v in dts)
-    assert st.t == pytest.approx(sum(dt for dt, _ in dts), rel=1e-14)
+    for dt, v, h in dts:
+        # the longest whole number of SPH steps (1 - m) dt_sph within the limit
+        lim, h = min(v, st.acoustic_dt), (1.0 - SUBSTEP_MARGIN) * h
+        assert dt <= lim and lim - dt < h
+        assert dt / h == pytest.approx(round(dt / h), abs=1e-9)
+    # every SPH step is stable, and (the stable step varying by less than the margin)
+    # there is no extra one
+    assert all(h <= stable for h, stable in sub)
+    assert st.sph_steps == len(sub) == sum(round(dt / ((1 - SUBSTEP_MARGIN) * h))
+                                           for dt, _, h in dts)
+    assert st.t == pytest.approx(sum(dt for dt, _, _ in dts), rel=1e-14)
     assert st.sph.t == pytest.approx(st.t, rel=1e-12)
     # at Ma = 0.1 and VoF cells of 3 dx the VoF step is about 10 SPH steps
     assert st.sph_steps >= 8 * st.step_index
