@@ -21,13 +21,20 @@ def _timed(solver: Any, sph: Any, sph_steps: int, comm: Any) -> tuple[float, flo
     return time.perf_counter() - t0, solver.t - t0_sim, sph.step_index - n0
 
 
+#: the timed steps of each run are taken in this many rounds, the runs in turn within
+#: each round, so that a change of the machine's speed during the benchmark slows every
+#: run alike instead of the one that happened to run then
+ROUNDS = 4
+
+
 def bench(resolution: int = 120, steps: int = 100, comm: Any = None,
           schemes: tuple[str, ...] = ("auto", "1"),
           band_half_width: float = 0.25) -> dict[str, Any]:
     """The seed's KH case at ``L/dx = resolution``: SPH-only and the coupled run with each
     of ``schemes`` (``Time.substeps``: ``"auto"`` multi-rate, ``"1"`` single-rate), each
-    for at least ``steps`` SPH steps after one warm-up step, in this process; the coupled
-    SPH band is ``y in L/2 ± band_half_width L`` (the seed's 0.25).
+    for at least ``steps`` SPH steps after one warm-up step, in this process, in
+    :data:`ROUNDS` interleaved rounds; the coupled SPH band is
+    ``y in L/2 ± band_half_width L`` (the seed's 0.25).
 
     Reports per scheme (keys ``coupled_*`` for the first, ``coupled_<scheme>_*`` for the
     others): wall time, SPH steps, VoF steps, the split of the wall time into SPH,
@@ -51,7 +58,7 @@ def bench(resolution: int = 120, steps: int = 100, comm: Any = None,
                            "schemes": list(schemes), "band_half_width": band_half_width}
     runs = [("sph", "sph", None)] + [
         ("coupled" if k == 0 else f"coupled_{s}", "coupled", s) for k, s in enumerate(schemes)]
-    per_time = {}
+    built = []
     for key, mode, sub in runs:
         params: dict[str, Any] = {"mode": mode, "resolution": resolution}
         if sub is not None:
@@ -64,9 +71,16 @@ def bench(resolution: int = 120, steps: int = 100, comm: Any = None,
         if coupled:
             for k in solver.timers:
                 solver.timers[k] = 0.0
-        builds0 = sph.nl.builds
-        outer0 = solver.step_index
-        wall, sim, n_sph = _timed(solver, sph, steps, comm)
+        built.append((key, solver, sph, coupled, sph.nl.builds, solver.step_index))
+    timed = {key: [0.0, 0.0, 0] for key, *_ in built}
+    for r in range(ROUNDS):
+        share = steps * (r + 1) // ROUNDS - steps * r // ROUNDS
+        for key, solver, sph, *_ in built:
+            wall, sim, n_sph = _timed(solver, sph, share, comm)
+            timed[key] = [timed[key][0] + wall, timed[key][1] + sim, timed[key][2] + n_sph]
+    per_time = {}
+    for key, solver, sph, coupled, builds0, outer0 in built:
+        wall, sim, n_sph = timed[key]
         per_time[key] = wall / sim
         out[f"{key}_wall_s"] = wall
         out[f"{key}_sph_steps"] = n_sph
