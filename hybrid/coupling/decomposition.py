@@ -25,6 +25,11 @@ Merging light particles needs the nearest particles of each light one, which may
 on another rank: :func:`~hybrid.coupling.particle_count.merge_light_distributed`
 replays the serial rule on a small replicated table.
 
+A whole band (one rank, or replicated on the outer domain's ranks) takes the same kind
+of superset as its layer: the rows near the interface, kept from step to step
+(:class:`~hybrid.coupling.near_rows.NearRows`, :class:`RowsLayer`), or all its rows
+when no such set stands.
+
 The coupled stepper asks its **layout** (:class:`WholeBand` or :class:`SlabBand`, made
 by :func:`band_layout`) every question whose answer depends on how the band is held:
 which ghosts and new particles a rank owns, the boundary layer, how a failure is raised
@@ -36,7 +41,9 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numba import njit
 
+from hybrid.coupling.near_rows import NearRows
 from hybrid.sph.decomposition import Slabs
 from hybrid.sph.gather import gather_rows
 from hybrid.sph.particles import FLUID
@@ -130,6 +137,35 @@ class WholeLayer:
         self.mine = slice(0, n)
 
 
+@njit(cache=True)
+def _take_rows(rows, gid, kind, fluid, x, x_old, u, rho, m, p, V):
+    """Rows ``rows`` of the per-row arrays, as new contiguous arrays (one pass)."""
+    k = rows.shape[0]
+    g, kd, fl = np.empty(k, np.int64), np.empty(k, np.int32), np.empty(k, np.int32)
+    xs, xo, us = np.empty((k, 2)), np.empty((k, 2)), np.empty((k, 2))
+    rs, ms, ps, vs = np.empty(k), np.empty(k), np.empty(k), np.empty(k)
+    for a in range(k):
+        i = rows[a]
+        g[a], kd[a], fl[a] = gid[i], kind[i], fluid[i]
+        for d in range(2):
+            xs[a, d], xo[a, d], us[a, d] = x[i, d], x_old[i, d], u[i, d]
+        rs[a], ms[a], ps[a], vs[a] = rho[i], m[i], p[i], V[i]
+    return g, kd, fl, xs, xo, us, rs, ms, ps, vs
+
+
+class RowsLayer:
+    """One rank: the live rows ``rows`` (ascending, so in global-id order) as the layer,
+    copies of their values (the :class:`Layer` of those rows without packing and
+    sorting them)."""
+
+    def __init__(self, P: Any, rows: np.ndarray, x_old: np.ndarray) -> None:
+        (self.gid, self.kind, self.fluid, self.x, self.x_old, self.u, self.rho, self.m,
+         self.p, self.V) = _take_rows(rows, P.gid, P.kind, P.fluid, P.x, x_old, P.u, P.rho,
+                                      P.m, P.p, P.V)
+        self.n = len(rows)
+        self.mine = slice(0, self.n)
+
+
 def gather_layer(comm: Any, P: Any, rows: np.ndarray, x_old: np.ndarray) -> Layer:
     """Every rank's layer rows, on every rank, in global-id order (``Allgatherv``;
     serially just this rank's rows)."""
@@ -164,15 +200,26 @@ class WholeBand:
         self.rank = rank
         #: whether this rank's samples and field files hold the particles
         self.reports_particles = rank == 0
+        #: the rows near the interface, kept from step to step (made at the first step)
+        self.near: NearRows | None = None
 
     def owns(self, x: np.ndarray) -> np.ndarray:
         """Which of the points ``x`` this rank's particles take (all of them)."""
         return np.ones(len(x), dtype=bool)
 
     def boundary_layer(self, P: Any, n: int, x_old: np.ndarray, shepard_grid: Any,
-                       shepard_kinds: np.ndarray, exchange: Any) -> tuple[Any, Any]:
-        """``(rows, layer)``: all live rows, in global-id order already."""
-        return slice(0, n), WholeLayer(P, x_old)
+                       shepard_kinds: np.ndarray, exchange: Any, period: np.ndarray
+                       ) -> tuple[Any, Any]:
+        """``(rows, layer)``: the rows near the interface (:class:`NearRows`, a layer of
+        copies in global-id order, the rows' own order), or all live rows when no set of
+        them stands (a row moved more than the margin, ``dx``, within the step)."""
+        if self.near is None:
+            radius = max(shepard_grid.radius, exchange.reach + float(np.max(exchange.area)))
+            self.near = NearRows(shepard_grid.r, radius, exchange.dx)
+        rows = self.near.get(P, n, x_old, period)
+        if rows is None:
+            return slice(0, n), WholeLayer(P, x_old)
+        return rows, RowsLayer(P, rows, x_old)
 
     def raise_first(self, exc: Any) -> None:
         """Raise ``exc`` if there is one."""
@@ -204,7 +251,8 @@ class SlabBand:
         return self.slabs.owner(x) == self.rank
 
     def boundary_layer(self, P: Any, n: int, x_old: np.ndarray, shepard_grid: Any,
-                       shepard_kinds: np.ndarray, exchange: Any) -> tuple[Any, Any]:
+                       shepard_kinds: np.ndarray, exchange: Any, period: np.ndarray
+                       ) -> tuple[Any, Any]:
         """``(rows, layer)``: this rank's :func:`layer_rows` and every rank's, gathered."""
         rows = layer_rows(P, n, x_old, shepard_grid, shepard_kinds, exchange)
         return rows, gather_layer(self.comm, P, rows, x_old)

@@ -452,12 +452,14 @@ class CoupledStepper:
     # ------------------------------------------------------------ step phases
     def _boundary_layer(self) -> tuple[Any, Any]:
         """The rows the interface kernels read, with their positions at ``t_n`` (the
-        integrator's saved state, which migrates with its particles): serially all
-        particles (in global-id order), on several ranks the gathered layer
-        (:mod:`hybrid.coupling.decomposition`). Returns ``(rows, layer)``."""
+        integrator's saved state, which migrates with its particles): on a whole band
+        the rows near the interface (or all rows), in global-id order, on several ranks
+        the gathered layer (:mod:`hybrid.coupling.decomposition`). Returns
+        ``(rows, layer)``."""
         P = self.sph.particles
         return self.layout.boundary_layer(P, P.n_own, self.sph.integrator.x0,
-                                          self._shepard_grid, _SHEPARD_KINDS, self.exchange)
+                                          self._shepard_grid, _SHEPARD_KINDS, self.exchange,
+                                          self._period)
 
     def _apply_exchange(self, res: ExchangeResult, rows: Any, L: Any) -> tuple[bool, int]:
         """This rank's share of the exchange: masses, the moves of merged pairs, removals

@@ -65,3 +65,36 @@ def random_layer(seed, S=30, F=2, C=90, N=400):
         m[i] = m0[fluid[i]]
         imbalance[s] = np.abs(imbalance[s]) + 0.2 * m0
     return imbalance, pending, cand, x, col, depth, fluid, m, m0, r_s, n_s
+
+
+def oblique_channel(comm, nx, U):
+    """A coupled band y in [1/4, 3/4] crossed by a uniform oblique stream ``U`` (analytic
+    outer flow: every rank computes the same ghost states): particles are created on the
+    inflow side, removed on the outflow side, wrap across the periodic sides and merge.
+    The band is decomposed on ``comm`` when given."""
+    from hybrid.coupling.decomposition import coupled_slabs
+    from hybrid.coupling.ghosts import band_lattice
+    from hybrid.coupling.outer import uniform_outer
+    from hybrid.coupling.stepper import CoupledStepper, Interface
+    from hybrid.scene import Box, Domain, Fluid, Initial, Regions, Resolution, Scene, Time
+    from hybrid.sph import build as build_sph
+
+    dx = 1.0 / nx
+    band = Box((0.0, 0.25), (1.0, 0.75))
+    scene = Scene(name="channel", domain=Domain((0.0, 0.0), (1.0, 1.0), (True, True)),
+                  fluids=(Fluid("water", 1.0, 10.0, 7.0, 0.01),),
+                  initial=Initial("water", lambda x: np.tile(U, (len(x), 1))),
+                  regions=Regions(sph=band), resolution=Resolution(dx=dx), time=Time(t_end=10.0))
+    xs = (np.arange(nx) + 0.5) * dx
+    r = np.concatenate([np.column_stack([xs, np.full(nx, y)]) for y in (0.25, 0.75)])
+    n_in = np.concatenate([np.tile([0.0, s], (nx, 1)) for s in (1.0, -1.0)])
+    t = np.column_stack([n_in[:, 1], -n_in[:, 0]])
+    slabs = (lambda size, width: coupled_slabs(scene, size, width)) if comm else None
+    sph = build_sph(scene, comm, slabs=slabs)
+    d, res = scene.domain, scene.resolution
+    idx, _ = band_lattice(band, d.lo, d.hi, d.periodic, dx, res.H)
+    gx = np.asarray(d.lo) + (idx + 0.5) * dx
+    outer = uniform_outer(0.0, U, (1.0,), m0=np.array([1.0]))
+    interface = Interface(r, n_in, t, np.full(len(r), dx), np.arange(len(r)), len(r), gx,
+                          lambda p: band.signed_distance(p) <= 0.0, (d.lo, d.hi), d.size)
+    return CoupledStepper(sph, outer, interface, ("water",), comm=comm)

@@ -6,13 +6,9 @@ import pytest
 from mpi4py import MPI
 
 from hybrid.coupling import build
+from coupling.layouts import oblique_channel
 from hybrid.coupling.decomposition import coupled_slabs
-from hybrid.coupling.ghosts import band_lattice
-from hybrid.coupling.outer import uniform_outer
-from hybrid.coupling.stepper import CoupledStepper, Interface
-from hybrid.scene import Box, Domain, Fluid, Initial, Regions, Resolution, Scene, Time
 from hybrid.scenes import make
-from hybrid.sph import build as build_sph
 from hybrid.sph.gather import gather_rows
 from hybrid.sph.particles import FLUID
 
@@ -115,30 +111,6 @@ def test_multirate_kh_decomposed_equals_serial():
               f"{np.abs(v_par - v_ser).max():.3e}")
 
 
-def _channel(comm, nx, U):
-    """A band y in [1/4, 3/4] crossed by a uniform oblique stream (analytic outer flow:
-    every rank computes the same ghost states), decomposed on ``comm`` when given."""
-    dx = 1.0 / nx
-    band = Box((0.0, 0.25), (1.0, 0.75))
-    scene = Scene(name="channel", domain=Domain((0.0, 0.0), (1.0, 1.0), (True, True)),
-                  fluids=(Fluid("water", 1.0, 10.0, 7.0, 0.01),),
-                  initial=Initial("water", lambda x: np.tile(U, (len(x), 1))),
-                  regions=Regions(sph=band), resolution=Resolution(dx=dx), time=Time(t_end=10.0))
-    xs = (np.arange(nx) + 0.5) * dx
-    r = np.concatenate([np.column_stack([xs, np.full(nx, y)]) for y in (0.25, 0.75)])
-    n_in = np.concatenate([np.tile([0.0, s], (nx, 1)) for s in (1.0, -1.0)])
-    t = np.column_stack([n_in[:, 1], -n_in[:, 0]])
-    slabs = (lambda size, width: coupled_slabs(scene, size, width)) if comm else None
-    sph = build_sph(scene, comm, slabs=slabs)
-    d, res = scene.domain, scene.resolution
-    idx, _ = band_lattice(band, d.lo, d.hi, d.periodic, dx, res.H)
-    gx = np.asarray(d.lo) + (idx + 0.5) * dx
-    outer = uniform_outer(0.0, U, (1.0,), m0=np.array([1.0]))
-    interface = Interface(r, n_in, t, np.full(len(r), dx), np.arange(len(r)), len(r), gx,
-                          lambda p: band.signed_distance(p) <= 0.0, (d.lo, d.hi), d.size)
-    return CoupledStepper(sph, outer, interface, ("water",), comm=comm)
-
-
 @pytest.mark.mpi
 def test_channel_with_creation_removal_and_merging_is_bitwise():
     """An oblique stream through the band: particles are created at the inflow side,
@@ -146,7 +118,7 @@ def test_channel_with_creation_removal_and_merging_is_bitwise():
     light ones and close pairs merge; with an analytic outer flow everything is deterministic, and the
     2-rank run equals the serial one bit for bit at every step (by global id)."""
     U = (0.3, 0.5)
-    par, ser = _channel(COMM, 20, U), _channel(None, 20, U)
+    par, ser = oblique_channel(COMM, 20, U), oblique_channel(None, 20, U)
     for step in range(300):
         dt = ser.stable_dt()
         assert par.stable_dt() == dt

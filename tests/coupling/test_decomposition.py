@@ -44,8 +44,20 @@ def test_whole_band_layout_answers_for_one_rank():
     serial, replica = WholeBand(0), WholeBand(1)
     assert serial.reports_particles and not replica.reports_particles
     assert serial.owns(P.x[:7]).all() and serial.owns(P.x[:7]).shape == (7,)
-    rows, layer = serial.boundary_layer(P, P.n, P.x, None, None, None)
-    assert rows == slice(0, P.n) and layer.n == P.n
+    # the rows within H + margin of a segment, as a layer of copies in row order
+    from types import SimpleNamespace
+
+    from hybrid.coupling.cells import PointGrid
+
+    r = P.x[[2, 5]] + 0.01
+    grid = PointGrid(r, 0.1)
+    exchange = SimpleNamespace(reach=0.03, area=np.array([0.05, 0.05]), dx=0.05)
+    rows, layer = serial.boundary_layer(P, P.n, P.x, grid, None, exchange, np.zeros(2))
+    d = np.linalg.norm(P.x[: P.n, None] - r[None], axis=2).min(axis=1)
+    assert np.array_equal(rows, np.flatnonzero(d < 0.15)) and 2 <= layer.n == len(rows) < P.n
+    for name in ("gid", "kind", "fluid", "x", "u", "rho", "m", "p", "V"):
+        assert np.array_equal(getattr(layer, name)[layer.mine], getattr(P, name)[rows])
+    assert np.array_equal(layer.x_old, P.x[rows])
     assert serial.name(P, 4) == 4
     m = np.array([1.0, 2.0])
     assert serial.sum(m) is m
