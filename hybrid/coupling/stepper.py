@@ -255,6 +255,8 @@ class CoupledStepper:
         #: wall seconds per part of a step: the SPH, the coupling (ghosts, Shepard,
         #: exchange, merging, facet data) and the outer domain
         self.timers = {"sph": 0.0, "coupling": 0.0, "outer": 0.0}
+        #: per segment, the outer composition of the inflow during the current step
+        self._alpha_seg: np.ndarray | None = None
 
     # ------------------------------------------------------------------ helpers
     def _ghost_fluid(self, alpha: np.ndarray) -> np.ndarray:
@@ -342,6 +344,9 @@ class CoupledStepper:
         self._raise_first(self._check_mass(0.0))
         t0 = _time.perf_counter()
         ghosts = self.outer.ghost_states(self.ghost_x)  # 1. the outer state at t_n
+        # what flows into the SPH has the outer domain's composition at t_n, the same
+        # over the step's SPH steps
+        self._alpha_seg = self._alpha_in()
         self.timers["coupling"] += _time.perf_counter() - t0
         if self.substeps == 1:
             p_s, u_s, a_s = self._sph_step(dt, ghosts)  # 1.-4.
@@ -375,7 +380,7 @@ class CoupledStepper:
         p_s, u_s, a_s, rho_s = self.segment_states(L)  # 3. segment states after the step
         # 4. mass exchange (the same on every rank), applied to this rank's particles
         res = self.exchange.step(L.x_old, L.x, ut, L.rho, L.m, L.fluid.astype(np.int64),
-                                 L.kind == FLUID, a_s, rho_s, u_s, dt, self._alpha_in(), L.u)
+                                 L.kind == FLUID, a_s, rho_s, u_s, dt, self._alpha_seg, L.u)
         changed, first_new = self._apply_exchange(res, rows, L)
         merged, failure = self._merge_light(dt)
         if changed or merged:
