@@ -22,6 +22,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from hybrid.coupling.bench import ROUNDS
 from hybrid.io.provenance import ROOT, code_version, cpu_model
 
 DEFAULT_PATH = ROOT / "docs" / "benchmarks.md"
@@ -126,8 +127,9 @@ WHAT = {
             "rank; the split is the share of the wall time per part."),
     "coupled": ("SPH-only, the multi-rate coupled run (`substeps=auto`) and the single-rate "
                 "one (`substeps=1`) of the same case at the same `dx`, in one process, each "
-                "for at least the given number of SPH steps after a warm-up step "
-                "(`hybrid.coupling.bench.bench`): the split of the wall time per SPH step, "
+                "for at least the given number of SPH steps after a warm-up step, in "
+                f"{ROUNDS} interleaved rounds so that a change of the machine's speed slows each run "
+                "alike (`hybrid.coupling.bench.bench`): the split of the wall time per SPH step, "
                 "the share of the coupling and the VoF in it, and the speed-up in wall time "
                 "per unit simulated time of each coupled run over the SPH-only one."),
 }
