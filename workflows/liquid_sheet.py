@@ -46,7 +46,7 @@ def parse(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default="results/liquid_sheet")
     p.add_argument("--resolution", type=int, default=48,
                    help="particles per unit length (a multiple of 12; VoF cells 3 dx)")
-    p.add_argument("--t-end", type=float, default=0.6)
+    p.add_argument("--t-end", type=float, default=0.8)
     p.add_argument("--modes", nargs="+", default=list(MODES), choices=MODES)
     p.add_argument("--ranks", type=int, default=1, help="MPI ranks per run (mpirun -n)")
     p.add_argument("--checkpoint-every", type=int, default=1000,
@@ -310,11 +310,15 @@ def write_page(args: argparse.Namespace, text: str) -> Path:
         "half cells, so where the sheet is stretched thin the VoF's fraction drops below "
         "1/2 and the sheet looks cut: in the VoF-only run near the inlet, in the coupled "
         "run right after the band, where the intact length then stays at the band's end. "
-        "Inside the band the coupled run's sheet tears as the SPH-only run's does. Each "
+        "Inside the band the coupled run's sheet gathers into bulges and thins between "
+        "them as the SPH-only run's does, and single drops break off the bulges in both; "
+        "the SPH-only sheet tears through near the end of the run. Each "
         "run's wall time is on the 2 cores with the default threads, one run after the "
-        "other. What limits how long the SPH-based runs go (velocities at the torn sheet "
-        "growing to ten times the gas's) is in [the coupling's method page]"
-        "(../method/coupling.md#the-pressure-term-of-a-coupled-liquidgas-flow).", "",
+        "other. The viscosity is what lets the SPH-based runs go this far: at a tenth of it "
+        "(liquid Reynolds number 1000) their velocities at the torn sheet grow to ten "
+        "times the gas's and they stop between `t = 0.45` and `0.7` ([the coupling's "
+        "method page](../method/coupling.md#the-pressure-term-of-a-coupled-liquidgas-flow)).",
+        "",
         "![The liquid at four times](liquid_sheet_sheet_snapshots.png)", "",
         "![Breakup length and fragment count](liquid_sheet_breakup_length.png)", "",
         "![Fragment diameters](liquid_sheet_fragments.png)", ""])

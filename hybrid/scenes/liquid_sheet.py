@@ -20,7 +20,7 @@ the thinned parts; surface tension pulls what breaks off into drops. The sinuous
 alone grows slowly here: for a thin sheet (Squire, Br. J. Appl. Phys. 4 (1953) 167)
 :math:`\omega^2 = (\rho_g \Delta U^2 k - \sigma k^2) / (\rho_l h)`, about 3 per unit
 time at ``k = 2 pi f / U_l``, and without the pulsation the SPH band's sheet stayed
-whole to ``t = 0.6`` (measured at ``dx = 1/48``).
+whole to ``t = 0.8`` (measured at ``dx = 1/48`` and ``mu_liquid = 1e-4``).
 
 Modes (``mode``):
 
@@ -36,11 +36,13 @@ SPH pressure term is the symmetric one with TIC (``Physics.sph_pressure = "symme
 Hu–Adams term that surface tension selects by default: in a coupled sheet of density
 ratio 100 the Hu–Adams term let liquid particles at the coupled boundary fall below half
 their reference density (t = 0.41), the symmetric one ran the same case to t = 1
-(``docs/method/coupling.md``). The defaults (``dx = 1/48``, to ``t = 0.6``) are what
-runs: between ``t = 0.5`` and ``0.7`` at ``dx = 1/48`` (where, depends on the run's
-step sequence; ``t = 0.40`` at ``dx = 1/72``) the SPH's velocities at the torn sheet
-grow to ten times the gas's until a liquid particle falls below half its reference
-density, in the SPH-only run as in the coupled one (``docs/method/coupling.md``).
+(``docs/method/coupling.md``). The liquid's viscosity ``mu_liquid = 1e-3`` (Reynolds number ``U_l 2h / nu_l = 100``;
+the gas has ten times its kinematic viscosity) is what the SPH holds: at ``1e-4``
+(``Re = 1000``) the SPH's velocities at the torn sheet grow to ten times the gas's
+between ``t = 0.45`` and ``0.7`` until a liquid particle falls below half its reference
+density, in the SPH-only run as in the coupled one; at ``1e-3`` both ran to ``t = 0.8``
+with speeds below 3.6 (``docs/method/coupling.md``). The defaults: ``dx = 1/48``, to
+``t = 0.8``.
 """
 
 from __future__ import annotations
@@ -111,8 +113,8 @@ def inlet(size: float, flap: float = FLAP, u_gas: float = U_GAS, pulse: float = 
 
 @scene("liquid_sheet")
 def liquid_sheet(mode: str = "coupled", resolution: int = 48, density_ratio: float = 100.0,
-                 sigma: float = 1e-4, mu_liquid: float = 1e-4, gas_speed: float = U_GAS,
-                 flap: float = FLAP, pulse: float = PULSE, t_end: float = 0.6,
+                 sigma: float = 1e-4, mu_liquid: float = 1e-3, gas_speed: float = U_GAS,
+                 flap: float = FLAP, pulse: float = PULSE, t_end: float = 0.8,
                  output_dt: float = 0.1, series_dt: float = 0.01) -> Scene:
     """A liquid sheet from an inlet breaking up in a gas co-flow, mode coupled|vof|sph;
     resolution: particles per unit length (``dx = 1 / resolution``, a multiple of 12;
