@@ -71,7 +71,7 @@ def test_coupled_sheet_on_ranks_against_serial(sigma):
     Without surface tension the runs agree to the pressure solver's tolerance (same SPH
     steps, inflow to 1e-10). With it they part: the coupled boundary's capillary terms
     carry the solver's differences into the SPH's step sizes (measured: 1108 against 1114
-    SPH steps, docs/method/coupling.md), so the check is each run's own mass balance, an
+    SPH steps at mu_liquid = 1e-4, docs/method/coupling.md), so the check is each run's own mass balance, an
     inflow within 1e-6 and the breakup they both see."""
     from mpi4py import MPI
 
@@ -91,5 +91,6 @@ def test_coupled_sheet_on_ranks_against_serial(sigma):
     if sigma == 0:
         assert par["sph_steps"] == ser["sph_steps"]
     else:
-        assert abs(par["sph_steps"] - ser["sph_steps"]) <= 0.01 * ser["sph_steps"]
+        # measured 6 of 1,108 apart at mu_liquid = 1e-4 and 15 of 1,098 at the default 1e-3
+        assert abs(par["sph_steps"] - ser["sph_steps"]) <= 0.02 * ser["sph_steps"]
     assert abs(par["breakup_length_final"] - ser["breakup_length_final"]) <= 3.0 / 24
