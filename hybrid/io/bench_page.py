@@ -128,8 +128,9 @@ WHAT = {
     "coupled": ("SPH-only, the multi-rate coupled run (`substeps=auto`) and the single-rate "
                 "one (`substeps=1`) of the same case at the same `dx`, in one process, each "
                 "for at least the given number of SPH steps after a warm-up step, in "
-                f"{ROUNDS} interleaved rounds so that a change of the machine's speed slows each run "
-                "alike (`hybrid.coupling.bench.bench`): the split of the wall time per SPH step, "
+                f"{ROUNDS} interleaved rounds so that a change of the machine's speed "
+                "slows each run alike (`hybrid.coupling.bench.bench`): the split of the "
+                "wall time per SPH step, "
                 "the share of the coupling and the VoF in it, and the speed-up in wall time "
                 "per unit simulated time of each coupled run over the SPH-only one."),
 }

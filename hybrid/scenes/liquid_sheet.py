@@ -20,7 +20,7 @@ the thinned parts; surface tension pulls what breaks off into drops. The sinuous
 alone grows slowly here: for a thin sheet (Squire, Br. J. Appl. Phys. 4 (1953) 167)
 :math:`\omega^2 = (\rho_g \Delta U^2 k - \sigma k^2) / (\rho_l h)`, about 3 per unit
 time at ``k = 2 pi f / U_l``, and without the pulsation the SPH band's sheet stayed
-whole to ``t = 0.8`` (measured at ``dx = 1/48`` and ``mu_liquid = 1e-4``).
+whole to ``t = 0.6`` (measured at ``dx = 1/48`` and ``mu_liquid = 1e-4``).
 
 Modes (``mode``):
 
@@ -36,12 +36,13 @@ SPH pressure term is the symmetric one with TIC (``Physics.sph_pressure = "symme
 Hu–Adams term that surface tension selects by default: in a coupled sheet of density
 ratio 100 the Hu–Adams term let liquid particles at the coupled boundary fall below half
 their reference density (t = 0.41), the symmetric one ran the same case to t = 1
-(``docs/method/coupling.md``). The liquid's viscosity ``mu_liquid = 1e-3`` (Reynolds number ``U_l 2h / nu_l = 100``;
-the gas has ten times its kinematic viscosity) is what the SPH holds: at ``1e-4``
-(``Re = 1000``) the SPH's velocities at the torn sheet grow to ten times the gas's
-between ``t = 0.45`` and ``0.7`` until a liquid particle falls below half its reference
-density, in the SPH-only run as in the coupled one; at ``1e-3`` both ran to ``t = 0.8``
-with speeds below 3.6 (``docs/method/coupling.md``). The defaults: ``dx = 1/48``, to
+(``docs/method/coupling.md``). The liquid's viscosity ``mu_liquid = 1e-3`` (Reynolds
+number ``U_l 2h / nu_l = 100``; the gas has ten times its kinematic viscosity) is what
+the SPH holds: at ``1e-4`` (``Re = 1000``) the SPH's velocities at the torn sheet grow
+to ten times the gas's between ``t = 0.45`` and ``0.7`` until a liquid particle falls
+below half its reference density, in the SPH-only run as in the coupled one; at
+``1e-3`` the SPH-only run went to ``t = 0.8`` with speeds below 3.6, and the coupled
+one to ``t = 0.8`` too (``docs/method/coupling.md``). The defaults: ``dx = 1/48``, to
 ``t = 0.8``.
 """
 
