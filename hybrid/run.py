@@ -253,8 +253,10 @@ class _Driver:
                     break
                 dt = scene.time.dt if scene.time.dt is not None else solver.stable_dt()
                 dt = step_size(solver.t, dt, min(t_end, st.next_out, st.next_ser), eps)
-                st.dt_min, st.dt_max = min(st.dt_min, dt), max(st.dt_max, dt)
+                t_before = solver.t
                 solver.advance(dt)
+                dt = solver.t - t_before  # a planned step may end early
+                st.dt_min, st.dt_max = min(st.dt_min, dt), max(st.dt_max, dt)
                 progress.update(solver.t, dt=dt, step=solver.step_index)
                 if solver.t >= st.next_ser - eps:
                     self.record()

@@ -62,7 +62,10 @@ class Solver(Protocol):
     ``advance`` checks the new state (NaN/inf, density band, ...) and raises
     :class:`hybrid.errors.SolverFailure` with a one-line message naming step, time,
     location, quantity and value; ``restore_last_good`` then puts back the state of the
-    last successful step so that it can be written.
+    last successful step so that it can be written. ``advance(dt)`` reaches ``t + dt``,
+    except that a step of the length ``stable_dt`` has just returned may end earlier
+    (the coupled multi-rate step, when its SPH's stable step falls within it): ``t`` is
+    the time reached.
     """
 
     mode: str

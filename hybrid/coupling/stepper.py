@@ -32,14 +32,18 @@ Multi-rate (``Time.substeps`` other than 1): one outer step ``Dt`` holds ``K`` S
   the Kelvin–Helmholtz case: stable at 1.0, unstable at 1.5 with either ghost choice).
   ``Dx_f`` is the facet's length or, if smaller, the width of its cell across it
   (:func:`coupled_width`), two thirds of the height of a triangle;
-- ``"auto"``: ``Dt`` is the longest whole number ``K`` of SPH steps ``(1 - m) dt_sph``
-  within that step (``m = SUBSTEP_MARGIN``; that step itself if it is shorter than one),
-  and each sub-step is the rest of the interval split evenly into as many SPH steps as
-  the SPH's stable step needs (``rest / ceil(rest / dt_sph)``): ``K`` steps of
-  ``(1 - m) dt_sph`` unless ``dt_sph`` falls by more than ``m`` within the outer step.
-  Taking ``Dt`` as the limit itself would split it into ``ceil(Dt / dt_sph)`` shorter
-  steps, on average half an SPH step too many per outer step; a fixed ``K``:
-  ``Dt = min(that step, K dt_sph)`` and ``K`` equal sub-steps.
+- ``"auto"``: the planned ``Dt`` (:meth:`CoupledStepper.stable_dt`) is the longest whole
+  number ``K`` of SPH steps ``dt_sph`` within that step (that step itself if it is
+  shorter than one). A step of that planned length takes exactly ``K`` sub-steps, each
+  the planned ``Dt / K`` or the SPH's stable step at its start if that is shorter, and
+  ends when they are done: early, by what the stable step fell within it. The SPH's
+  stable step moves by 1-3 % over ten steps once the Kelvin–Helmholtz layer has rolled
+  up; filling a fixed ``Dt`` instead would cost an extra sub-step whenever it fell (7 %
+  more SPH steps than single-rate at L/120 to t = 4, measured). Any other ``dt`` (a step
+  shortened to land on an output time, or the scene's fixed ``dt``) is advanced exactly,
+  each sub-step the rest split evenly into as many SPH steps as the stable step needs
+  (``rest / ceil(rest / dt_sph)``); a fixed ``K``: ``Dt = min(that step, K dt_sph)`` and
+  ``K`` equal sub-steps, exactly.
 """
 
 from __future__ import annotations
@@ -70,12 +74,6 @@ from hybrid.sph.particles import FLUID, GHOST
 #: the acoustic Courant number ``c Dt / Dx_facet`` the outer step of the multi-rate
 #: scheme may not exceed (measured stability limit, docs/method/coupling.md)
 COUPLED_ACOUSTIC_COURANT = 0.8
-
-#: the fraction of the SPH's stable step the ``"auto"`` sub-steps stay below, so that a
-#: slightly shorter stable step later in the outer step needs no extra sub-step (on the
-#: Kelvin–Helmholtz case the SPH's stable step changes by at most 2e-4 per step)
-SUBSTEP_MARGIN = 5e-3
-
 
 def coupled_width(facet_len: np.ndarray, cell_width: np.ndarray | None) -> float:
     """The length the acoustic limit of the outer step is measured on: the smallest over
@@ -257,6 +255,8 @@ class CoupledStepper:
         self.timers = {"sph": 0.0, "coupling": 0.0, "outer": 0.0}
         #: per segment, the outer composition of the inflow during the current step
         self._alpha_seg: np.ndarray | None = None
+        #: the ``"auto"`` step :meth:`stable_dt` planned, ``(t, Dt, K)``, until it is taken
+        self._plan: tuple[float, float, int] | None = None
 
     # ------------------------------------------------------------------ helpers
     def _ghost_fluid(self, alpha: np.ndarray) -> np.ndarray:
@@ -326,21 +326,26 @@ class CoupledStepper:
     def stable_dt(self) -> float:
         """The step of :meth:`advance`: single-rate the smaller of both domains' stable
         steps; multi-rate the outer domain's, at most :attr:`acoustic_dt`, and with a
-        fixed ``K`` at most ``K`` SPH steps; ``"auto"`` the longest whole number of SPH
-        steps ``(1 - SUBSTEP_MARGIN) dt_sph`` within that (module docstring)."""
+        fixed ``K`` at most ``K`` SPH steps; ``"auto"`` the longest whole number ``K`` of
+        SPH steps within that, which :meth:`advance` may end early (module docstring)."""
+        self._plan = None
         if self.substeps == 1:
             return min(self.sph.stable_dt(), self.outer.stable_dt())
         dt = min(self.outer.stable_dt(), self.acoustic_dt)
         h = self.sph.stable_dt()
         if self.substeps == "auto":
-            h *= 1.0 - SUBSTEP_MARGIN
             K = math.floor(dt / h)
-            return K * h if K >= 1 else dt
+            if K >= 1:
+                dt = K * h
+            self._plan = (self.t, dt, max(K, 1))
+            return dt
         return min(self.substeps * h, dt)
 
     def advance(self, dt: float) -> None:
         """One coupled step ``t_n -> t_n + dt`` in the order of the module docstring
-        (single-rate, or ``dt`` the outer step of the multi-rate scheme)."""
+        (single-rate, or ``dt`` the outer step of the multi-rate scheme). A ``"auto"``
+        step of the length :meth:`stable_dt` just planned ends early if the SPH's stable
+        step fell within it; :attr:`t` is the time reached."""
         self._raise_first(self._check_mass(0.0))
         t0 = _time.perf_counter()
         ghosts = self.outer.ghost_states(self.ghost_x)  # 1. the outer state at t_n
@@ -352,7 +357,11 @@ class CoupledStepper:
             p_s, u_s, a_s = self._sph_step(dt, ghosts)  # 1.-4.
             dm = self.exchange.dm
         else:
-            p_s, u_s, a_s, dm = self._sph_substeps(dt, ghosts)
+            # a step of the planned length takes the plan's K sub-steps, however long
+            plan = self._plan
+            K = plan[2] if plan is not None and plan[:2] == (self.t, dt) else None
+            p_s, u_s, a_s, dm, dt = self._sph_substeps(dt, ghosts, K)
+        self._plan = None
         t3 = _time.perf_counter()
         self._hand_over(p_s, u_s, a_s, dm)  # 5. the outer domain's data, then its step
         t4 = _time.perf_counter()
@@ -398,10 +407,16 @@ class CoupledStepper:
         tm["coupling"] += (t1 - t0) + (_time.perf_counter() - t2)
         return p_s, u_s, a_s
 
-    def _substep_sizes(self, dt: float) -> Iterator[float]:
-        """The SPH steps filling the outer step ``dt``: a fixed ``K`` gives ``K`` steps of
-        ``dt / K``; ``"auto"`` each time the rest split evenly into as many SPH steps as
-        the SPH's current stable step needs."""
+    def _substep_sizes(self, dt: float, K: int | None) -> Iterator[float]:
+        """The SPH steps of the outer step ``dt`` (module docstring): ``K`` given (the
+        planned ``"auto"`` step), ``K`` steps each ``dt / K`` or the SPH's current stable
+        step if shorter; a fixed ``K``, ``K`` steps of ``dt / K``; otherwise each time
+        the rest split evenly into as many SPH steps as the SPH's current stable step
+        needs."""
+        if K is not None:
+            for _ in range(K):
+                yield min(dt / K, self.sph.stable_dt())
+            return
         if self.substeps != "auto":
             h = dt / self.substeps
             for _ in range(self.substeps):
@@ -414,18 +429,20 @@ class CoupledStepper:
             yield h
             tau += h
 
-    def _sph_substeps(self, dt: float, ghosts: tuple[np.ndarray, np.ndarray, np.ndarray]
-                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """The SPH steps of one outer step ``dt`` (module docstring): ghosts extrapolated
-        in time from the last two outer states, the segment states averaged in time and
-        the exchanged ``Delta m`` summed. Returns ``p_s, u_s, alpha_s, Delta m``."""
+    def _sph_substeps(self, dt: float, ghosts: tuple[np.ndarray, np.ndarray, np.ndarray],
+                      K: int | None = None
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, float]:
+        """The SPH steps of one outer step ``dt`` (module docstring; ``K`` the planned
+        step's sub-steps, which may end it early): ghosts extrapolated in time from the
+        last two outer states, the segment states averaged in time and the exchanged
+        ``Delta m`` summed. Returns ``p_s, u_s, alpha_s, Delta m`` and the step taken."""
         p_n, u_n, a_n = ghosts
         S, F = len(self.seg_x), self.F
         p_sum, u_sum, a_sum = np.zeros(S), np.zeros((S, 2)), np.zeros((S, F))
         dm_sum = np.zeros((S, F))
         rate = self._ghost_rates(p_n, u_n, a_n)
         tau = 0.0
-        for h in self._substep_sizes(dt):
+        for h in self._substep_sizes(dt, K):
             if rate is None or tau == 0.0:
                 g = ghosts
             else:
@@ -440,9 +457,14 @@ class CoupledStepper:
             a_sum += w * a_s
             dm_sum += self.exchange.dm
             tau += h
+        if K is not None and tau < dt * (1.0 - 1e-12):  # ended early: the mean over it
+            p_sum *= dt / tau
+            u_sum *= dt / tau
+            a_sum *= dt / tau
+            dt = tau
         self.ghost_prev_p[:], self.ghost_prev_u[:], self.ghost_prev_alpha[:] = p_n, u_n, a_n
         self.ghost_prev_dt = float(dt)
-        return p_sum, u_sum, a_sum, dm_sum
+        return p_sum, u_sum, a_sum, dm_sum, dt
 
     def _ghost_rates(self, p_n: np.ndarray, u_n: np.ndarray, a_n: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:

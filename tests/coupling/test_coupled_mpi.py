@@ -36,15 +36,18 @@ def _particles(st):
 
 
 def _step_both(par, ser, steps):
-    """``steps`` steps of the decomposed and the serial stepper with the serial ``dt``:
-    the same step sizes, particles, kinds and fluids at every step; returns the largest
-    difference of the particles' values."""
+    """``steps`` steps of the decomposed and the serial stepper with the serial ``dt``
+    (``"auto"``: each its own planned step, which only such a step may end early; they
+    agree to 1e-12): the same step sizes, particles, kinds and fluids at every step;
+    returns the largest difference of the particles' values."""
     worst = 0.0
     for _ in range(steps):
         dt = ser.stable_dt()
-        assert par.stable_dt() == pytest.approx(dt, rel=1e-12)
-        par.advance(dt)
+        dt_par = par.stable_dt()
+        assert dt_par == pytest.approx(dt, rel=1e-12)
+        par.advance(dt_par if par.substeps == "auto" else dt)
         ser.advance(dt)
+        assert par.t == pytest.approx(ser.t, rel=1e-12)
         a, b = _particles(par), _particles(ser)
         assert np.array_equal(a[:, :3], b[:, :3])  # the same particles, kinds, fluids
         worst = max(worst, float(np.abs(a - b).max()))

@@ -166,25 +166,68 @@ def kh_auto():
 
 
 def test_auto_fills_the_vof_step_with_whole_stable_sph_steps(kh_auto):
-    from hybrid.coupling.stepper import COUPLED_ACOUSTIC_COURANT, SUBSTEP_MARGIN
+    from hybrid.coupling.stepper import COUPLED_ACOUSTIC_COURANT
     st, m0, (dts, sub) = kh_auto
     # the VoF's stable step or an acoustic Courant number of 0.8 on a facet (3 dx = L/12)
     assert st.acoustic_dt == pytest.approx(COUPLED_ACOUSTIC_COURANT * (1 / 12) / 10.0, rel=1e-12)
+    K = []
     for dt, v, h in dts:
-        # the longest whole number of SPH steps (1 - m) dt_sph within the limit
-        lim, h = min(v, st.acoustic_dt), (1.0 - SUBSTEP_MARGIN) * h
+        # the longest whole number of SPH steps within the limit
+        lim = min(v, st.acoustic_dt)
         assert dt <= lim and lim - dt < h
-        assert dt / h == pytest.approx(round(dt / h), abs=1e-9)
-    # every SPH step is stable, and (the stable step varying by less than the margin)
-    # there is no extra one
-    assert all(h <= stable for h, stable in sub)
-    assert st.sph_steps == len(sub) == sum(round(dt / ((1 - SUBSTEP_MARGIN) * h))
-                                           for dt, _, h in dts)
-    assert st.t == pytest.approx(sum(dt for dt, _, _ in dts), rel=1e-14)
+        K.append(round(dt / h))
+        assert dt / h == pytest.approx(K[-1], abs=1e-9) and K[-1] >= 8
+    # each planned step takes its K sub-steps, each the plan's or the stable step if
+    # shorter, and reaches the time they sum to (here a little short of the plan: the
+    # stable step falls by about 1e-4 per step)
+    assert st.sph_steps == len(sub) == sum(K)
+    k0 = 0
+    for (dt, _, _), k in zip(dts, K):
+        assert all(h == min(dt / k, stable) for h, stable in sub[k0:k0 + k])
+        k0 += k
+    assert st.t == pytest.approx(sum(h for h, _ in sub), rel=1e-14)
+    assert st.t <= sum(dt for dt, _, _ in dts)
     assert st.sph.t == pytest.approx(st.t, rel=1e-12)
-    # at Ma = 0.1 and VoF cells of 3 dx the VoF step is about 10 SPH steps
-    assert st.sph_steps >= 8 * st.step_index
     assert st.counts()["sph_steps"] == st.sph_steps
+
+
+def test_a_planned_step_ends_early_when_the_sph_step_falls(monkeypatch):
+    """The SPH's stable step falls by 10 % after the third sub-step of a planned step of
+    5: the step still takes 5 sub-steps, the rest at the shorter step, ends early by
+    what they fell short, and the outer domain gets the average over the step taken.
+    A step of any other length is advanced exactly, with as many sub-steps as it needs."""
+    st = _channel("auto", lambda tt: 0.01)
+    h = st.sph.stable_dt()
+    monkeypatch.setattr(st, "acoustic_dt", 5.5 * h)
+    monkeypatch.setattr(type(st.outer), "stable_dt", lambda self: 1.0)
+    limit = [h]
+    monkeypatch.setattr(st.sph, "stable_dt", lambda: limit[0])
+    seen, states = [], []
+    step = st._sph_step
+
+    def spy(dt, ghosts):
+        seen.append(dt)
+        out = step(dt, ghosts)
+        states.append(out[0].copy())
+        if len(seen) == 3:
+            limit[0] = 0.9 * h
+        return out
+
+    monkeypatch.setattr(st, "_sph_step", spy)
+    dt = st.stable_dt()
+    assert dt == pytest.approx(5 * h, rel=1e-14)
+    st.advance(dt)
+    assert len(seen) == 5 and seen[:3] == pytest.approx([h] * 3, rel=1e-14)
+    assert seen[3:] == pytest.approx([0.9 * h] * 2, rel=1e-14)
+    assert st.t == pytest.approx(4.8 * h, rel=1e-13) and st.sph.t == pytest.approx(st.t)
+    w = np.array(seen) / sum(seen)
+    np.testing.assert_allclose(st.outer.interface["p"],
+                               np.einsum("k,ks->s", w, np.array(states)), rtol=1e-13)
+    # not the planned length (an output time ahead): exactly, at the stable 0.9 h
+    del seen[:]
+    st.advance(2.0 * h)
+    assert len(seen) == 3 and sum(seen) == pytest.approx(2.0 * h, rel=1e-14)
+    assert st.t == pytest.approx(6.8 * h, rel=1e-13)
 
 
 def test_multirate_kh_conserves_each_fluid(kh_auto):
