@@ -75,6 +75,14 @@ from hybrid.sph.particles import FLUID, GHOST
 #: scheme may not exceed (measured stability limit, docs/method/coupling.md)
 COUPLED_ACOUSTIC_COURANT = 0.8
 
+#: whether a whole band keeps its neighbour list through the exchange's removals, births
+#: and merges (``SPHSolver.edit_rows``): 33 searches instead of 192 in 300 SPH steps of
+#: the coupled Kelvin–Helmholtz band at L/120 from t = 3.33. It orders some rows' neighbours otherwise than a
+#: search, so a serial run compared bit for bit with one in slabs (which always
+#: searches) sets it off.
+EDIT_NEIGHBOURS = True
+
+
 def coupled_width(facet_len: np.ndarray, cell_width: np.ndarray | None) -> float:
     """The length the acoustic limit of the outer step is measured on: the smallest over
     the coupled facets of the facet length and the width of the outer cell across it
@@ -185,6 +193,9 @@ class CoupledStepper:
         self.layout = band_layout(sph, comm)
         #: the SPH's communicator when the band is in slabs, else None
         self.comm = self.layout.comm
+        # a whole band's neighbour list follows the exchange's rows and its fastest rows
+        # without a search (NeighbourList.edit, relist)
+        sph.edit_rows = EDIT_NEIGHBOURS and sph.halo is None
         self.outer = outer
         self.fluid_names = fluid_names
         P = sph.particles
@@ -390,10 +401,11 @@ class CoupledStepper:
         # 4. mass exchange (the same on every rank), applied to this rank's particles
         res = self.exchange.step(L.x_old, L.x, ut, L.rho, L.m, L.fluid.astype(np.int64),
                                  L.kind == FLUID, a_s, rho_s, u_s, dt, self._alpha_seg, L.u)
+        gid_before = s.particles.gid[: s.particles.n].copy()
         changed, first_new = self._apply_exchange(res, rows, L)
         merged, failure = self._merge_light(dt)
-        if changed or merged:
-            s.invalidate_neighbours()
+        if changed or merged:  # the neighbour list follows the removed and new rows
+            s.rows_changed(gid_before)
         self._refresh_rows(0 if merged else first_new)
         self.stats["merged"] += merged + res.n_merged
         self.stats["merged_close"] += res.n_merged

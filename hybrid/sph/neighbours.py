@@ -13,6 +13,20 @@ more than ``skin/2`` since it was built (Verlet 1967), so two stages and several
 share one search.  Deactivated particles are never neighbours; the particle itself is
 not listed.
 
+Rows removed (the order of the rest kept) and appended between steps, as the coupled
+exchange does, need no new search (:meth:`NeighbourList.edit`): the kept rows keep
+their entries, renumbered, without the removed ones, and each appended row ``a``
+lists every row within ``H + skin`` of it, distances taken between reference positions
+(``xref_a`` the row's position when appended), and is added to theirs. Since every
+row stays within ``skin/2`` of its reference position until the next search, a pair
+not listed is farther apart than ``H``, as after a build. A row that moved more than
+``skin/2`` (a merge moved it, or it outran the rest) is listed afresh the same way,
+dropped from the others' rows (:meth:`NeighbourList.relist`): on the coupled
+Kelvin–Helmholtz band late in a run 1–7 rows had passed ``skin/2`` when the list was
+rebuilt, the median row 0.13–0.43 of it. Each row listed afresh is a pass over every
+row, so at most :attr:`NeighbourList.EDIT_ROWS` are. A row may list its neighbours in
+another order than a fresh search would, which changes sums in their last bits only.
+
 Distances use :func:`min_image`, ``d - L`` if ``d > L/2`` and ``d + L`` if ``d < -L/2``
 with ``L = inf`` on non-periodic axes.
 """
@@ -100,6 +114,103 @@ def max_displacement(x, xref, n, box):
     return np.sqrt(m)
 
 
+@njit(cache=True)
+def old_rows(g0, n0, g1, n1, old_of):
+    """``old_of[i]``: the row ``k < n0`` whose global id ``g0[k]`` row ``i < n1`` has
+    (``g1[i]``), -1 for an id not among them; both id lists strictly ascending (one
+    merge pass). Returns False, ``old_of`` undefined, if either is not."""
+    k = 0
+    for i in range(n1):
+        if i > 0 and g1[i] <= g1[i - 1]:
+            return False
+        while k < n0 and g0[k] < g1[i]:
+            if k > 0 and g0[k] <= g0[k - 1]:
+                return False
+            k += 1
+        old_of[i] = k if k < n0 and g0[k] == g1[i] else -1
+    for k in range(max(k, 1), n0):
+        if g0[k] <= g0[k - 1]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _far_rows(old_of, n, x, xref, box, half2, far):
+    """Kept rows ``i < n`` farther than ``sqrt(half2)`` from their old row's reference
+    position (minimum image) into ``far``; returns their count and the largest squared
+    distance of the others."""
+    lx, ly = box[0], box[1]
+    hx, hy = 0.5 * lx, 0.5 * ly
+    k = 0
+    most = 0.0
+    for i in range(n):
+        o = old_of[i]
+        if o < 0:
+            continue
+        dx = min_image(x[i, 0] - xref[o, 0], lx, hx)
+        dy = min_image(x[i, 1] - xref[o, 1], ly, hy)
+        d2 = dx * dx + dy * dy
+        if d2 > half2:
+            far[k] = i
+            k += 1
+        elif d2 > most:
+            most = d2
+    return k, most
+
+
+@njit(cache=True, parallel=True)
+def _renumber(old_of, n1, new_of, stride, end, nbr, x, xref, start2, end2, nbr2, xref2):
+    """Kept rows' entries renumbered (``new_of`` of an old row, -1 removed) into the
+    second buffers; appended rows (``old_of < 0``) empty, their reference the position
+    ``x``."""
+    for i in prange(n1):
+        base = i * stride
+        start2[i] = base
+        k = 0
+        o = old_of[i]
+        if o >= 0:
+            for a in range(o * stride, end[o]):
+                j = new_of[nbr[a]]
+                if j >= 0:
+                    nbr2[base + k] = j
+                    k += 1
+            xref2[i, 0] = xref[o, 0]
+            xref2[i, 1] = xref[o, 1]
+        else:
+            xref2[i, 0] = x[i, 0]
+            xref2[i, 1] = x[i, 1]
+        end2[i] = base + k
+
+
+@njit(cache=True)
+def _insert(old_of, n, kind, xref, r2max, box, stride, end, nbr):
+    """Each appended row (``old_of < 0``) lists the rows within ``sqrt(r2max)`` of it
+    (reference positions, minimum image; ascending; not deactivated ones) and is
+    listed by the kept ones among them. Returns False if a row would overflow
+    ``stride``."""
+    lx, ly = box[0], box[1]
+    hx, hy = 0.5 * lx, 0.5 * ly
+    for a in range(n):
+        if old_of[a] >= 0 or kind[a] == DEACTIVATED:
+            continue
+        for j in range(n):
+            if j == a or kind[j] == DEACTIVATED:
+                continue
+            dx = min_image(xref[a, 0] - xref[j, 0], lx, hx)
+            dy = min_image(xref[a, 1] - xref[j, 1], ly, hy)
+            if dx * dx + dy * dy < r2max:
+                if end[a] - a * stride >= stride:
+                    return False
+                nbr[end[a]] = j
+                end[a] += 1
+                if old_of[j] >= 0:
+                    if end[j] - j * stride >= stride:
+                        return False
+                    nbr[end[j]] = a
+                    end[j] += 1
+    return True
+
+
 @kernel_tuple
 class Pairs(NamedTuple):
     """A neighbour list as the pair loops read it: the neighbours of row ``i`` are
@@ -122,6 +233,10 @@ class NeighbourList:
     H : kernel support; cells are ``>= H + skin`` wide.
     skin : Verlet skin (default ``0.15 H``).
     """
+
+    #: the most rows :meth:`edit` lists afresh (each a pass over every row); more, and
+    #: a build is cheaper
+    EDIT_ROWS = 64
 
     def __init__(self, lo, hi, periodic, H: float, skin: float | None = None) -> None:
         from hybrid.errors import ConfigError
@@ -154,8 +269,12 @@ class NeighbourList:
         self.xref = np.zeros((0, 2))
         self.valid = False
         self.builds = 0
+        #: how many times rows were removed and appended without a search (:meth:`edit`)
+        self.edits = 0
         self.n = 0
         self.rows = 0
+        #: the second buffers :meth:`edit` writes into (then swapped with the list's)
+        self._spare: tuple | None = None
 
     def _ensure(self, capacity: int, stride: int) -> None:
         if len(self.cell_of) < capacity:
@@ -201,6 +320,70 @@ class NeighbourList:
         self.rows = rows
         self.valid = True
         self.builds += 1
+
+    def edit(self, x: np.ndarray, kind: np.ndarray, n: int, gid_before: np.ndarray,
+             gid: np.ndarray) -> float | None:
+        """The list after rows were removed (the order of the rest kept), appended and
+        moved, without a search (module docstring): ``gid_before`` are the global ids of
+        the rows the list holds, ``gid`` those of the ``n`` rows now, both ascending.
+        As :meth:`relist` for the kept rows. Returns the largest squared distance of a
+        row from its reference position, or None, the list left invalid, when it cannot
+        edit: it is not valid, holds fewer rows than its particles (a halo behind them),
+        the ids are not ascending, the arrays have grown, more than :attr:`EDIT_ROWS`
+        rows would be listed afresh, or a row would overflow the stride (then
+        :meth:`build`)."""
+        if not self._editable(x, n) or len(gid_before) != self.n:
+            self.valid = False
+            return None
+        old_of = np.empty(n, dtype=np.int64)
+        if not old_rows(gid_before, self.n, gid, n, old_of):
+            self.valid = False
+            return None
+        return self._edit(x, kind, n, old_of)
+
+    def relist(self, x: np.ndarray, kind: np.ndarray, n: int) -> float | None:
+        """The rows farther than ``skin/2`` from their reference position listed afresh
+        (as appended rows, dropped from the others' rows), the rest kept: the list stands
+        for the few fast rows that would otherwise have it rebuilt. Returns as
+        :meth:`edit`."""
+        if not self._editable(x, n) or n != self.n:
+            self.valid = False
+            return None
+        return self._edit(x, kind, n, np.arange(n, dtype=np.int64))
+
+    def _editable(self, x: np.ndarray, n: int) -> bool:
+        return (self.valid and self.rows == self.n and len(x) <= len(self.start)
+                and n * self.stride <= len(self.nbr))
+
+    def _edit(self, x: np.ndarray, kind: np.ndarray, n: int, old_of: np.ndarray
+              ) -> float | None:
+        """:meth:`edit` for the map ``old_of`` of rows to the list's rows (-1 new)."""
+        n0 = self.n
+        far = np.empty(n, dtype=np.int64)
+        k, most = _far_rows(old_of, n, x, self.xref, self.box, 0.25 * self.skin**2, far)
+        if int(np.count_nonzero(old_of < 0)) + k > self.EDIT_ROWS:
+            self.valid = False
+            return None
+        old_of[far[:k]] = -1  # listed afresh, and dropped from the others' rows
+        kept = old_of >= 0
+        new_of = np.full(n0, -1, dtype=np.int64)
+        new_of[old_of[kept]] = np.flatnonzero(kept)
+        if self._spare is None or len(self._spare[0]) < len(self.start) \
+                or len(self._spare[2]) < len(self.nbr):
+            self._spare = (np.empty_like(self.start), np.empty_like(self.end),
+                           np.empty_like(self.nbr), np.empty_like(self.xref))
+        start2, end2, nbr2, xref2 = self._spare
+        _renumber(old_of, n, new_of, self.stride, self.end, self.nbr, x, self.xref, start2,
+                  end2, nbr2, xref2)
+        self._spare = (self.start, self.end, self.nbr, self.xref)
+        self.start, self.end, self.nbr, self.xref = start2, end2, nbr2, xref2
+        self.n = self.rows = n
+        if not _insert(old_of, n, kind, self.xref, self.radius * self.radius, self.box,
+                       self.stride, self.end, self.nbr):
+            self.valid = False
+            return None
+        self.edits += 1
+        return float(most)
 
     def update(self, x: np.ndarray, kind: np.ndarray, n: int) -> bool:
         """Rebuild if invalid or any particle moved more than ``skin/2``; True if rebuilt."""

@@ -128,6 +128,12 @@ class SPHSolver:
         #: halo builds (``rebuild``)
         self.comm_split = {"halo": 0.0, "reduce": 0.0, "rebuild": 0.0}
         self._half_skin2 = (0.5 * neighbours.skin) ** 2
+        #: keep the neighbour list through rows removed, appended and moved
+        #: (:meth:`rows_changed`) and list the few rows that passed half the skin afresh
+        #: instead of rebuilding it (:meth:`NeighbourList.relist`); set by a coupled
+        #: run's whole band, whose exchange changes rows every few steps. Off, a serial
+        #: run's rows equal a distributed run's entry by entry.
+        self.edit_rows = False
         #: the Adami et al. (2010) CSF term (:mod:`hybrid.sph.surface_tension`), built
         #: only for ``surface_tension > 0`` (None: nothing of it runs)
         self.sigma = float(surface_tension)
@@ -158,6 +164,26 @@ class SPHSolver:
         self._reduced = False
         if self.integrator.capacity != self.particles.capacity:
             self.integrator.resize()
+
+    def rows_changed(self, gid_before: np.ndarray) -> None:
+        """Rows were removed (the order of the rest kept), appended and moved since the
+        last step, ``gid_before`` the global ids the rows had then: with
+        :attr:`edit_rows` the neighbour list edited to match
+        (:meth:`NeighbourList.edit`), else, or when it cannot be (grown arrays, a full
+        row), rebuilt at the next evaluation; as :meth:`invalidate_neighbours` for the
+        rest."""
+        P = self.particles
+        self._reduced = False
+        if self.integrator.capacity != P.capacity:
+            self.integrator.resize()
+        nl = self.nl
+        moved2 = None
+        if self.edit_rows and self.halo is None:
+            moved2 = nl.edit(P.x, P.kind, P.n, gid_before, P.gid[: P.n])
+        if moved2 is None:
+            nl.valid = False
+        else:
+            self.integrator.moved2 = moved2
 
     def refresh(self) -> None:
         """Neighbours, EOS and walls for the current state (no time advance).
@@ -211,7 +237,8 @@ class SPHSolver:
         nl = self.nl
         t0 = _time.perf_counter()
         if not nl.valid or nl.n != P.n or moved2 > self._half_skin2:
-            nl.build(P.x, P.kind, P.n)
+            if not (self.edit_rows and nl.relist(P.x, P.kind, P.n) is not None):
+                nl.build(P.x, P.kind, P.n)
         t1 = _time.perf_counter()
         if self.has_walls:
             wall_states(P.n, P.arrays(), nl.pairs(), self.H2, self.inv_H,

@@ -122,6 +122,7 @@ def test_channel_with_creation_removal_and_merging_is_bitwise():
     2-rank run equals the serial one bit for bit at every step (by global id)."""
     U = (0.3, 0.5)
     par, ser = oblique_channel(COMM, 20, U), oblique_channel(None, 20, U)
+    ser.sph.edit_rows = False  # the slabs' neighbour search (EDIT_NEIGHBOURS)
     for step in range(300):
         dt = ser.stable_dt()
         assert par.stable_dt() == dt
