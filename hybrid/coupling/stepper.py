@@ -406,7 +406,9 @@ class CoupledStepper:
         merged, failure = self._merge_light(dt)
         if changed or merged:  # the neighbour list follows the removed and new rows
             s.rows_changed(gid_before)
-        self._refresh_rows(0 if merged else first_new)
+        # the light merges removed rows before the new ones (at most one each); the
+        # rows they moved kept their density, hence their pressure
+        self._refresh_rows(max(first_new - merged, 0))
         self.stats["merged"] += merged + res.n_merged
         self.stats["merged_close"] += res.n_merged
         self._end_of_step_checks(dt, merged, failure)
@@ -551,7 +553,7 @@ class CoupledStepper:
     def _refresh_rows(self, first: int) -> None:
         """The exchange changed masses (and merging positions): volumes ``m / rho`` of
         the fluid particles for the next step's first stage, and pressures of the rows
-        from ``first`` (a merge moves rows: then all, as ``eos_pass_kind``)."""
+        from ``first`` (the new rows; a merge changes no density)."""
         s = self.sph
         P = s.particles
         refresh_fluid_rows(P.n, first, FLUID, P.rho, P.m, P.p, P.V, P.fluid, P.kind, s.eos)

@@ -122,7 +122,8 @@ def test_channel_with_creation_removal_and_merging_is_bitwise():
     2-rank run equals the serial one bit for bit at every step (by global id)."""
     U = (0.3, 0.5)
     par, ser = oblique_channel(COMM, 20, U), oblique_channel(None, 20, U)
-    ser.sph.edit_rows = False  # the slabs' neighbour search (EDIT_NEIGHBOURS)
+    for st in (par, ser):  # the slabs' neighbour search (EDIT_NEIGHBOURS), also on 1 rank
+        st.sph.edit_rows = False
     for step in range(300):
         dt = ser.stable_dt()
         assert par.stable_dt() == dt

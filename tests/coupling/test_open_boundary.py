@@ -96,8 +96,8 @@ def test_resume_is_bitwise_and_keeps_the_inflow(tmp_path):
 
 @pytest.mark.mpi
 def test_open_sides_on_ranks_equal_serial(monkeypatch):
-    """The band in slabs over the ranks: inflow and particles those of one rank (the
-    serial run with the slabs' neighbour search, ``EDIT_NEIGHBOURS`` off)."""
+    """The band in slabs over the ranks: inflow and particles those of one rank (with
+    the slabs' neighbour search, ``EDIT_NEIGHBOURS`` off)."""
     from mpi4py import MPI
 
     from hybrid.coupling import stepper
@@ -105,8 +105,8 @@ def test_open_sides_on_ranks_equal_serial(monkeypatch):
 
     comm = MPI.COMM_WORLD
     scene = make("sph_slugs", {"t_end": 5.0})
+    monkeypatch.setattr(stepper, "EDIT_NEIGHBOURS", False)  # also on 1 rank
     par = run(scene, out=None, quiet=True, max_steps=300, comm=comm)
-    monkeypatch.setattr(stepper, "EDIT_NEIGHBOURS", False)
     ser = run(scene, out=None, quiet=True, max_steps=300, comm=MPI.COMM_SELF)
     assert par.summary["stable"] and par.summary["steps"] == 300
     for k, v in ser.summary["mass"]["inflow"].items():
