@@ -55,7 +55,8 @@ validate: venv
 
 # the method pages' figures: the Kelvin–Helmholtz run-time ladder (hours on 2 cores; every
 # run cached and checkpointed, so a rerun resumes) and the seed's Fig. 2, 3 at L/120, L/240
-# drawn from its runs, into docs/figures
+# drawn from its runs, and multi-rate against single-rate coupled stepping at L/120, into
+# docs/figures
 TVE := results/time_vs_error
 figures: venv
 	$(PY) workflows/time_vs_error.py --out $(TVE) --figures-at 120 240
@@ -65,6 +66,8 @@ figures: venv
 	    cp $(TVE)/$$f/fig2_fluid_distribution.png docs/figures/$${n}_fig2.png; \
 	    cp $(TVE)/$$f/fig3_mode_amplitude.png docs/figures/$${n}_fig3.png; \
 	    cp $(TVE)/$$f/report.md docs/figures/$${n}_report.md; done
+	$(PY) workflows/multirate.py --resolution 120 --out results/multirate
+	cp results/multirate/multirate.png docs/figures/multirate_l120.png
 
 # the liquid sheet atomizing in a gas co-flow: coupled, VoF-only and SPH-only runs (each
 # checkpointed; a rerun resumes or reuses them), its page and figures in docs/showcase

@@ -21,7 +21,9 @@ lists every row within ``H + skin`` of it, distances taken between reference pos
 row stays within ``skin/2`` of its reference position until the next search, a pair
 not listed is farther apart than ``H``, as after a build. A row that moved more than
 ``skin/2`` (a merge moved it, or it outran the rest) is listed afresh the same way,
-dropped from the others' rows (:meth:`NeighbourList.relist`): on the coupled
+dropped from the others' rows; between steps, without a renumbering, its stale entries
+in rows now farther than ``H + skin`` stay, where they add nothing until the next
+search (:meth:`NeighbourList.relist`): on the coupled
 Kelvin–Helmholtz band late in a run 1–7 rows had passed ``skin/2`` when the list was
 rebuilt, the median row 0.13–0.43 of it. Each row listed afresh is a pass over every
 row, so at most :attr:`NeighbourList.EDIT_ROWS` are. A row may list its neighbours in
@@ -211,6 +213,49 @@ def _insert(old_of, n, kind, xref, r2max, box, stride, end, nbr):
     return True
 
 
+@njit(cache=True)
+def _relist(far, k, n, kind, x, xref, r2max, box, stride, end, nbr):
+    """Rows ``far[:k]`` listed afresh in place: their reference positions set to ``x``,
+    each lists the rows within ``sqrt(r2max)`` of it (reference positions, minimum
+    image; ascending; not deactivated ones) and joins their rows unless it is there
+    already. The others' stale entries of a relisted row stay: farther than
+    ``sqrt(r2max)`` now, they stay beyond ``H`` until the next search and add nothing.
+    Returns False if a row would overflow ``stride``."""
+    lx, ly = box[0], box[1]
+    hx, hy = 0.5 * lx, 0.5 * ly
+    fresh = np.zeros(n, dtype=np.bool_)
+    for t in range(k):
+        i = far[t]
+        fresh[i] = True
+        xref[i, 0] = x[i, 0]
+        xref[i, 1] = x[i, 1]
+        end[i] = i * stride
+    for t in range(k):
+        i = far[t]
+        for j in range(n):
+            if j == i or kind[j] == DEACTIVATED:
+                continue
+            dx = min_image(xref[i, 0] - xref[j, 0], lx, hx)
+            dy = min_image(xref[i, 1] - xref[j, 1], ly, hy)
+            if dx * dx + dy * dy < r2max:
+                if end[i] - i * stride >= stride:
+                    return False
+                nbr[end[i]] = j
+                end[i] += 1
+                if not fresh[j]:
+                    listed = False
+                    for a in range(j * stride, end[j]):
+                        if nbr[a] == i:
+                            listed = True
+                            break
+                    if not listed:
+                        if end[j] - j * stride >= stride:
+                            return False
+                        nbr[end[j]] = i
+                        end[j] += 1
+    return True
+
+
 @kernel_tuple
 class Pairs(NamedTuple):
     """A neighbour list as the pair loops read it: the neighbours of row ``i`` are
@@ -234,9 +279,9 @@ class NeighbourList:
     skin : Verlet skin (default ``0.15 H``).
     """
 
-    #: the most rows :meth:`edit` lists afresh (each a pass over every row); more, and
-    #: a build is cheaper
-    EDIT_ROWS = 64
+    #: the most rows :meth:`edit` and :meth:`relist` list afresh (each a pass over every
+    #: row); more, and a build is about as cheap
+    EDIT_ROWS = 16
 
     def __init__(self, lo, hi, periodic, H: float, skin: float | None = None) -> None:
         from hybrid.errors import ConfigError
@@ -343,13 +388,21 @@ class NeighbourList:
 
     def relist(self, x: np.ndarray, kind: np.ndarray, n: int) -> float | None:
         """The rows farther than ``skin/2`` from their reference position listed afresh
-        (as appended rows, dropped from the others' rows), the rest kept: the list stands
-        for the few fast rows that would otherwise have it rebuilt. Returns as
-        :meth:`edit`."""
+        in place (:func:`_relist`), the rest kept: the list stands for the few fast rows
+        that would otherwise have it rebuilt. Returns as :meth:`edit`."""
         if not self._editable(x, n) or n != self.n:
             self.valid = False
             return None
-        return self._edit(x, kind, n, np.arange(n, dtype=np.int64))
+        far = np.empty(n, dtype=np.int64)
+        k, most = _far_rows(np.arange(n, dtype=np.int64), n, x, self.xref, self.box,
+                            0.25 * self.skin**2, far)
+        if k > self.EDIT_ROWS or not _relist(far, k, n, kind, x, self.xref,
+                                             self.radius * self.radius, self.box,
+                                             self.stride, self.end, self.nbr):
+            self.valid = False
+            return None
+        self.edits += 1
+        return float(most)
 
     def _editable(self, x: np.ndarray, n: int) -> bool:
         return (self.valid and self.rows == self.n and len(x) <= len(self.start)

@@ -72,15 +72,18 @@ def test_visit_order_gives_the_rows_of_the_unpermuted_particles():
         assert np.array_equal(c.neighbours(i), a.neighbours(i))
 
 
-def _listed_equals_brute_force(nl, n, kind):
+def _listed_equals_brute_force(nl, n, kind, stale_rows=()):
     """Every row lists exactly the live rows within H + skin of it at the reference
-    positions (minimum image), each once."""
+    positions (minimum image), each once; besides, rows may list ``stale_rows`` that are
+    farther than that."""
     _, r = ref.pair_geometry(np.array(nl.xref[:n]), tuple(nl.box))
     for i in range(n):
         got = nl.neighbours(i).tolist()
         assert len(set(got)) == len(got)
         want = set(np.flatnonzero((r[i] < nl.radius) & (kind[:n] != DEACTIVATED)).tolist())
-        assert set(got) == want - {i}
+        extra = set(got) - (want - {i})
+        assert want - {i} <= set(got) and extra <= set(stale_rows)
+        assert all(r[i, j] >= nl.radius for j in extra)
 
 
 @pytest.mark.parametrize("periodic", [(True, True), (True, False)])
@@ -124,12 +127,13 @@ def test_edit_after_removing_appending_and_moving_rows_equals_brute_force(period
             d[:, a] -= L * np.rint(d[:, a] / L)
     assert moved2 == pytest.approx(float(np.max(np.sum(d * d, axis=1))), rel=1e-12)
     _listed_equals_brute_force(nl, m, kind)
-    # ... and again: relist only the rows that passed half the skin
+    # ... and again: relist only the rows that passed half the skin (in place: their
+    # stale entries elsewhere stay, beyond H + skin)
     x[:m] += rng.uniform(-0.1, 0.1, (m, 2)) * nl.skin
     x[3] += [0.0, 0.7 * nl.skin]
     assert nl.relist(x, kind, m) is not None and nl.edits == 2
     assert np.array_equal(nl.xref[3], x[3])
-    _listed_equals_brute_force(nl, m, kind)
+    _listed_equals_brute_force(nl, m, kind, stale_rows=[3])
 
 
 def test_edit_refuses_what_it_cannot_keep():
