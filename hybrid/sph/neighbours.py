@@ -185,74 +185,40 @@ def _renumber(old_of, n1, new_of, stride, end, nbr, x, xref, start2, end2, nbr2,
 
 
 @njit(cache=True)
-def _insert(old_of, n, kind, xref, r2max, box, stride, end, nbr):
-    """Each appended row (``old_of < 0``) lists the rows within ``sqrt(r2max)`` of it
-    (reference positions, minimum image; ascending; not deactivated ones) and is
-    listed by the kept ones among them. Returns False if a row would overflow
-    ``stride``."""
+def _list_afresh(rows, n, kind, xref, r2max, box, stride, end, nbr, fresh):
+    """Each of ``rows`` (flagged in ``fresh``, its row empty: ``end`` at its start)
+    lists the rows within ``sqrt(r2max)`` of it (reference positions, minimum image;
+    ascending; not deactivated ones) and joins the rows of those not ``fresh`` unless it
+    is there already. Returns False if a row would overflow ``stride``."""
     lx, ly = box[0], box[1]
     hx, hy = 0.5 * lx, 0.5 * ly
-    for a in range(n):
-        if old_of[a] >= 0 or kind[a] == DEACTIVATED:
+    for t in range(len(rows)):
+        i = rows[t]
+        if kind[i] == DEACTIVATED:
             continue
-        for j in range(n):
-            if j == a or kind[j] == DEACTIVATED:
-                continue
-            dx = min_image(xref[a, 0] - xref[j, 0], lx, hx)
-            dy = min_image(xref[a, 1] - xref[j, 1], ly, hy)
-            if dx * dx + dy * dy < r2max:
-                if end[a] - a * stride >= stride:
-                    return False
-                nbr[end[a]] = j
-                end[a] += 1
-                if old_of[j] >= 0:
-                    if end[j] - j * stride >= stride:
-                        return False
-                    nbr[end[j]] = a
-                    end[j] += 1
-    return True
-
-
-@njit(cache=True)
-def _relist(far, k, n, kind, x, xref, r2max, box, stride, end, nbr):
-    """Rows ``far[:k]`` listed afresh in place: their reference positions set to ``x``,
-    each lists the rows within ``sqrt(r2max)`` of it (reference positions, minimum
-    image; ascending; not deactivated ones) and joins their rows unless it is there
-    already. The others' stale entries of a relisted row stay: farther than
-    ``sqrt(r2max)`` now, they stay beyond ``H`` until the next search and add nothing.
-    Returns False if a row would overflow ``stride``."""
-    lx, ly = box[0], box[1]
-    hx, hy = 0.5 * lx, 0.5 * ly
-    fresh = np.zeros(n, dtype=np.bool_)
-    for t in range(k):
-        i = far[t]
-        fresh[i] = True
-        xref[i, 0] = x[i, 0]
-        xref[i, 1] = x[i, 1]
-        end[i] = i * stride
-    for t in range(k):
-        i = far[t]
         for j in range(n):
             if j == i or kind[j] == DEACTIVATED:
                 continue
             dx = min_image(xref[i, 0] - xref[j, 0], lx, hx)
             dy = min_image(xref[i, 1] - xref[j, 1], ly, hy)
-            if dx * dx + dy * dy < r2max:
-                if end[i] - i * stride >= stride:
+            if dx * dx + dy * dy >= r2max:
+                continue
+            if end[i] - i * stride >= stride:
+                return False
+            nbr[end[i]] = j
+            end[i] += 1
+            if fresh[j]:
+                continue
+            listed = False
+            for a in range(j * stride, end[j]):
+                if nbr[a] == i:
+                    listed = True
+                    break
+            if not listed:
+                if end[j] - j * stride >= stride:
                     return False
-                nbr[end[i]] = j
-                end[i] += 1
-                if not fresh[j]:
-                    listed = False
-                    for a in range(j * stride, end[j]):
-                        if nbr[a] == i:
-                            listed = True
-                            break
-                    if not listed:
-                        if end[j] - j * stride >= stride:
-                            return False
-                        nbr[end[j]] = i
-                        end[j] += 1
+                nbr[end[j]] = i
+                end[j] += 1
     return True
 
 
@@ -388,7 +354,7 @@ class NeighbourList:
 
     def relist(self, x: np.ndarray, kind: np.ndarray, n: int) -> float | None:
         """The rows farther than ``skin/2`` from their reference position listed afresh
-        in place (:func:`_relist`), the rest kept: the list stands for the few fast rows
+        in place (:func:`_list_afresh`), the rest kept: the list stands for the few fast rows
         that would otherwise have it rebuilt. Returns as :meth:`edit`."""
         if not self._editable(x, n) or n != self.n:
             self.valid = False
@@ -396,9 +362,18 @@ class NeighbourList:
         far = np.empty(n, dtype=np.int64)
         k, most = _far_rows(np.arange(n, dtype=np.int64), n, x, self.xref, self.box,
                             0.25 * self.skin**2, far)
-        if k > self.EDIT_ROWS or not _relist(far, k, n, kind, x, self.xref,
-                                             self.radius * self.radius, self.box,
-                                             self.stride, self.end, self.nbr):
+        if k > self.EDIT_ROWS:
+            self.valid = False
+            return None
+        rows = far[:k]
+        self.xref[rows] = x[rows]
+        self.end[rows] = rows * self.stride
+        fresh = np.zeros(n, dtype=np.bool_)
+        fresh[rows] = True
+        # the others keep their stale entries of these rows: beyond H + skin of them
+        # now, they stay beyond H until the next search and add nothing
+        if not _list_afresh(rows, n, kind, self.xref, self.radius * self.radius, self.box,
+                            self.stride, self.end, self.nbr, fresh):
             self.valid = False
             return None
         self.edits += 1
@@ -431,8 +406,10 @@ class NeighbourList:
         self._spare = (self.start, self.end, self.nbr, self.xref)
         self.start, self.end, self.nbr, self.xref = start2, end2, nbr2, xref2
         self.n = self.rows = n
-        if not _insert(old_of, n, kind, self.xref, self.radius * self.radius, self.box,
-                       self.stride, self.end, self.nbr):
+        fresh = old_of < 0
+        if not _list_afresh(np.flatnonzero(fresh), n, kind, self.xref,
+                            self.radius * self.radius, self.box, self.stride, self.end,
+                            self.nbr, fresh):
             self.valid = False
             return None
         self.edits += 1
