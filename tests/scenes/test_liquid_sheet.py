@@ -81,7 +81,6 @@ def test_coupled_sheet_on_ranks_against_serial(sigma):
     ser = run(scene, out=None, quiet=True, comm=MPI.COMM_SELF).summary
     assert par["stable"] and ser["stable"]
     assert max(abs(v) for v in par["mass_drift"].values()) < 1e-12
-    assert par["steps"] == ser["steps"]
     # the net inflow is a small difference of what enters and leaves (5e-3 of liquid and
     # 1.2e-3 of gas pass in 0.05); measured apart by 4e-12 / 4e-14 without surface
     # tension, 1.3e-8 / 7e-8 with it
@@ -89,8 +88,12 @@ def test_coupled_sheet_on_ranks_against_serial(sigma):
     for k, v in ser["mass"]["inflow"].items():
         assert par["mass"]["inflow"][k] == pytest.approx(v, rel=0, abs=tol)
     if sigma == 0:
+        assert par["steps"] == ser["steps"]
         assert par["sph_steps"] == ser["sph_steps"]
     else:
-        # measured 6 of 1,108 apart at mu_liquid = 1e-4 and 15 of 1,098 at the default 1e-3
+        # measured 6 of 1,108 SPH steps apart at mu_liquid = 1e-4 and 15 of 1,098 at the
+        # default 1e-3; the outer steps, which end where the SPH's stable step falls,
+        # 108 against 107
         assert abs(par["sph_steps"] - ser["sph_steps"]) <= 0.02 * ser["sph_steps"]
+        assert abs(par["steps"] - ser["steps"]) <= max(1, 0.02 * ser["steps"])
     assert abs(par["breakup_length_final"] - ser["breakup_length_final"]) <= 3.0 / 24
