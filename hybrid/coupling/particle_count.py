@@ -124,17 +124,71 @@ def light_rows(kind, fluid, m, n, sel, limit):
     return out[:k]
 
 
+@njit(cache=True)
+def merge_into_nearest(away, rows, x_before, x, u, m, fluid, remove, k_near):
+    """The merges of :func:`merge_light` by passes over every row: for each row of
+    ``away`` in order, its ``k_near`` nearest of ``rows`` (Euclidean, at their positions
+    ``x_before`` before any merge, from its current position ``x``; nearer first, on
+    equal distances the earlier row) are tried in order, and it merges
+    (:func:`merge_pair`) into the first that is another row of its fluid not in
+    ``remove``, which then marks it. Returns the number of merges. One pass costs
+    ``len(rows)`` distances, against a KD-tree's build of ``len(rows) log len(rows)``:
+    the cheaper for the few light particles of a step."""
+    k = min(k_near, len(rows))
+    best_d = np.empty(k)
+    best_a = np.empty(k, dtype=np.int64)
+    merged = 0
+    for i in away:
+        xi0 = x[i, 0]
+        xi1 = x[i, 1]
+        have = 0
+        for a in range(len(rows)):
+            d0 = x_before[a, 0] - xi0
+            d1 = x_before[a, 1] - xi1
+            d2 = d0 * d0 + d1 * d1
+            if have == k and d2 >= best_d[k - 1]:
+                continue
+            # insert after every kept one at most as near (ties: the earlier row first)
+            b = have if have < k else k - 1
+            while b > 0 and best_d[b - 1] > d2:
+                best_d[b] = best_d[b - 1]
+                best_a[b] = best_a[b - 1]
+                b -= 1
+            best_d[b] = d2
+            best_a[b] = a
+            if have < k:
+                have += 1
+        for q in range(have):
+            j = rows[best_a[q]]
+            if j != i and not remove[j] and fluid[j] == fluid[i]:
+                merge_pair(x, u, m, j, i)
+                remove[i] = True
+                merged += 1
+                break
+    return merged
+
+
+#: up to this many light particles away from the interface a step merges them by
+#: passes over every row (:func:`merge_into_nearest`); more, through one KD-tree
+PASSES_UP_TO = 32
+
+
 def merge_light(P: Any, seg_tree: Any, m0: np.ndarray, reach: float,
-                light: float = 0.5) -> int:
+                light: float = 0.5, k_near: int = 8) -> int:
     """Merge light fluid particles that are no longer at the interface.
 
     Particles created at the interface start light and grow while they are the front
     of their segment's column. An oblique flow can carry one out of the column before
     it is full; once farther than ``reach`` from every segment, a particle lighter than
-    ``light m0`` merges (:func:`merge_pair`) into the first of its 8 nearest fluid
-    particles (KD-tree over the positions before any merge) that is of its fluid and
+    ``light m0`` merges (:func:`merge_pair`) into the first of its ``k_near`` nearest
+    fluid particles (among the positions before any merge) that is of its fluid and
     not removed, or such particles would accumulate and lower the resolution. Removes
     the merged rows (:func:`compact`); returns the number of merges.
+
+    A light particle with no particle of its fluid among its nearest stays, and is
+    looked at again every step: the nearest are found by passes over the rows
+    (:func:`merge_into_nearest`) for up to :data:`PASSES_UP_TO` particles, through a
+    KD-tree for more (the same merges; tested).
     """
     from scipy.spatial import cKDTree
 
@@ -150,16 +204,20 @@ def merge_light(P: Any, seg_tree: Any, m0: np.ndarray, reach: float,
     if len(rows) < 2:
         return 0
     remove = np.zeros(n, dtype=bool)
-    tree = cKDTree(P.x[rows])
-    merged = 0
-    for i in away:
-        _, near = tree.query(P.x[i], k=8)
-        for j in rows[np.atleast_1d(near)]:
-            if j != i and not remove[j] and P.fluid[j] == P.fluid[i]:
-                merge_pair(P.x, P.u, P.m, j, i)
-                remove[i] = True
-                merged += 1
-                break
+    if len(away) <= PASSES_UP_TO:
+        merged = merge_into_nearest(away, rows, np.ascontiguousarray(P.x[rows]), P.x, P.u,
+                                    P.m, P.fluid, remove, k_near)
+    else:
+        tree = cKDTree(P.x[rows])
+        merged = 0
+        for i in away:
+            _, near = tree.query(P.x[i], k=min(k_near, len(rows)))
+            for j in rows[np.atleast_1d(near)]:
+                if j != i and not remove[j] and P.fluid[j] == P.fluid[i]:
+                    merge_pair(P.x, P.u, P.m, j, i)
+                    remove[i] = True
+                    merged += 1
+                    break
     if merged:
         compact(P, remove)
     return merged

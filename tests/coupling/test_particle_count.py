@@ -180,6 +180,25 @@ def test_replicated_merge_is_the_serial_merge(seed):
         assert np.array_equal(getattr(Q, k)[: Q.n][keep], getattr(P, k)[: P.n]), k
 
 
+@pytest.mark.parametrize("seed", [1, 2, 3, 4])
+@pytest.mark.parametrize("light_share", [0.03, 0.3])
+def test_merge_by_passes_is_the_kd_tree_merge(seed, light_share, monkeypatch):
+    """The passes over the rows (a few light particles) and the KD-tree (many) merge
+    the same pairs in the same order: equal particle arrays, bit for bit."""
+    import hybrid.coupling.particle_count as pc
+
+    m0 = np.array([1e-3, 1e-3])
+    out = []
+    for limit in (10**9, 0):
+        P, tree = light_cloud(seed, light_share=light_share)
+        monkeypatch.setattr(pc, "PASSES_UP_TO", limit)
+        out.append((merge_light(P, tree, m0, reach=0.05), P))
+    (n_a, A), (n_b, B) = out
+    assert n_a == n_b and n_a > (20 if light_share > 0.1 else 2)
+    for k in ("x", "u", "m", "gid", "fluid", "kind"):
+        assert np.array_equal(getattr(A, k)[: A.n], getattr(B, k)[: B.n]), k
+
+
 def test_merge_with_nothing_light_changes_nothing():
     P, tree = light_cloud(5, light_share=0.0)
     remove, changed, total, _ = merge_light_distributed(None, P, tree, np.array([1e-3, 1e-3]),
