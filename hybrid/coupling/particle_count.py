@@ -125,42 +125,59 @@ def light_rows(kind, fluid, m, n, sel, limit):
 
 
 @njit(cache=True)
-def merge_into_nearest(away, rows, x_before, x, u, m, fluid, remove, k_near):
-    """The merges of :func:`merge_light` by passes over every row: for each row of
-    ``away`` in order, its ``k_near`` nearest of ``rows`` (Euclidean, at their positions
-    ``x_before`` before any merge, from its current position ``x``; nearer first, on
-    equal distances the earlier row) are tried in order, and it merges
+def merge_into_nearest(away, n, kind, sel, x, u, m, fluid, remove, k_near):
+    """The merges of :func:`merge_light` by passes over the rows: for each row of
+    ``away`` in order, its ``k_near`` nearest rows ``j < n`` of kind ``sel`` (Euclidean,
+    at their positions before any merge of the call, from its current position; nearer
+    first, on equal distances the lower row) are tried in order, and it merges
     (:func:`merge_pair`) into the first that is another row of its fluid not in
-    ``remove``, which then marks it. Returns the number of merges. One pass costs
-    ``len(rows)`` distances, against a KD-tree's build of ``len(rows) log len(rows)``:
-    the cheaper for the few light particles of a step."""
-    k = min(k_near, len(rows))
+    ``remove``, which then marks it. Returns the number of merges. A pass costs ``n``
+    distances, against a KD-tree's build of ``n log n``: the cheaper for the few light
+    particles of a step."""
+    k = k_near
     best_d = np.empty(k)
-    best_a = np.empty(k, dtype=np.int64)
+    best_j = np.empty(k, dtype=np.int64)
+    # the rows a merge moved, with their positions before it
+    moved = np.zeros(n, dtype=np.bool_)
+    slot = np.empty(n, dtype=np.int64)
+    x_before = np.empty((len(away), 2))
+    n_moved = 0
     merged = 0
     for i in away:
         xi0 = x[i, 0]
         xi1 = x[i, 1]
         have = 0
-        for a in range(len(rows)):
-            d0 = x_before[a, 0] - xi0
-            d1 = x_before[a, 1] - xi1
+        for j in range(n):
+            if kind[j] != sel:
+                continue
+            if moved[j]:
+                d0 = x_before[slot[j], 0] - xi0
+                d1 = x_before[slot[j], 1] - xi1
+            else:
+                d0 = x[j, 0] - xi0
+                d1 = x[j, 1] - xi1
             d2 = d0 * d0 + d1 * d1
             if have == k and d2 >= best_d[k - 1]:
                 continue
-            # insert after every kept one at most as near (ties: the earlier row first)
+            # insert after every kept one at most as near (ties: the lower row first)
             b = have if have < k else k - 1
             while b > 0 and best_d[b - 1] > d2:
                 best_d[b] = best_d[b - 1]
-                best_a[b] = best_a[b - 1]
+                best_j[b] = best_j[b - 1]
                 b -= 1
             best_d[b] = d2
-            best_a[b] = a
+            best_j[b] = j
             if have < k:
                 have += 1
         for q in range(have):
-            j = rows[best_a[q]]
+            j = best_j[q]
             if j != i and not remove[j] and fluid[j] == fluid[i]:
+                if not moved[j]:
+                    moved[j] = True
+                    slot[j] = n_moved
+                    x_before[n_moved, 0] = x[j, 0]
+                    x_before[n_moved, 1] = x[j, 1]
+                    n_moved += 1
                 merge_pair(x, u, m, j, i)
                 remove[i] = True
                 merged += 1
@@ -200,14 +217,14 @@ def merge_light(P: Any, seg_tree: Any, m0: np.ndarray, reach: float,
     away = lt[d_seg > reach]
     if len(away) == 0:
         return 0
-    rows = np.flatnonzero(P.kind[:n] == FLUID)
-    if len(rows) < 2:
-        return 0
     remove = np.zeros(n, dtype=bool)
     if len(away) <= PASSES_UP_TO:
-        merged = merge_into_nearest(away, rows, np.ascontiguousarray(P.x[rows]), P.x, P.u,
-                                    P.m, P.fluid, remove, k_near)
+        merged = merge_into_nearest(away, n, P.kind, FLUID, P.x, P.u, P.m, P.fluid, remove,
+                                    k_near)
     else:
+        rows = np.flatnonzero(P.kind[:n] == FLUID)
+        if len(rows) < 2:
+            return 0
         tree = cKDTree(P.x[rows])
         merged = 0
         for i in away:
