@@ -325,12 +325,18 @@ PULSE_FULL, PULSE_QUICK = 72, 36
            "through the SPH band (`hybrid run coupled_pulse --set resolution=R`). The "
            "reflection is the largest difference of the x-averaged pressure below `y = 0.2` "
            "between the coupled run and a VoF-only run with the same steps "
-           "(`--set mode=vof --set dt=...`), relative to the incident peak; the wave speed "
-           "is the slope of the tracked peak."),
+           "(`--set mode=vof --set dt=...`), relative to the incident peak. The arrival is "
+           "the centroid of the positive x-averaged pressure at the end (`t = 0.08`, "
+           "0.8 travelled), against the VoF-only run's: the crossing's delay or lead, "
+           "apart from the VoF's own dispersion of a pulse two cells wide (which leaves "
+           "both runs behind `-0.2 + c t`). The wave speed, the slope of the tracked peak "
+           "over the VoF and SPH legs, is shown but not checked: the pulse changes shape "
+           "where the resolution changes, which moves its peak within it."),
     command="python workflows/validate.py pressure_pulse",
     reference=("A transparent coupled boundary reflects nothing; the pulse travels at "
                "`c = 10`."),
-    tolerance="Reflected / incident below 5 % at `L/dx = 72`; wave speed within 5 % of `c`.",
+    tolerance=("Reflected / incident below 5 % at `L/dx = 72`; arrival within 2 % of the "
+               "distance travelled from the VoF-only run's."),
     tests=("tests/coupling/test_pulse.py::test_pulse_reflection_below_five_percent",)))
 def pressure_pulse(args: argparse.Namespace):
     desc = DESCRIPTIONS["pressure_pulse"]
@@ -343,11 +349,18 @@ def pressure_pulse(args: argparse.Namespace):
     pc, pv = np.array(coupled["profiles"]), np.array(vof["profiles"])
     low = y < 0.2
     ratio = float(np.nanmax(np.abs(pc[:, low] - pv[:, low])) / coupled["incident_peak"])
+    from hybrid.scenes.coupled_pulse import C
+
+    travelled = C * coupled["t_end"]
+    shift = (coupled["y_centroid_final"] - vof["y_centroid_final"]) / travelled
     rows = [{"L/dx": res, "steps": coupled["steps"], "reflected / incident": ratio,
-             "wave speed": coupled["wave_speed"], "wall s (coupled + VoF)":
+             "centroid coupled / VoF-only": f"{coupled['y_centroid_final']:.4f} / "
+                                            f"{vof['y_centroid_final']:.4f}",
+             "arrival shift / distance": shift,
+             "wave speed (peak)": coupled["wave_speed"], "wall s (coupled + VoF)":
              coupled["wall_s"] + vof["wall_s"]}]
     checks = [Check("reflected / incident", ratio, "<", 0.05, fmt=".3%"),
-              Check("wave speed", coupled["wave_speed"], "within", 0.05, reference=10.0)]
+              Check("arrival shift / distance, absolute", abs(shift), "<", 0.02, fmt=".2%")]
     plt = _plt()
     fig, ax = plt.subplots(figsize=(7, 4))
     k = np.linspace(0, len(pc) - 1, 5).astype(int)

@@ -20,10 +20,20 @@ def profile(sample: Any, edges: np.ndarray, comm: Any = None) -> np.ndarray:
         return pv / w
 
 
+def centroid(y: np.ndarray, p: np.ndarray) -> float:
+    r"""Centroid of the positive part of a profile, :math:`\sum_b y_b p_b^+ / \sum_b
+    p_b^+` (empty bins left out): where a pulse is, also when its shape changes and its
+    peak moves within it; NaN without a positive bin."""
+    q = np.where(np.isfinite(p), np.maximum(p, 0.0), 0.0)
+    total = q.sum()
+    return float((q * y).sum() / total) if total > 0 else float("nan")
+
+
 @analysis("pressure_profile")
 class PressureProfile:
-    """Records the peak of ``p(y)`` and its position, and the largest ``|p|`` below the
-    lower coupled boundary behind the peak (the reflected wave) once the peak is past it.
+    """Records the peak of ``p(y)`` and its position, the centroid of the positive
+    ``p(y)`` (:func:`centroid`), and the largest ``|p|`` below the lower coupled boundary
+    behind the peak (the reflected wave) once the peak is past it.
     """
 
     def __init__(self, scene: Any, comm: Any) -> None:
@@ -41,7 +51,8 @@ class PressureProfile:
         i = int(np.nanargmax(p))
         behind = self.mid < min(self.mid[i] - 0.25, self.y_if - 0.05)
         refl = float(np.nanmax(np.abs(p[behind]))) if behind.any() else 0.0
-        return {"p_peak": float(p[i]), "y_peak": float(self.mid[i]), "p_behind": refl}
+        return {"p_peak": float(p[i]), "y_peak": float(self.mid[i]),
+                "y_centroid": centroid(self.mid, p), "p_behind": refl}
 
     def finish(self, solver: Any, series: dict[str, list[float]]) -> dict[str, Any]:
         y = np.asarray(series["y_peak"])
@@ -59,4 +70,6 @@ class PressureProfile:
         sel = (y > -0.1) & (y < 0.6)
         if sel.sum() >= 3:
             out["wave_speed"] = float(np.polyfit(t[sel], y[sel], 1)[0])
+        if "y_centroid" in series:
+            out["y_centroid_final"] = float(series["y_centroid"][-1])
         return out

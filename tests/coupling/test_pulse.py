@@ -5,11 +5,13 @@ import pytest
 
 from hybrid.run import run
 from hybrid.scenes import make
+from hybrid.scenes.coupled_pulse import C
 
 
-def reflection(resolution: int, substeps: str = "auto") -> tuple[float, dict]:
+def reflection(resolution: int, substeps: str = "auto") -> tuple[float, dict, dict]:
     """Largest difference of the x-averaged pressure below y = 0.2 between the coupled run
-    and a VoF-only run with the same (VoF) steps, relative to the incident peak."""
+    and a VoF-only run with the same (VoF) steps, relative to the incident peak; and the
+    two runs' summaries."""
     coupled = run(make("coupled_pulse", {"resolution": resolution, "substeps": substeps}),
                   quiet=True).summary
     dt = coupled["dt_max"]
@@ -19,16 +21,19 @@ def reflection(resolution: int, substeps: str = "auto") -> tuple[float, dict]:
     pc, pv = np.array(coupled["profiles"]), np.array(vof["profiles"])
     low = y < 0.2
     diff = np.nanmax(np.abs(pc[:, low] - pv[:, low]))
-    return float(diff / coupled["incident_peak"]), coupled
+    return float(diff / coupled["incident_peak"]), coupled, vof
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("substeps,speed_tol", [("1", 0.05), ("auto", 0.06)])
-def test_pulse_reflection_below_five_percent(substeps, speed_tol):
-    """Measured at L/dx = 72: single-rate 3.1 % reflection, wave speed 9.84; multi-rate
-    (32 VoF steps of 8 SPH steps) 1.4 % and 10.53, 5.3 % fast: the excess grows about
-    linearly with the VoF step (K = 2, 4, 8), its source is open (docs/method/coupling.md)."""
-    ratio, summary = reflection(72, substeps)
+@pytest.mark.parametrize("substeps", ["1", "auto"])
+def test_pulse_reflection_below_five_percent(substeps):
+    """Measured at L/dx = 72: single-rate 3.1 % reflection, multi-rate (32 VoF steps of 8
+    SPH steps) 1.4 %. The pulse's centroid at the end lies 0.40 % (single-rate) and
+    0.69 % (multi-rate) of the distance travelled ahead of the VoF-only run's at the same
+    step (0.21 %, -0.07 % with K = 2, 4); the tracked peak's slope, 9.84 and 10.53, moves
+    with the pulse's shape at the crossing (docs/method/coupling.md)."""
+    ratio, summary, vof = reflection(72, substeps)
     assert summary["stable"]
     assert ratio < 0.05
-    assert summary["wave_speed"] == pytest.approx(10.0, rel=speed_tol)
+    shift = (summary["y_centroid_final"] - vof["y_centroid_final"]) / (C * summary["t_end"])
+    assert abs(shift) < 0.02

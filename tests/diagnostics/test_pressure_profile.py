@@ -28,15 +28,36 @@ def test_a_pulse_moving_at_ten_gives_its_speed_and_no_reflection():
                             regions=SimpleNamespace(sph=SimpleNamespace(lo=(0.0, 0.25))))
     a = PressureProfile(scene, None)
     x, V = grid_points(100, lo=(0.0, -1.0), hi=(1.0, 1.0))
-    series = {"t": [], "y_peak": [], "p_peak": [], "p_behind": []}
+    series = {"t": [], "y_peak": [], "p_peak": [], "p_behind": [], "y_centroid": []}
     for t in np.arange(0.0, 0.151, 0.01):
         yc = -0.7 + 10.0 * t
         row = a.record(FakeSolver(x, p=np.exp(-((x[:, 1] - yc) / 0.05) ** 2), volume=V, t=t))
         series["t"].append(t)
-        for k in ("y_peak", "p_peak", "p_behind"):
+        for k in ("y_peak", "p_peak", "p_behind", "y_centroid"):
             series[k].append(row[k])
+        # the centroid of the (symmetric, positive) pulse is its centre
+        assert row["y_centroid"] == pytest.approx(yc, abs=1e-3)
     out = a.finish(None, series)
     assert out["wave_speed"] == pytest.approx(10.0, rel=0.02)
+    assert out["y_centroid_final"] == pytest.approx(-0.7 + 10.0 * series["t"][-1], abs=1e-3)
     assert out["incident_peak"] == pytest.approx(1.0, rel=0.05)
     assert out["reflected_peak"] < 1e-6 and out["reflection_ratio"] < 1e-6
     assert len(out["profiles"]) == len(series["t"]) and len(out["profile_y"]) == 100
+
+
+def test_centroid_of_a_skewed_pulse_is_its_mean_not_its_peak():
+    """A pulse whose peak sits off its middle: the centroid is the mean of the positive
+    profile (negative and empty bins left out), not the peak's position."""
+    from hybrid.diagnostics.pressure_profile import centroid
+
+    y = np.linspace(0.0, 1.0, 201)
+    p = np.where(y < 0.4, np.exp(-((y - 0.4) / 0.02) ** 2), np.exp(-((y - 0.4) / 0.2) ** 2))
+    want = np.sum(y * p) / np.sum(p)
+    assert want > 0.5  # the long tail pulls the mean ahead of the peak at 0.4
+    q = p.copy()
+    q[:20] = -0.3  # a trough behind it, and an empty bin
+    q[150] = np.nan
+    want_q = np.sum((y * p)[20:][np.arange(20, 201) != 150]) / np.sum(p[20:][np.arange(20, 201) != 150])
+    assert centroid(y, q) == pytest.approx(want_q, rel=1e-12)
+    assert centroid(y, p) == pytest.approx(want, rel=1e-12)
+    assert np.isnan(centroid(y, -p))
