@@ -77,9 +77,9 @@ COUPLED_ACOUSTIC_COURANT = 0.8
 
 #: whether a whole band keeps its neighbour list through the exchange's removals, births
 #: and merges (``SPHSolver.edit_rows``): 50 searches instead of 253 in 400 SPH steps of
-#: the coupled Kelvin–Helmholtz band at L/120 from t = 3.33. It orders some rows' neighbours otherwise than a
-#: search, so a serial run compared bit for bit with one in slabs (which always
-#: searches) sets it off.
+#: the coupled Kelvin–Helmholtz band at L/120 from t = 3.33. It orders some rows'
+#: neighbours otherwise than a search, so a serial run compared bit for bit with one in
+#: slabs (which always searches) sets it off.
 EDIT_NEIGHBOURS = True
 
 

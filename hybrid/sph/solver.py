@@ -173,16 +173,12 @@ class SPHSolver:
         row), rebuilt at the next evaluation; as :meth:`invalidate_neighbours` for the
         rest."""
         P = self.particles
-        self._reduced = False
-        if self.integrator.capacity != P.capacity:
-            self.integrator.resize()
-        nl = self.nl
         moved2 = None
         if self.edit_rows and self.halo is None:
-            moved2 = nl.edit(P.x, P.kind, P.n, gid_before, P.gid[: P.n])
-        if moved2 is None:
-            nl.valid = False
-        else:
+            moved2 = self.nl.edit(P.x, P.kind, P.n, gid_before, P.gid[: P.n])
+        self.invalidate_neighbours()
+        if moved2 is not None:  # the edited list stands
+            self.nl.valid = True
             self.integrator.moved2 = moved2
 
     def refresh(self) -> None:
