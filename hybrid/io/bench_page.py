@@ -2,14 +2,15 @@
 
 ``python -m hybrid.io.bench_page`` runs the benchmarks of :mod:`hybrid.bench` in fresh
 processes (``hybrid bench sph|vof|coupled --json``; the VoF's advection-only case through
-``python -m hybrid.vof_fem.bench``), each with the same thread settings, and writes the
+``python -m hybrid.vof_fem.bench``) and whole validation runs (``hybrid run``), each
+with the same thread settings, and writes the
 page: per solver the command, the machine (CPU model, cores), the thread count and the
 load before each run, and one table. Timings on a machine shared with other jobs are
 lower bounds; the page records the load so a reader can tell. ``--pending`` writes the
 page without running anything (commands, no numbers).
 
 Options: ``--threads N`` (``NUMBA_NUM_THREADS`` and ``OMP_NUM_THREADS`` of every run;
-default all cores), ``--out PATH``, ``--solvers sph vof coupled``.
+default all cores), ``--out PATH``, ``--solvers sph vof coupled runs``.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import json
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -44,7 +46,12 @@ RUNS: dict[str, list[tuple[str, list[str]]]] = {
                 ("Kelvin–Helmholtz, coupled against SPH-only, L/dx = 600 (the seed's)",
                  ["bench", "coupled", "-n", "600", "--steps", "60", "--json"])],
 }
-TITLES = {"sph": "SPH", "vof": "VoF", "coupled": "Coupled"}
+#: whole runs of validation cases, as a user starts them (``hybrid run``, default output)
+RUN_CASES = [(f"rising bubble, case {c}, VoF, h = 1/{n}",
+              ["run", "rising_bubble", "--set", f"case={c}", "--set", f"resolution={n}",
+               "--quiet"]) for c in (1, 2) for n in (40, 80)]
+RUNS["runs"] = RUN_CASES
+TITLES = {"sph": "SPH", "vof": "VoF", "coupled": "Coupled", "runs": "Whole runs"}
 
 
 def _argv(cmd: list[str]) -> list[str]:
@@ -56,12 +63,18 @@ def _shown(cmd: list[str]) -> str:
 
 
 def run_one(cmd: list[str], threads: int) -> tuple[dict[str, Any], float]:
-    """Run one benchmark in a fresh process; its JSON result and the load before it."""
+    """Run one benchmark in a fresh process; its JSON result and the load before it. A
+    whole run (``hybrid run ...``) writes into a temporary folder; its result is the
+    run's ``summary.json``."""
     env = dict(os.environ, NUMBA_NUM_THREADS=str(threads), OMP_NUM_THREADS=str(threads))
     load = os.getloadavg()[0]
-    out = subprocess.run(_argv(cmd), capture_output=True, text=True, env=env, cwd=ROOT)
-    if out.returncode != 0:
-        raise RuntimeError(f"{_shown(cmd)} failed:\n{out.stderr}")
+    with tempfile.TemporaryDirectory() as tmp:
+        argv = _argv(cmd) + (["--out", tmp] if cmd[0] == "run" else [])
+        out = subprocess.run(argv, capture_output=True, text=True, env=env, cwd=ROOT)
+        if out.returncode != 0:
+            raise RuntimeError(f"{_shown(cmd)} failed:\n{out.stderr}")
+        if cmd[0] == "run":
+            return json.loads((Path(tmp) / "summary.json").read_text()), load
     text = out.stdout.strip()
     return json.loads(text[text.index("{"):]), load
 
@@ -116,7 +129,24 @@ def coupled_row(label: str, r: dict[str, Any]) -> dict[str, str]:
             "threads": str(r.get("threads"))}
 
 
-ROWS = {"sph": sph_row, "vof": vof_row, "coupled": coupled_row}
+def run_row(label: str, r: dict[str, Any]) -> dict[str, str]:
+    """A whole run: its steps and wall time, and the largest error of its summary against
+    the scene's reference values (the rising bubble's TP2D), if it has them."""
+    from hybrid.scenes.rising_bubble import REFERENCE
+
+    ref = REFERENCE.get(r.get("params", {}).get("case")) if r.get("scene") == "rising_bubble" \
+        else None
+    errs = {k: (r[k] - v) / v for k, v in (ref or {}).items()
+            if not k.startswith("t_") and isinstance(r.get(k), (int, float))}
+    worst = max(errs, key=lambda k: abs(errs[k])) if errs else None
+    return {"case": label, "steps": f"{r['steps']:,}", "wall s": _f(r["wall_s"], ".0f"),
+            "ms/step": _f(1e3 * r["wall_s"] / max(r["steps"], 1), ".1f"),
+            "stable": str(r.get("stable")),
+            "largest error against the reference": (f"{errs[worst]:+.2%} ({worst})"
+                                                    if worst else "")}
+
+
+ROWS = {"sph": sph_row, "vof": vof_row, "coupled": coupled_row, "runs": run_row}
 
 WHAT = {
     "sph": ("Particle-steps per second of the fused SPH step, 50 timed steps after two "
@@ -133,6 +163,11 @@ WHAT = {
                 "wall time per SPH step, "
                 "the share of the coupling and the VoF in it, and the speed-up in wall time "
                 "per unit simulated time of each coupled run over the SPH-only one."),
+    "runs": ("Validation cases run to their end as a user runs them, one after the other "
+             "(`hybrid run`, the scene's default output, in a temporary folder): the steps, "
+             "the wall time from the run's summary, and the largest relative error of the "
+             "summary's values against the case's reference (time keys aside; "
+             "[the validation pages](validation/README.md) have them all)."),
 }
 
 

@@ -32,3 +32,23 @@ def test_main_prints_one_line_per_run_and_no_progress(tmp_path, capsys, monkeypa
     assert out.out.splitlines() == ["[bench] hybrid " + " ".join(cmd),
                                     f"[bench] wrote {tmp_path / 'b.md'}"]
     assert out.err == ""
+
+
+def test_a_whole_run_row_has_its_steps_wall_time_and_largest_error(tmp_path):
+    """A short rising-bubble run through ``hybrid run``: the row holds the summary's
+    steps and wall time and the largest relative error against TP2D, signed, with its
+    key (the bubble has barely moved at t = 0.05, so the rise velocity is the worst)."""
+    from hybrid.scenes.rising_bubble import REFERENCE
+
+    cmd = ["run", "rising_bubble", "--set", "case=1", "--set", "resolution=16",
+           "--set", "t_end=0.05", "--quiet"]
+    res, load = bench_page.run_one(cmd, 1)
+    assert res["steps"] > 0 and res["wall_s"] > 0
+    row = bench_page.run_row("short", res)
+    err = (res["rise_velocity_max"] - REFERENCE[1]["rise_velocity_max"]) / REFERENCE[1][
+        "rise_velocity_max"]
+    assert row["steps"] == f"{res['steps']:,}" and row["stable"] == "True"
+    assert row["largest error against the reference"] == f"{err:+.2%} (rise_velocity_max)"
+    text = bench_page.write({"runs": [("short", cmd, res, load)]}, 1,
+                            tmp_path / "b.md").read_text()
+    assert "## Whole runs" in text and "| short |" in text
