@@ -49,7 +49,10 @@ RUNS: dict[str, list[tuple[str, list[str]]]] = {
 #: whole runs of validation cases, as a user starts them (``hybrid run``, default output)
 RUN_CASES = [(f"rising bubble, case {c}, VoF, h = 1/{n}",
               ["run", "rising_bubble", "--set", f"case={c}", "--set", f"resolution={n}",
-               "--quiet"]) for c in (1, 2) for n in (40, 80)]
+               "--quiet"]) for c in (1, 2) for n in (40, 80)] + [
+    ("rising bubble, case 1, SPH, dx = 1/40",
+     ["run", "rising_bubble", "--set", "mode=sph", "--set", "case=1", "--set", "resolution=40",
+      "--quiet"])]
 RUNS["runs"] = RUN_CASES
 TITLES = {"sph": "SPH", "vof": "VoF", "coupled": "Coupled", "runs": "Whole runs"}
 
