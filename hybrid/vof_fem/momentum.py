@@ -297,7 +297,8 @@ def mixture_harmonic(alpha, mu0, mu1, out):
     holds an inviscid fluid): the harmonic mixture rule that keeps the shear stress
     continuous across an interface inside the cell (Tryggvason, Scardovelli & Zaleski,
     *Direct Numerical Simulations of Gas-Liquid Multiphase Flows*, 2011, on the
-    averaging of viscosity; Basilisk's rising-bubble case uses it too)."""
+    averaging of viscosity; Basilisk's example of a bubble rising in a large tank, at
+    density ratio 1000 and viscosity ratio 100, takes it over the arithmetic mean)."""
     for c in range(alpha.shape[0]):
         a = min(max(alpha[c], 0.0), 1.0)
         if (a > 0.0 and mu0 <= 0.0) or (a < 1.0 and mu1 <= 0.0):
