@@ -3,8 +3,7 @@
 Per step (compressibleInterIsoFoam's pressure–velocity part, no energy equation;
 phase masses conservative as in :mod:`hybrid.vof_fem.phase_mass`):
 
-1. mixture density (linear) and viscosity (harmonic where the fluids' viscosities
-   differ) from ``alpha`` and the phase densities of the state;
+1. mixture density and viscosity from ``alpha`` and the phase densities of the state;
 2. momentum predictor without the pressure force (Heun's two stages; the first stage
    carries the old pressure/gravity acceleration): :mod:`hybrid.vof_fem.momentum`;
 3. implicit pressure equation (:mod:`hybrid.vof_fem.pressure`);
@@ -131,9 +130,6 @@ class Flow:
         #: the face viscosity: harmonic where the fluids' viscosities differ (arithmetic,
         #: the same bits as before, for one viscosity)
         self._face_mu = mo.face_harmonic if self._transpose else mo.face_interp
-        #: the cell (mixture) viscosity: harmonic in alpha where the viscosities differ
-        #: (docs/method/vof.md, "Viscosity between fluids: harmonic"), linear otherwise
-        self._mu = self._mu_harmonic if self._transpose else self._mu_linear
         self.sigma = float(sc.physics.surface_tension)
         self.capillary = self.sigma > 0.0 and len(sc.fluids) == 2
         self.bd = BoundaryData(fv, boundary_kinds(dict(sc.regions.boundaries)))
@@ -262,20 +258,11 @@ class Flow:
         else:
             self.rho[:] = self.rho_k[0]
 
-    def _mu_linear(self) -> np.ndarray:
-        """The cell viscosity ``alpha mu_0 + (1 - alpha) mu_1`` (one viscosity: that)."""
+    def _mu(self) -> np.ndarray:
         a = self.S.alpha
         if len(self.fluids) == 2:
             return a * self.fluids[0].mu + (1.0 - a) * self.fluids[1].mu
         return np.full_like(a, self.fluids[0].mu)
-
-    def _mu_harmonic(self) -> np.ndarray:
-        """The cell viscosity of two fluids of different viscosity: the layers in series
-        (:func:`~hybrid.vof_fem.momentum.mixture_harmonic`)."""
-        a = self.S.alpha
-        out = np.empty_like(a)
-        mo.mixture_harmonic(a, self.fluids[0].mu, self.fluids[1].mu, out)
-        return out
 
     def _compressibility(self) -> np.ndarray:
         """``C = sum_k alpha_k psi_k / rho_k`` per extended cell (one fused pass,

@@ -291,24 +291,6 @@ def face_interp(q, fo, fn, fw, out):
 
 
 @njit(cache=True)
-def mixture_harmonic(alpha, mu0, mu1, out):
-    """The viscosity of a cell of fluid-0 fraction ``alpha`` (clipped to ``[0, 1]``) as
-    two layers in series, ``1 / (alpha / mu0 + (1 - alpha) / mu1)`` (0 where the cell
-    holds an inviscid fluid): the harmonic mixture rule that keeps the shear stress
-    continuous across an interface inside the cell (Tryggvason, Scardovelli & Zaleski,
-    *Direct Numerical Simulations of Gas-Liquid Multiphase Flows*, 2011, on the
-    averaging of viscosity; Basilisk's example of a bubble rising in a large tank, at
-    density ratio 1000 and viscosity ratio 100, takes it over the arithmetic mean)."""
-    for c in range(alpha.shape[0]):
-        a = min(max(alpha[c], 0.0), 1.0)
-        if (a > 0.0 and mu0 <= 0.0) or (a < 1.0 and mu1 <= 0.0):
-            out[c] = 0.0
-        else:
-            out[c] = 1.0 / ((a / mu0 if a > 0.0 else 0.0)
-                            + ((1.0 - a) / mu1 if a < 1.0 else 0.0))
-
-
-@njit(cache=True)
 def face_harmonic(q, fo, fn, fw, out):
     """Weighted harmonic interpolation of a positive cell scalar to the faces,
     ``1 / (fw / q_P + (1 - fw) / q_N)`` (0 where either is 0): the face viscosity

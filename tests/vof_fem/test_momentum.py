@@ -240,38 +240,3 @@ def test_face_harmonic_is_the_weighted_harmonic_mean():
     np.testing.assert_allclose(out[:2], [1 / (0.5 / 10 + 0.5 / 0.1), 1 / (0.3 / 0.1 + 0.7 / 2)],
                                rtol=1e-15)
     assert out[2] == 0.0
-
-
-def test_mixture_harmonic_is_the_layers_in_series():
-    """Against the formula in NumPy, with the pure cells exact, the fractions clipped to
-    ``[0, 1]`` and an inviscid fluid making any cell that holds it inviscid."""
-    from hybrid.vof_fem import momentum as mo
-
-    a = np.array([0.0, 1.0, 0.5, 0.25, 1.0 + 1e-12, -1e-12])
-    out = np.empty_like(a)
-    mo.mixture_harmonic(a, 10.0, 0.1, out)
-    ac = np.clip(a, 0.0, 1.0)
-    np.testing.assert_allclose(out, 1.0 / (ac / 10.0 + (1.0 - ac) / 0.1), rtol=1e-15)
-    assert out[0] == 0.1 and out[1] == 10.0 and out[4] == 10.0 and out[5] == 0.1
-    mo.mixture_harmonic(a, 0.0, 0.1, out)
-    np.testing.assert_array_equal(out, [0.1, 0.0, 0.0, 0.0, 0.0, 0.1])
-
-
-def test_the_cell_viscosity_is_harmonic_only_where_the_viscosities_differ():
-    """Two viscosities (the rising bubble): the layers in series in every cell; one
-    viscosity (the Kelvin–Helmholtz box): the linear rule, the same bits as ever."""
-    from mpi4py import MPI
-
-    from hybrid import vof_fem
-    from hybrid.scenes import make
-
-    S = vof_fem.build(make("rising_bubble", {"case": 2, "resolution": 16}).validate(),
-                      MPI.COMM_SELF)
-    a = np.clip(S.alpha, 0.0, 1.0)
-    mixed = (a > 1e-3) & (a < 1 - 1e-3)
-    assert mixed.sum() > 10
-    np.testing.assert_allclose(S.flow._mu(), 1.0 / (a / 10.0 + (1.0 - a) / 0.1), rtol=1e-14)
-    S = vof_fem.build(make("kelvin_helmholtz", {"mode": "vof", "resolution": 36}).validate(),
-                      MPI.COMM_SELF)
-    mu = S.scene.fluids[0].mu
-    np.testing.assert_array_equal(S.flow._mu(), S.alpha * mu + (1.0 - S.alpha) * mu)
