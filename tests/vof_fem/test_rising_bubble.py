@@ -47,7 +47,7 @@ CASE_2 = ("rise_velocity_max", "rise_velocity_second", "centroid_y_final")
 def test_case_2_against_tp2d(tmp_path, resolution, tols):
     """Density ratio 1000: the two velocity peaks and the centroid, measured at h = 1/40
     -1.75 %, -7.1 %, -2.4 % and at 1/80 -0.77 %, -4.8 %, -1.5 % (the project's goal of
-    2 % on the second peak is not met; docs/method/vof.md, "Viscosity between fluids")."""
+    2 % on the second peak is not met; docs/method/vof.md, "The cell's viscosity")."""
     s = _run(tmp_path, case=2, resolution=resolution)
     assert s["stable"]
     for k, tol in zip(CASE_2, tols):
