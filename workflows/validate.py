@@ -349,10 +349,10 @@ def pressure_pulse(args: argparse.Namespace):
     pc, pv = np.array(coupled["profiles"]), np.array(vof["profiles"])
     low = y < 0.2
     ratio = float(np.nanmax(np.abs(pc[:, low] - pv[:, low])) / coupled["incident_peak"])
+    from hybrid.diagnostics.pressure_profile import arrival_shift
     from hybrid.scenes.coupled_pulse import C
 
-    travelled = C * coupled["t_end"]
-    shift = (coupled["y_centroid_final"] - vof["y_centroid_final"]) / travelled
+    shift = arrival_shift(coupled, vof, C)
     rows = [{"L/dx": res, "steps": coupled["steps"], "reflected / incident": ratio,
              "centroid coupled / VoF-only": f"{coupled['y_centroid_final']:.4f} / "
                                             f"{vof['y_centroid_final']:.4f}",

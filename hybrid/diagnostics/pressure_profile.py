@@ -29,6 +29,14 @@ def centroid(y: np.ndarray, p: np.ndarray) -> float:
     return float((q * y).sum() / total) if total > 0 else float("nan")
 
 
+def arrival_shift(run: dict, reference: dict, c: float) -> float:
+    """How far the pulse of ``run`` ends ahead of that of ``reference`` (both summaries
+    of this analysis), as a share of the distance ``c t_end`` it travelled:
+    ``(y_centroid_final - y_centroid_final_ref) / (c t_end)``."""
+    return float((run["y_centroid_final"] - reference["y_centroid_final"])
+                 / (c * run["t_end"]))
+
+
 @analysis("pressure_profile")
 class PressureProfile:
     """Records the peak of ``p(y)`` and its position, the centroid of the positive

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from hybrid.diagnostics.pressure_profile import arrival_shift
 from hybrid.run import run
 from hybrid.scenes import make
 from hybrid.scenes.coupled_pulse import C
@@ -35,5 +36,5 @@ def test_pulse_reflection_below_five_percent(substeps):
     ratio, summary, vof = reflection(72, substeps)
     assert summary["stable"]
     assert ratio < 0.05
-    shift = (summary["y_centroid_final"] - vof["y_centroid_final"]) / (C * summary["t_end"])
+    shift = arrival_shift(summary, vof, C)
     assert abs(shift) < 0.02

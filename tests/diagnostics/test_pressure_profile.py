@@ -57,7 +57,8 @@ def test_centroid_of_a_skewed_pulse_is_its_mean_not_its_peak():
     q = p.copy()
     q[:20] = -0.3  # a trough behind it, and an empty bin
     q[150] = np.nan
-    want_q = np.sum((y * p)[20:][np.arange(20, 201) != 150]) / np.sum(p[20:][np.arange(20, 201) != 150])
+    keep = np.isfinite(q) & (q > 0)
+    want_q = np.sum((y * p)[keep]) / np.sum(p[keep])
     assert centroid(y, q) == pytest.approx(want_q, rel=1e-12)
     assert centroid(y, p) == pytest.approx(want, rel=1e-12)
     assert np.isnan(centroid(y, -p))
